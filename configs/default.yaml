@@ -1,0 +1,70 @@
+# lsopa default configuration: every key, with its default and its meaning.
+# A config file passed with --config may set any subset of these keys; the others keep the values
+# below. An unknown key, a wrong type or a list of the wrong length is an error naming the key.
+# Each stage reads only its own section(s) (refit also reads `fit`), and records them in its artifact.
+
+ingest:
+  # The cgspeed CMU BVH conversions add a T-pose as frame 1. It is detected (all joint rotations
+  # zero, far from the next frame) and dropped with a warning; true keeps it.
+  keep_tpose: false
+
+init:
+  # Frame rate the model works at (CMU is 120 fps; cost grows with N^3, so fit at 30).
+  model_fps: 30.0
+  # Context windows, in frames at model_fps: the last context_a frames of A and the first
+  # context_b frames of B are what the GPDM learns (N = context_a + context_b latents).
+  context_a: 60
+  context_b: 60
+  # Latent dimension q (the paper uses 3).
+  q: 3
+
+fit:
+  # Weight of the dynamics term: a number (1 = plain GPDM), or balanced (= D/q, Wang et al.'s
+  # B-GPDM, smoother latent trajectories).
+  lambda: 1.0
+  # Kernel presets (initial values). Dynamics kernel
+  #   K_X = alpha1 exp(-alpha2/2 |x-x'|^2) + alpha3 x^T x' + delta/alpha4
+  alpha: [0.9, 1.0, 0.1, 2.718281828459045]
+  # Pose-map kernel  K_Y = exp(-beta1/2 |x-x'|^2) + delta/beta2
+  beta: [1.0, 2.718281828459045]
+  # Initial per-feature scale w_m, and the width kappa of its Gaussian prior.
+  w: 1.0
+  kappa: 1000.0
+  # [low, high] bounds on the hyperparameters during the fit. They give the MAP problem a minimum:
+  # unbounded, the dynamics noise precision alpha4 runs off to ~1e8 on real CMU windows and the
+  # objective never stops falling. The fit reports which bounds are active.
+  bounds:
+    alpha: [1.0e-6, 1.0e+6]
+    beta: [1.0e-6, 1.0e+6]
+    w: [1.0e-6, 1.0e+6]
+  # L-BFGS-B iteration cap and projected-gradient tolerance (convergence test).
+  max_iter: 300
+  gtol: 1.0e-4
+
+solve:
+  # N': transition frames at model_fps (15 at 30 fps = 0.5 s). --frames overrides it.
+  frames: 15
+  # lsopa (the paper), linear (its LI baseline) or random (its RI baseline, seeded).
+  method: lsopa
+  # l(i), i = 1..N': how far latent i bows out of the straight line a -> b, in units of the
+  # step |b - a|/(N'+1) (constraint 20). A list of N' numbers, or a schedule:
+  #   {schedule: sine, peak: p}      p sin(pi i/(N'+1))  (no bow at the ends, most in the middle)
+  #   {schedule: constant, value: v}
+  l: {schedule: sine, peak: 2.0}
+  # theta(i), degrees: the bow's direction may be at most theta(i) from C (constraint 21).
+  # A list of N' numbers or a schedule as for l. 180 or more lets it point anywhere.
+  theta: {schedule: constant, value: 45.0}
+  # C: the preferred bow direction (q numbers, projected onto the plane through a normal to
+  # b - a), or auto: the direction a velocity-matched curve would bow toward (A's exit latent
+  # velocity minus B's entry latent velocity, projected onto that plane).
+  C: auto
+  # Seed of the random (RI) method.
+  seed: 0
+
+refit:
+  # L-BFGS-B iteration cap of the paper's step 4 (GPDM refit on [A; transition; B]); 0 skips it.
+  max_iter: 100
+
+export:
+  # Decimal places of the BVH channel values written.
+  precision: 6

@@ -1,0 +1,156 @@
+"""HDF5 artifacts passed between the stages.
+
+An artifact is a tree of groups. Leaves are numpy arrays (datasets) or scalars / strings (group
+attributes). The root attributes say what the file is::
+
+    schema          "lsopa.<stage>"  (lsopa.clip, lsopa.init, lsopa.model, lsopa.transition, lsopa.refit)
+    schema_version  1
+    tool_version    lsopa version that wrote it
+    stage_config    canonical JSON of the config sections the stage read; config_sha256 its hash
+    inputs          JSON list of {"path", "sha256"} of the files the stage read
+
+Each stage copies the groups of its input artifact and adds its own, so the last artifact holds
+everything `export` needs (both clips, the features, both models, the transition).
+Nothing run-specific (time, host) is written, so the same inputs and config give the same bytes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from . import __version__
+from .config import canonical_json, config_sha256
+from .errors import InputError
+
+SCHEMA_VERSION = 1
+SCHEMAS = {
+    "ingest": "lsopa.clip",
+    "init": "lsopa.init",
+    "fit": "lsopa.model",
+    "solve": "lsopa.transition",
+    "refit": "lsopa.refit",
+}
+# What each stage produces, for messages that tell the user which command makes what.
+PRODUCED_BY = {schema: stage for stage, schema in SCHEMAS.items()}
+
+
+class Artifact:
+    """An artifact read into memory: ``groups`` is a nested dict of arrays and attributes."""
+
+    def __init__(self, path: str, schema: str, meta: dict, groups: dict):
+        self.path = path
+        self.schema = schema
+        self.meta = meta
+        self.groups = groups
+
+    @property
+    def stage(self) -> str:
+        return PRODUCED_BY[self.schema]
+
+    def __getitem__(self, name: str) -> dict:
+        return self.groups[name]
+
+
+def write_artifact(path, stage: str, groups: dict, stage_config: dict, inputs: list[tuple[str, str]]):
+    """Write groups atomically (temporary file, then rename) with the provenance attributes."""
+    path = str(path)
+    tmp = f"{path}.tmp-{os.getpid()}"
+    try:
+        with h5py.File(tmp, "w", track_order=False) as fh:
+            fh.attrs["schema"] = SCHEMAS[stage]
+            fh.attrs["schema_version"] = SCHEMA_VERSION
+            fh.attrs["tool_version"] = __version__
+            fh.attrs["stage_config"] = canonical_json(stage_config)
+            fh.attrs["config_sha256"] = config_sha256(stage_config)
+            fh.attrs["inputs"] = json.dumps([{"path": p, "sha256": s} for p, s in inputs])
+            for name in sorted(groups):
+                _write_group(fh.create_group(name), groups[name])
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _write_group(group: h5py.Group, content: dict) -> None:
+    for key in sorted(content):
+        value = content[key]
+        if isinstance(value, dict):
+            _write_group(group.create_group(key), value)
+        elif isinstance(value, np.ndarray):
+            group.create_dataset(key, data=value, track_times=False)
+        elif isinstance(value, (str, bool, int, float, np.integer, np.floating)):
+            group.attrs[key] = value
+        else:
+            raise TypeError(f"cannot store {key!r} of type {type(value).__name__} in an artifact")
+
+
+def read_artifact(path, expected: str | tuple[str, ...], command: str) -> Artifact:
+    """Read an artifact; the wrong kind, or not an artifact at all, is an InputError."""
+    path = str(path)
+    expected = (expected,) if isinstance(expected, str) else expected
+    try:
+        fh = h5py.File(path, "r")
+    except FileNotFoundError:
+        raise InputError("no such file", path) from None
+    except OSError:
+        raise InputError("not an HDF5 file (expected an lsopa artifact)", path) from None
+    with fh:
+        schema = fh.attrs.get("schema")
+        if schema not in PRODUCED_BY:
+            raise InputError("not an lsopa artifact (no 'schema' attribute)", path)
+        if int(fh.attrs.get("schema_version", -1)) != SCHEMA_VERSION:
+            raise InputError(f"artifact schema version {fh.attrs.get('schema_version')} is not {SCHEMA_VERSION}", path)
+        if PRODUCED_BY[schema] not in expected:
+            wanted = " or ".join(f"{SCHEMAS[s]} (from `lsopa {s}`)" for s in expected)
+            raise InputError(
+                f"this is a {schema} artifact (from `lsopa {PRODUCED_BY[schema]}`); "
+                f"`lsopa {command}` needs {wanted}",
+                path,
+            )
+        meta = {k: _plain(v) for k, v in fh.attrs.items()}
+        groups = {name: _read_group(fh[name]) for name in fh}
+    return Artifact(path, schema, meta, groups)
+
+
+def _read_group(group: h5py.Group) -> dict:
+    out = {k: _plain(v) for k, v in group.attrs.items()}
+    for key, item in group.items():
+        out[key] = _read_group(item) if isinstance(item, h5py.Group) else item[()]
+    return out
+
+
+def _plain(value):
+    """h5py hands back numpy scalars; make them plain Python so JSON and comparisons work."""
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def describe(path) -> str:
+    """A human-readable listing of an artifact: schema, provenance, config, shapes."""
+    art = read_artifact(path, tuple(SCHEMAS), "inspect")
+    lines = [f"{path}: {art.schema} (from `lsopa {art.stage}`), schema version {art.meta['schema_version']}",
+             f"  tool version: {art.meta['tool_version']}"]
+    for item in json.loads(art.meta["inputs"]):
+        lines.append(f"  input: {item['path']}  sha256 {item['sha256']}")
+    lines.append(f"  config (sha256 {art.meta['config_sha256'][:12]}): {art.meta['stage_config']}")
+
+    def walk(content: dict, prefix: str):
+        for key in sorted(content):
+            value = content[key]
+            if isinstance(value, dict):
+                lines.append(f"  {prefix}{key}/")
+                walk(value, prefix + "  ")
+            elif isinstance(value, np.ndarray):
+                lines.append(f"  {prefix}{key}: {value.dtype} {list(value.shape)}")
+            else:
+                text = str(value)
+                lines.append(f"  {prefix}{key} = {text if len(text) <= 70 else text[:67] + '...'}")
+
+    walk(art.groups, "")
+    return "\n".join(lines)

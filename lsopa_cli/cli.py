@@ -1,0 +1,198 @@
+"""The `lsopa` command line: parses options and calls lsopa_cli.pipeline; nothing else.
+
+Bad input (InputError) becomes one line on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+
+import click
+
+from . import __version__
+from .artifacts import describe
+from .batch import make_rules
+from .config import canonical_json, load_config, stage_config, with_frames, STAGE_SECTIONS
+from .errors import InputError
+from . import pipeline
+
+EXIT_BAD_INPUT = 2
+
+
+def _clean_errors(fn):
+    """Turn the errors a user can cause into one clear line and a non-zero exit."""
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except InputError as err:
+            click.echo(f"lsopa: error: {err}", err=True)
+            sys.exit(EXIT_BAD_INPUT)
+        except KeyboardInterrupt:
+            click.echo("lsopa: interrupted", err=True)
+            sys.exit(130)
+    return wrapper
+
+
+config_option = click.option("--config", "config_path", type=click.Path(dir_okay=False), default=None,
+                             help="YAML config (any subset of configs/default.yaml's keys).")
+output_option = click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+                             help="File to write.")
+
+
+def _config(config_path, frames=None, method=None) -> dict:
+    config = with_frames(load_config(config_path), frames)
+    if method is not None:
+        config["solve"]["method"] = method
+    return config
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="lsopa")
+def main():
+    """Make the missing motion between two motion-capture clips (GPDM + LSOPA).
+
+    Stages: ingest -> init -> fit -> solve -> refit -> export, each reading and writing HDF5
+    artifacts; `blend` runs them all.
+    """
+
+
+@main.command("ingest")
+@click.argument("clip", type=click.Path(dir_okay=False))
+@output_option
+@click.option("--asf", type=click.Path(dir_okay=False), default=None,
+              help="Skeleton of an .amc clip (default: NN.asf next to NN_MM.amc).")
+@click.option("--fps", type=float, default=None,
+              help="Source frame rate (BVH: overrides the header's Frame Time; AMC: default 120).")
+@click.option("--frames", "frame_range", default=None, metavar="START:END",
+              help="Use only these source frames (0-based, END exclusive).")
+@click.option("--keep-tpose/--drop-tpose", default=None, help="Keep a detected leading T-pose frame.")
+@config_option
+@_clean_errors
+def ingest_cmd(clip, output, asf, fps, frame_range, keep_tpose, config_path):
+    """Read CLIP (.bvh, or CMU .amc with its .asf) into a clip artifact."""
+    pipeline.run_ingest(clip, output, _config(config_path), asf=asf, fps=fps, frames=frame_range,
+                        keep_tpose=keep_tpose)
+
+
+@main.command("init")
+@click.argument("clip_a", type=click.Path(dir_okay=False))
+@click.argument("clip_b", type=click.Path(dir_okay=False))
+@output_option
+@config_option
+@_clean_errors
+def init_cmd(clip_a, clip_b, output, config_path):
+    """Context windows of A and B as pose features, and their PCA latents."""
+    pipeline.run_init(clip_a, clip_b, output, _config(config_path))
+
+
+@main.command("fit")
+@click.argument("init_file", type=click.Path(dir_okay=False))
+@output_option
+@config_option
+@click.option("--quiet", is_flag=True, help="No progress on stderr.")
+@_clean_errors
+def fit_cmd(init_file, output, config_path, quiet):
+    """Fit the GPDM (MAP, L-BFGS-B) on the init artifact's two sequences."""
+    pipeline.run_fit(init_file, output, _config(config_path), quiet=quiet)
+
+
+@main.command("solve")
+@click.argument("model_file", type=click.Path(dir_okay=False))
+@output_option
+@click.option("--method", type=click.Choice(["lsopa", "linear", "random"]), default=None,
+              help="lsopa (the paper), linear (LI) or random (RI). Default: solve.method.")
+@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
+@config_option
+@_clean_errors
+def solve_cmd(model_file, output, method, frames, config_path):
+    """Find the transition latents between A's last and B's first latent."""
+    pipeline.run_solve(model_file, output, _config(config_path, frames, method))
+
+
+@main.command("refit")
+@click.argument("transition_file", type=click.Path(dir_okay=False))
+@output_option
+@config_option
+@click.option("--quiet", is_flag=True, help="No progress on stderr.")
+@_clean_errors
+def refit_cmd(transition_file, output, config_path, quiet):
+    """Refit the GPDM on [A; transition; B] as one sequence (the paper's step 4)."""
+    pipeline.run_refit(transition_file, output, _config(config_path), quiet=quiet)
+
+
+@main.command("export")
+@click.argument("refit_file", type=click.Path(dir_okay=False))
+@output_option
+@click.option("--transition-only", is_flag=True, help="Write only the transition frames.")
+@config_option
+@_clean_errors
+def export_cmd(refit_file, output, transition_only, config_path):
+    """Write A, the transition and B (re-placed) as one BVH at A's frame rate."""
+    counts = pipeline.run_export(refit_file, output, _config(config_path), transition_only=transition_only)
+    _report(output, counts)
+
+
+@main.command("blend")
+@click.argument("clip_a", type=click.Path(dir_okay=False))
+@click.argument("clip_b", type=click.Path(dir_okay=False))
+@output_option
+@config_option
+@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate (default 15).")
+@click.option("--method", type=click.Choice(["lsopa", "linear", "random"]), default=None,
+              help="Transition method (default: solve.method, lsopa).")
+@click.option("--keep-artifacts", type=click.Path(file_okay=False), default=None,
+              help="Keep the stage artifacts (a.h5, b.h5, init.h5, model.h5, transition.h5, refit.h5) here.")
+@click.option("--asf-a", type=click.Path(dir_okay=False), default=None, help="ASF of an .amc clip A.")
+@click.option("--asf-b", type=click.Path(dir_okay=False), default=None, help="ASF of an .amc clip B.")
+@click.option("--fps-a", type=float, default=None, help="Frame rate of A (overrides its header).")
+@click.option("--fps-b", type=float, default=None, help="Frame rate of B (overrides its header).")
+@click.option("--keep-tpose/--drop-tpose", default=None, help="Keep detected leading T-pose frames.")
+@click.option("--quiet", is_flag=True, help="No progress on stderr.")
+@_clean_errors
+def blend_cmd(clip_a, clip_b, output, config_path, frames, method, keep_artifacts, asf_a, asf_b,
+              fps_a, fps_b, keep_tpose, quiet):
+    """One BVH: CLIP_A, a generated transition, then CLIP_B continuing from where it ends."""
+    counts = pipeline.blend(clip_a, clip_b, output, _config(config_path, frames, method),
+                            keep_artifacts=keep_artifacts, asf_a=asf_a, asf_b=asf_b, fps_a=fps_a,
+                            fps_b=fps_b, keep_tpose=keep_tpose, quiet=quiet)
+    _report(output, counts)
+
+
+def _report(output, counts) -> None:
+    click.echo(f"wrote {output}: {counts['a']} frames of A + {counts['transition']} transition "
+               f"+ {counts['b']} of B", err=True)
+
+
+@main.command("inspect")
+@click.argument("artifact", type=click.Path(dir_okay=False))
+@_clean_errors
+def inspect_cmd(artifact):
+    """Show what an artifact holds: its stage, inputs, config and array shapes."""
+    click.echo(describe(artifact))
+
+
+@main.command("config")
+@click.option("--stage", type=click.Choice(sorted(STAGE_SECTIONS)), default=None,
+              help="Only the sections this stage reads.")
+@config_option
+@_clean_errors
+def config_cmd(stage, config_path):
+    """Print the effective (validated) config as canonical JSON."""
+    config = _config(config_path)
+    click.echo(canonical_json(stage_config(config, stage) if stage else config))
+
+
+@main.command("batch-rules")
+@click.argument("pairs", type=click.Path(dir_okay=False))
+@click.option("--config", "config_path", default="configs/default.yaml", show_default=True,
+              help="Config file the generated rules pass to every stage.")
+@click.option("--build", default="build", show_default=True, help="Directory for stage artifacts.")
+@click.option("--out", default="out/batch", show_default=True, help="Directory for the blended BVHs.")
+@click.option("--lsopa", "lsopa_cmd", default="lsopa", show_default=True, help="How the rules call lsopa.")
+@_clean_errors
+def batch_rules_cmd(pairs, config_path, build, out, lsopa_cmd):
+    """Print make rules that blend every `A B` pair of PAIRS through the stage artifacts."""
+    load_config(config_path)  # fail now, not in the middle of a make run
+    click.echo(make_rules(pairs, config_path, build=build, out=out, lsopa=lsopa_cmd), nl=False)

@@ -1,0 +1,228 @@
+"""Stage configuration: defaults, YAML loading and validation.
+
+``configs/default.yaml`` documents every key (a test checks it equals ``DEFAULTS``). A user's YAML
+file may set any subset of the keys; the rest keep their defaults. Each stage reads only its own
+section(s) (``STAGE_SECTIONS``) and records exactly that in its artifact, so an edit to one
+section reruns only the stages that read it.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+from pathlib import Path
+
+import yaml
+
+from .errors import InputError
+
+E = math.e
+
+DEFAULTS: dict = {
+    "ingest": {
+        "keep_tpose": False,
+    },
+    "init": {
+        "model_fps": 30.0,
+        "context_a": 60,
+        "context_b": 60,
+        "q": 3,
+    },
+    "fit": {
+        "lambda": 1.0,
+        "alpha": [0.9, 1.0, 0.1, E],
+        "beta": [1.0, E],
+        "w": 1.0,
+        "kappa": 1000.0,
+        "bounds": {
+            "alpha": [1e-6, 1e6],
+            "beta": [1e-6, 1e6],
+            "w": [1e-6, 1e6],
+        },
+        "max_iter": 300,
+        "gtol": 1e-4,
+    },
+    "solve": {
+        "frames": 15,
+        "method": "lsopa",
+        "l": {"schedule": "sine", "peak": 2.0},
+        "theta": {"schedule": "constant", "value": 45.0},
+        "C": "auto",
+        "seed": 0,
+    },
+    "refit": {
+        "max_iter": 100,
+    },
+    "export": {
+        "precision": 6,
+    },
+}
+
+# Which config sections each stage reads (refit reuses the fit's kernel, priors and bounds).
+STAGE_SECTIONS = {
+    "ingest": ("ingest",),
+    "init": ("init",),
+    "fit": ("fit",),
+    "solve": ("solve",),
+    "refit": ("fit", "refit"),
+    "export": ("export",),
+}
+
+METHODS = ("lsopa", "linear", "random")
+SCHEDULES = {"constant": ("value",), "sine": ("peak",)}
+
+
+def load_config(path: str | Path | None) -> dict:
+    """The validated config: DEFAULTS overlaid with the YAML file (if any)."""
+    config = copy.deepcopy(DEFAULTS)
+    if path is None:
+        return config
+    path = str(path)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            user = yaml.safe_load(fh)
+    except FileNotFoundError:
+        raise InputError("config file not found", path) from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        line = mark.line + 1 if mark is not None else None
+        problem = getattr(err, "problem", None) or "not valid YAML"
+        raise InputError(f"invalid YAML: {problem}", path, line) from None
+    if user is None:
+        return config
+    if not isinstance(user, dict):
+        raise InputError("expected a mapping of sections (ingest, init, fit, ...) at top level", path)
+    _merge(config, user, DEFAULTS, path, prefix="")
+    validate(config, path)
+    return config
+
+
+def _merge(into: dict, user: dict, schema: dict, path: str, prefix: str) -> None:
+    for key, value in user.items():
+        name = f"{prefix}{key}"
+        if key not in schema:
+            known = ", ".join(schema)
+            raise InputError(f"unknown config key '{name}' (known here: {known})", path)
+        default = schema[key]
+        # l, theta and C accept several shapes; validate() checks them.
+        if isinstance(default, dict) and name not in ("solve.l", "solve.theta"):
+            if not isinstance(value, dict):
+                raise InputError(f"config key '{name}' must be a mapping", path)
+            _merge(into[key], value, default, path, prefix=name + ".")
+        else:
+            into[key] = value
+
+
+def _number(config: dict, dotted: str, path: str | None, *, integer=False, positive=True, minimum=None):
+    section, key = dotted.split(".", 1)
+    value = config[section]
+    for part in key.split("."):
+        value = value[part]
+    ok = isinstance(value, int) if integer else isinstance(value, (int, float))
+    if isinstance(value, bool) or not ok or not math.isfinite(value):
+        kind = "an integer" if integer else "a number"
+        raise InputError(f"config key '{dotted}' must be {kind}, got {value!r}", path)
+    if positive and value <= 0:
+        raise InputError(f"config key '{dotted}' must be > 0, got {value!r}", path)
+    if minimum is not None and value < minimum:
+        raise InputError(f"config key '{dotted}' must be >= {minimum}, got {value!r}", path)
+    return value
+
+
+def _vector(value, dotted: str, length: int | None, path: str | None, positive=False):
+    if not isinstance(value, list) or not all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value
+    ):
+        raise InputError(f"config key '{dotted}' must be a list of numbers, got {value!r}", path)
+    if length is not None and len(value) != length:
+        raise InputError(f"config key '{dotted}' must have {length} values, got {len(value)}", path)
+    if positive and any(v <= 0 for v in value):
+        raise InputError(f"config key '{dotted}' values must be > 0, got {value!r}", path)
+    return value
+
+
+def validate(config: dict, path: str | None = None) -> None:
+    """Check types, ranges and list lengths; raise InputError naming the key."""
+    if not isinstance(config["ingest"]["keep_tpose"], bool):
+        raise InputError("config key 'ingest.keep_tpose' must be true or false", path)
+    _number(config, "init.model_fps", path)
+    _number(config, "init.context_a", path, integer=True, minimum=3)
+    _number(config, "init.context_b", path, integer=True, minimum=3)
+    _number(config, "init.q", path, integer=True, minimum=1)
+
+    fit = config["fit"]
+    if fit["lambda"] != "balanced":
+        if isinstance(fit["lambda"], str):
+            raise InputError("config key 'fit.lambda' must be a number or 'balanced'", path)
+        _number(config, "fit.lambda", path)
+    _vector(fit["alpha"], "fit.alpha", 4, path, positive=True)
+    _vector(fit["beta"], "fit.beta", 2, path, positive=True)
+    _number(config, "fit.w", path)
+    _number(config, "fit.kappa", path)
+    for group in ("alpha", "beta", "w"):
+        lo_hi = _vector(fit["bounds"][group], f"fit.bounds.{group}", 2, path, positive=True)
+        if lo_hi[0] >= lo_hi[1]:
+            raise InputError(f"config key 'fit.bounds.{group}' must be [low, high] with low < high", path)
+    _number(config, "fit.max_iter", path, integer=True)
+    _number(config, "fit.gtol", path)
+    _number(config, "refit.max_iter", path, integer=True, positive=False, minimum=0)
+
+    solve = config["solve"]
+    n_frames = _number(config, "solve.frames", path, integer=True, positive=False, minimum=1)
+    if solve["method"] not in METHODS:
+        raise InputError(f"config key 'solve.method' must be one of {', '.join(METHODS)}", path)
+    _number(config, "solve.seed", path, integer=True, positive=False, minimum=0)
+    for key in ("l", "theta"):
+        _schedule(solve[key], f"solve.{key}", n_frames, path)
+    if solve["C"] != "auto":
+        _vector(solve["C"], "solve.C", config["init"]["q"], path)
+    _number(config, "export.precision", path, integer=True, minimum=1)
+
+
+def _schedule(value, dotted: str, n_frames: int, path: str | None) -> None:
+    if isinstance(value, list):
+        vals = _vector(value, dotted, n_frames, path)
+        if any(v < 0 for v in vals):
+            raise InputError(f"config key '{dotted}' values must be >= 0", path)
+        return
+    if not isinstance(value, dict) or value.get("schedule") not in SCHEDULES:
+        raise InputError(
+            f"config key '{dotted}' must be a list of {n_frames} numbers or a schedule "
+            f"{{schedule: {'|'.join(SCHEDULES)}, ...}}",
+            path,
+        )
+    params = SCHEDULES[value["schedule"]]
+    extra = set(value) - {"schedule", *params}
+    if extra:
+        raise InputError(f"unknown config key '{dotted}.{sorted(extra)[0]}'", path)
+    for p in params:
+        v = value.get(p)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+            raise InputError(f"config key '{dotted}.{p}' must be a number >= 0, got {v!r}", path)
+
+
+def with_frames(config: dict, frames: int | None) -> dict:
+    """The config with solve.frames (N') overridden from the command line, revalidated."""
+    if frames is None:
+        return config
+    config = copy.deepcopy(config)
+    if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
+        raise InputError(f"--frames must be an integer >= 1 (N' transition frames), got {frames!r}")
+    config["solve"]["frames"] = frames
+    validate(config, "--frames")
+    return config
+
+
+def stage_config(config: dict, stage: str) -> dict:
+    """The part of the config a stage reads: {section: {...}}."""
+    return {section: config[section] for section in STAGE_SECTIONS[stage]}
+
+
+def canonical_json(obj) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"))
+
+
+def config_sha256(obj) -> str:
+    return hashlib.sha256(canonical_json(obj).encode()).hexdigest()

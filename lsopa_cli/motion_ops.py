@@ -1,0 +1,97 @@
+"""Operations on motions as arrays: resampling in time, heading, rigid re-placement, T-pose test.
+
+All functions are pure: arrays in, arrays out. The vertical axis is +Y (see skeleton.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+
+def sample(rotations: np.ndarray, root_positions: np.ndarray, fps: float, times: np.ndarray):
+    """Local rotations [M, J, 3, 3] and root positions [M, 3] at `times` (seconds from frame 0).
+
+    Rotations are slerped per joint, the root position interpolated linearly. Times must lie in
+    [0, (F-1)/fps]; a time on a frame returns that frame exactly.
+    """
+    n_frames, n_joints = rotations.shape[:2]
+    src_t = np.arange(n_frames) / fps
+    times = np.clip(np.asarray(times, dtype=float), 0.0, src_t[-1])
+    frame = times * fps
+    on_frame = np.abs(frame - np.round(frame)) < 1e-9
+    out_rot = np.empty((len(times), n_joints, 3, 3))
+    if on_frame.all():
+        idx = np.round(frame).astype(int)
+        return rotations[idx].copy(), root_positions[idx].copy()
+    for j in range(n_joints):
+        out_rot[:, j] = Slerp(src_t, Rotation.from_matrix(rotations[:, j]))(times).as_matrix()
+    idx = np.round(frame[on_frame]).astype(int)
+    out_rot[on_frame] = rotations[idx]
+    out_pos = np.stack([np.interp(times, src_t, root_positions[:, k]) for k in range(3)], axis=1)
+    return out_rot, out_pos
+
+
+def yaw_matrix(angle) -> np.ndarray:
+    """Rotation(s) about +Y by `angle` radians: [..., 3, 3]. Ry(psi) maps +Z to (sin psi, 0, cos psi)."""
+    angle = np.asarray(angle, dtype=float)
+    c, s = np.cos(angle), np.sin(angle)
+    m = np.zeros(angle.shape + (3, 3))
+    m[..., 0, 0] = c
+    m[..., 0, 2] = s
+    m[..., 1, 1] = 1.0
+    m[..., 2, 0] = -s
+    m[..., 2, 2] = c
+    return m
+
+
+def heading(root_rotations: np.ndarray) -> np.ndarray:
+    """Heading angle [F] (radians about +Y) of the root's local +Z axis projected on the ground."""
+    forward = root_rotations[..., :, 2]
+    return np.arctan2(forward[..., 0], forward[..., 2])
+
+
+def split_heading(root_rotations: np.ndarray):
+    """(heading [F], tilt [F, 3, 3]) with root = Ry(heading) @ tilt and tilt's own heading 0."""
+    psi = heading(root_rotations)
+    tilt = np.swapaxes(yaw_matrix(psi), -1, -2) @ root_rotations
+    return psi, tilt
+
+
+def replace_rigidly(rotations, root_positions, yaw: float, anchor_from, anchor_to):
+    """Rotate a motion by `yaw` about the vertical through `anchor_from`, then move it on the
+    ground plane so `anchor_from` lands on `anchor_to` (heights are kept)."""
+    turn = yaw_matrix(yaw)
+    rot = rotations.copy()
+    rot[:, 0] = turn @ rotations[:, 0]
+    rel = root_positions - anchor_from
+    pos = rel @ turn.T
+    pos[:, 0] += anchor_to[0]
+    pos[:, 2] += anchor_to[2]
+    pos[:, 1] = root_positions[:, 1]
+    return rot, pos
+
+
+def is_tpose_frame(rotations: np.ndarray, index: int = 0, tol_deg: float = 1e-3,
+                   jump_deg: float = 10.0) -> bool:
+    """Whether frame `index` is an added rest/T-pose frame.
+
+    The cgspeed CMU conversions prepend a frame whose joint rotations are all zero (identity
+    below the root) and which is far from the frame after it. Both must hold: a real first frame
+    is never exactly the rest pose, and a clip that really starts in rest pose moves smoothly.
+    """
+    if rotations.shape[0] < 2:
+        return False
+    below_root = rotations[index, 1:]
+    angle_from_identity = _angles(below_root, np.eye(3))
+    if angle_from_identity.max(initial=0.0) > np.radians(tol_deg):
+        return False
+    jump = _angles(rotations[index + 1, 1:], below_root)
+    return bool(jump.max(initial=0.0) > np.radians(jump_deg))
+
+
+def _angles(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Rotation angles [J] between matrices a[j] and b[j] (b may be broadcast)."""
+    rel = np.swapaxes(b, -1, -2) @ a
+    cos = (np.trace(rel, axis1=-2, axis2=-1) - 1.0) / 2.0
+    return np.arccos(np.clip(cos, -1.0, 1.0))

@@ -1,0 +1,116 @@
+"""The stages as file-to-file steps (what each subcommand runs), and `blend`, which chains them.
+
+Each step reads its input artifact(s), runs the stage's pure function and writes its artifact
+atomically with its config section and its inputs' hashes. `blend` runs exactly these steps
+through artifacts on disk, so it gives the same bytes as running the stages by hand.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+from pathlib import Path
+
+from .artifacts import read_artifact, write_artifact
+from .config import stage_config
+from .errors import InputError
+from .fileio import sha256_file
+from .formats.bvh import write_bvh
+from .stages.export import export
+from .stages.fit import fit
+from .stages.ingest import ingest
+from .stages.init import init
+from .stages.refit import refit
+from .stages.solve import solve
+
+
+def _say(message: str) -> None:
+    print(message, file=sys.stderr)
+
+
+def progress_printer(stage: str, every: int = 25):
+    """A fit progress callback printing every `every` iterations to stderr."""
+    def report(iteration: int, objective: float) -> None:
+        if iteration % every == 0:
+            _say(f"{stage}: iteration {iteration:4d}  objective {objective:.6g}")
+    return report
+
+
+def _inputs(*paths) -> list[tuple[str, str]]:
+    return [(str(p), sha256_file(p)) for p in paths]
+
+
+def _check_output(out, *inputs) -> None:
+    for p in inputs:
+        if Path(out).resolve() == Path(p).resolve():
+            raise InputError("output would overwrite an input", str(out))
+
+
+def run_ingest(clip, out, config, asf=None, fps=None, frames=None, keep_tpose=None) -> None:
+    _check_output(out, clip, *([asf] if asf else []))
+    groups, inputs = ingest(str(clip), config, asf=asf, fps=fps, frames=frames, keep_tpose=keep_tpose)
+    write_artifact(out, "ingest", groups, stage_config(config, "ingest"), inputs)
+
+
+def run_init(clip_a, clip_b, out, config) -> None:
+    _check_output(out, clip_a, clip_b)
+    a = read_artifact(clip_a, "ingest", "init")
+    b = read_artifact(clip_b, "ingest", "init")
+    write_artifact(out, "init", init(a, b, config), stage_config(config, "init"), _inputs(clip_a, clip_b))
+
+
+def run_fit(init_file, out, config, quiet=False) -> None:
+    _check_output(out, init_file)
+    art = read_artifact(init_file, "init", "fit")
+    groups = fit(art, config, progress=None if quiet else progress_printer("fit"))
+    model = groups["model"]
+    if not quiet:
+        _say(f"fit: stopped after {model['n_iter']} iterations ({model['stop_reason']}), "
+             f"objective {model['objective']:.6g}")
+    write_artifact(out, "fit", groups, stage_config(config, "fit"), _inputs(init_file))
+
+
+def run_solve(model_file, out, config) -> None:
+    _check_output(out, model_file)
+    art = read_artifact(model_file, "fit", "solve")
+    write_artifact(out, "solve", solve(art, config), stage_config(config, "solve"), _inputs(model_file))
+
+
+def run_refit(transition_file, out, config, quiet=False) -> None:
+    _check_output(out, transition_file)
+    art = read_artifact(transition_file, "solve", "refit")
+    groups = refit(art, config, progress=None if quiet else progress_printer("refit"))
+    if not quiet:
+        m = groups["refit"]
+        _say(f"refit: stopped after {m['n_iter']} iterations ({m['stop_reason']}), objective {m['objective']:.6g}")
+    write_artifact(out, "refit", groups, stage_config(config, "refit"), _inputs(transition_file))
+
+
+def run_export(refit_file, out, config, transition_only=False) -> dict:
+    _check_output(out, refit_file)
+    art = read_artifact(refit_file, "refit", "export")
+    skeleton, values, fps, counts = export(art, transition_only=transition_only)
+    write_bvh(out, skeleton, values, fps, precision=int(config["export"]["precision"]))
+    return counts
+
+
+def blend(clip_a, clip_b, out, config, keep_artifacts=None, asf_a=None, asf_b=None,
+          fps_a=None, fps_b=None, keep_tpose=None, quiet=False) -> dict:
+    """Run ingest -> init -> fit -> solve -> refit -> export; returns the frame counts."""
+    _check_output(out, clip_a, clip_b)
+    if keep_artifacts is not None:
+        Path(keep_artifacts).mkdir(parents=True, exist_ok=True)
+        return _blend_in(Path(keep_artifacts), clip_a, clip_b, out, config, asf_a, asf_b, fps_a, fps_b,
+                         keep_tpose, quiet)
+    with tempfile.TemporaryDirectory(prefix="lsopa-") as tmp:
+        return _blend_in(Path(tmp), clip_a, clip_b, out, config, asf_a, asf_b, fps_a, fps_b, keep_tpose, quiet)
+
+
+def _blend_in(d: Path, clip_a, clip_b, out, config, asf_a, asf_b, fps_a, fps_b, keep_tpose, quiet) -> dict:
+    run_ingest(clip_a, d / "a.h5", config, asf=asf_a, fps=fps_a, keep_tpose=keep_tpose)
+    run_ingest(clip_b, d / "b.h5", config, asf=asf_b, fps=fps_b, keep_tpose=keep_tpose)
+    run_init(d / "a.h5", d / "b.h5", d / "init.h5", config)
+    run_fit(d / "init.h5", d / "model.h5", config, quiet=quiet)
+    run_solve(d / "model.h5", d / "transition.h5", config)
+    run_refit(d / "transition.h5", d / "refit.h5", config, quiet=quiet)
+    return run_export(d / "refit.h5", out, config)

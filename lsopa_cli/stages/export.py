@@ -1,0 +1,91 @@
+"""Stage 6, export: A as it came in, the decoded transition, then B re-placed -> BVH channel rows.
+
+How the transition is made into frames at A's frame rate (METHOD.md section 5):
+
+1. The latent path [a, x'_1..x'_N', b] of the refitted model (model frames 0..N'+1) is
+   interpolated in time with a cubic spline and decoded by the refitted pose map at every output
+   frame between A's last frame (s = 0) and B's first (s = 1).
+2. The decoded features are corrected by (1 - s) dA + s dB, where dA, dB are what the GP mean
+   misses of A's last and B's first real frame: the GP smooths its training data, so without
+   this the first transition frame would jump away from A (and the last from B).
+3. The root is integrated from A's last frame (planar velocity and yaw rate, trapezoidal).
+4. B is rotated about the vertical and moved on the ground plane so that its first frame lands
+   where the integrated root arrives one frame after the transition ends ("free" placement), or
+   B stays put and the integration residual is spread over the transition ("fixed" placement,
+   for gap filling where B's position is ground truth).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..features import FeatureSpec, integrate_root, local_rotations, unstandardise
+from ..formats.bvh import channels_from_motion
+from ..motion_ops import heading, replace_rigidly, sample
+from ..skeleton import Motion
+from .fit import pose_map
+from .ingest import motion_from_group
+
+
+def transition_frame_count(n_transition: int, model_fps: float, fps: float) -> int:
+    """Output frames strictly between A's last and B's first frame: the N'+1 model steps between
+    them last (N'+1)/model_fps seconds."""
+    return max(int(round((n_transition + 1) * fps / model_fps)) - 1, 0)
+
+
+def decode_transition(art, fps: float, start_position, start_heading, b_position=None, b_heading=None):
+    """Local rotations [K+2, J, 3, 3], root positions [K+2, 3] and headings [K+2] from A's last
+    frame (index 0) to B's first (index K+1) at `fps`. With b_position/b_heading given (fixed
+    placement) the root arrives exactly there."""
+    init, refit = art["init"], art["refit"]
+    spec = FeatureSpec.from_group(init["spec"])
+    n_a, n_t = int(refit["n_a"]), int(refit["n_transition"])
+    path = refit["X"][n_a - 1: n_a + n_t + 1]
+    k = transition_frame_count(n_t, float(init["model_fps"]), fps)
+    s = np.arange(k + 2) / (k + 1)
+    latents = CubicSpline(np.arange(n_t + 2), path, axis=0)(s * (n_t + 1))
+    raw = unstandardise(pose_map(refit).mean(latents), spec)
+    miss_a = init["raw"][n_a - 1] - raw[0]
+    miss_b = init["raw"][n_a] - raw[-1]
+    raw += (1 - s)[:, None] * miss_a + s[:, None] * miss_b
+    pos, psi = integrate_root(raw, 1.0 / fps, np.asarray(start_position, float), float(start_heading))
+    if b_position is not None:
+        # Fixed placement: spread what the integration misses of B's real root over the frames.
+        miss_pos = np.asarray(b_position, float) - pos[-1]
+        miss_pos[1] = 0.0
+        pos += s[:, None] * miss_pos
+        miss_psi = np.angle(np.exp(1j * (b_heading - psi[-1])))
+        psi = psi + s * miss_psi
+    return local_rotations(raw, spec.reference, psi), pos, psi
+
+
+def export(art, b_placement: str = "free", transition_only: bool = False):
+    """(skeleton, channel rows [F, C], fps, frame counts {a, transition, b}) for the output BVH."""
+    a = motion_from_group(art["clip_a"])
+    b = motion_from_group(art["clip_b"])
+    fps = a.fps
+    a_values = a.channel_values if a.channel_values is not None else channels_from_motion(
+        a.skeleton, a.rotations, a.root_positions)
+
+    b_rot, b_pos = b.rotations, b.root_positions * (b.skeleton.unit_cm / a.skeleton.unit_cm)
+    if abs(b.fps - fps) > 1e-9:
+        times = np.arange(0.0, (b.n_frames - 1) / b.fps + 1e-9, 1.0 / fps)
+        b_rot, b_pos = sample(b_rot, b_pos, b.fps, times)
+    b_psi0 = float(heading(b_rot[0, 0]))
+
+    fixed = b_placement == "fixed"
+    rots, pos, psi = decode_transition(
+        art, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
+        b_position=b_pos[0] if fixed else None, b_heading=b_psi0 if fixed else None)
+    if not fixed:
+        b_rot, b_pos = replace_rigidly(b_rot, b_pos, psi[-1] - b_psi0, b_pos[0], pos[-1])
+
+    trans = Motion(a.skeleton, rots[1:-1], pos[1:-1], fps)
+    t_values = channels_from_motion(a.skeleton, trans.rotations, trans.root_positions, previous=a_values[-1])
+    counts = {"a": a.n_frames, "transition": trans.n_frames, "b": len(b_rot)}
+    if transition_only:
+        return a.skeleton, t_values, fps, {"a": 0, "transition": trans.n_frames, "b": 0}
+    previous = t_values[-1] if len(t_values) else a_values[-1]
+    b_values = channels_from_motion(a.skeleton, b_rot, b_pos, previous=previous)
+    return a.skeleton, np.concatenate([a_values, t_values, b_values]), fps, counts

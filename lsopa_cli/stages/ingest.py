@@ -1,0 +1,121 @@
+"""Stage 1, ingest: a BVH or CMU ASF/AMC clip -> a clip artifact (skeleton + per-frame arrays)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..fileio import sha256_file
+from ..formats import asfamc, bvh
+from ..motion_ops import is_tpose_frame
+from ..skeleton import Motion, Skeleton
+
+AMC_DEFAULT_FPS = 120.0  # an AMC has no frame rate; CMU is 120 fps except the trials listed at 60
+
+
+def parse_frame_range(text: str | None) -> tuple[int | None, int | None]:
+    """'START:END' (0-based, END exclusive, either may be empty) -> (start, end)."""
+    if text is None:
+        return None, None
+    parts = text.split(":")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        start, end = (int(p) if p.strip() else None for p in parts)
+    except ValueError:
+        raise InputError(f"--frames must be START:END (frame numbers, e.g. 0:240), got {text!r}") from None
+    if (start is not None and start < 0) or (end is not None and end < 0):
+        raise InputError(f"--frames values must be >= 0, got {text!r}")
+    return start, end
+
+
+def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tuple[Motion, dict]:
+    """Read a clip file into a Motion, and provenance facts about it."""
+    if not Path(path).is_file():
+        raise InputError("no such file", path)
+    suffix = Path(path).suffix.lower()
+    if fps is not None and not (np.isfinite(fps) and fps > 0):
+        raise InputError(f"--fps must be a positive number, got {fps}")
+    if suffix == ".bvh":
+        if asf is not None:
+            raise InputError("--asf applies to .amc clips only", path)
+        motion = bvh.read_bvh(path, fps=fps)
+        info = {"source_format": "bvh"}
+    elif suffix == ".amc":
+        asf_path = str(asf) if asf is not None else str(asfamc.default_asf_path(path))
+        motion = asfamc.load_asfamc(path, asf, fps=fps if fps is not None else AMC_DEFAULT_FPS)
+        info = {"source_format": "asf/amc", "asf_path": asf_path, "asf_sha256": sha256_file(asf_path)}
+    else:
+        raise InputError(f"unknown clip type '{suffix}' (expected .bvh, or .amc with its .asf)", path)
+    info.update(source_path=str(path), source_sha256=sha256_file(path))
+    return motion, info
+
+
+def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = None,
+           frames: str | None = None, keep_tpose: bool | None = None, warn=None) -> tuple[dict, list]:
+    """The clip artifact's groups and its inputs [(path, sha256)]."""
+    warn = warn or (lambda msg: print(f"warning: {msg}", file=sys.stderr))
+    motion, info = read_clip(path, asf, fps)
+    keep = config["ingest"]["keep_tpose"] if keep_tpose is None else keep_tpose
+    start, end = parse_frame_range(frames)
+    first = 0
+    tpose = is_tpose_frame(motion.rotations)
+    if tpose and not keep and (start is None or start == 0):
+        warn(f"{path}: frame 0 is an added T-pose (all joint rotations zero); left out "
+             f"(keep it with --keep-tpose or ingest.keep_tpose: true)")
+        first = 1
+    start = first if start is None else max(start, first)
+    end = motion.n_frames if end is None else end
+    if end > motion.n_frames or start >= end:
+        raise InputError(f"--frames {frames} is outside the clip's {motion.n_frames} frames", path)
+    motion = _slice(motion, start, end)
+    group = clip_group(motion)
+    group.update(info, first_frame=start, tpose_dropped=bool(first == 1 and start == 1))
+    inputs = [(info["source_path"], info["source_sha256"])]
+    if "asf_path" in info:
+        inputs.append((info["asf_path"], info["asf_sha256"]))
+    return {"clip": group}, inputs
+
+
+def _slice(motion: Motion, start: int, end: int) -> Motion:
+    values = None if motion.channel_values is None else motion.channel_values[start:end]
+    return Motion(motion.skeleton, motion.rotations[start:end], motion.root_positions[start:end],
+                  motion.fps, values)
+
+
+def clip_group(motion: Motion) -> dict:
+    sk = motion.skeleton
+    ends = sorted(sk.end_sites)
+    group = {
+        "joint_names": json.dumps(sk.names),
+        "channels": json.dumps([list(c) for c in sk.channels]),
+        "parents": np.asarray(sk.parents, dtype=np.int64),
+        "offsets": np.asarray(sk.offsets, dtype=float),
+        "end_site_joints": np.asarray(ends, dtype=np.int64),
+        "end_site_offsets": np.asarray([sk.end_sites[j] for j in ends], dtype=float).reshape(-1, 3),
+        "unit_cm": float(sk.unit_cm),
+        "fps": float(motion.fps),
+        "rotations": np.ascontiguousarray(motion.rotations, dtype=float),
+        "root_positions": np.asarray(motion.root_positions, dtype=float),
+    }
+    if motion.channel_values is not None:
+        group["channel_values"] = np.asarray(motion.channel_values, dtype=float)
+    return group
+
+
+def motion_from_group(group: dict) -> Motion:
+    ends = group["end_site_joints"]
+    skeleton = Skeleton(
+        names=json.loads(group["joint_names"]),
+        parents=np.asarray(group["parents"]),
+        offsets=np.asarray(group["offsets"]),
+        channels=[tuple(c) for c in json.loads(group["channels"])],
+        end_sites={int(j): group["end_site_offsets"][k] for k, j in enumerate(ends)},
+        unit_cm=float(group["unit_cm"]),
+    )
+    return Motion(skeleton, group["rotations"], group["root_positions"], float(group["fps"]),
+                  group.get("channel_values"))

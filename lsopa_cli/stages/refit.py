@@ -1,0 +1,22 @@
+"""Stage 5, refit (the paper's step 4): GPDM on [Y1; Y'; Y2] as one sequence from [X1; X'; X2]."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .fit import gpdm_options, run_fit
+
+
+def refit(transition_art, config: dict, progress=None) -> dict:
+    model, trans = transition_art["model"], transition_art["transition"]
+    n_a = int(model["starts"][1])
+    Y, X = model["Y"], model["X"]
+    Y_new = np.concatenate([Y[:n_a], trans["features"], Y[n_a:]])
+    X_new = np.concatenate([X[:n_a], trans["latents"], X[n_a:]])
+    options = gpdm_options(config, Y.shape[1], X.shape[1])
+    # Start from the fitted hyperparameters: the new model extends the old one.
+    refit_model = run_fit(Y_new, X_new, [0], model["alpha"], model["beta"], model["w"], options,
+                          int(config["refit"]["max_iter"]), progress)
+    refit_model["n_a"] = n_a
+    refit_model["n_transition"] = int(len(trans["latents"]))
+    return {**transition_art.groups, "refit": refit_model}

@@ -1,0 +1,74 @@
+"""Config: the documented default file is the real default; bad keys, types and lengths fail."""
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from lsopa_cli.config import DEFAULTS, load_config, stage_config, config_sha256, with_frames
+from lsopa_cli.errors import InputError
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_default_yaml_documents_exactly_the_defaults():
+    with open(ROOT / "configs" / "default.yaml") as fh:
+        assert yaml.safe_load(fh) == DEFAULTS
+    assert load_config(ROOT / "configs" / "default.yaml") == DEFAULTS
+
+
+def _write(tmp_path, text):
+    p = tmp_path / "c.yaml"
+    p.write_text(text)
+    return p
+
+
+def test_partial_config_overrides_only_its_keys(tmp_path):
+    cfg = load_config(_write(tmp_path, "fit:\n  lambda: balanced\nsolve:\n  frames: 10\n"))
+    assert cfg["fit"]["lambda"] == "balanced"
+    assert cfg["solve"]["frames"] == 10
+    assert cfg["init"] == DEFAULTS["init"]
+
+
+@pytest.mark.parametrize("text, key", [
+    ("fit:\n  lamda: 1\n", "fit.lamda"),
+    ("bogus: {}\n", "bogus"),
+    ("fit:\n  alpha: [1, 2, 3]\n", "fit.alpha"),
+    ("fit:\n  max_iter: ten\n", "fit.max_iter"),
+    ("solve:\n  frames: 4\n  l: [1, 2, 3]\n", "solve.l"),
+    ("solve:\n  theta: {schedule: wobble}\n", "solve.theta"),
+    ("solve:\n  method: magic\n", "solve.method"),
+    ("solve:\n  frames: 0\n", "solve.frames"),
+    ("init:\n  q: 0\n", "init.q"),
+    ("fit:\n  bounds: {alpha: [10, 1]}\n", "fit.bounds.alpha"),
+    ("solve:\n  C: [1, 0]\n", "solve.C"),
+])
+def test_bad_config_names_the_key(tmp_path, text, key):
+    with pytest.raises(InputError) as err:
+        load_config(_write(tmp_path, text))
+    assert key in str(err.value)
+    assert "c.yaml" in str(err.value)
+
+
+def test_invalid_yaml_gives_the_line(tmp_path):
+    with pytest.raises(InputError) as err:
+        load_config(_write(tmp_path, "fit:\n  lambda: [1,\n  beta: 2\n"))
+    assert "c.yaml:" in str(err.value)
+
+
+def test_frames_override_checks_list_lengths(tmp_path):
+    cfg = load_config(_write(tmp_path, "solve:\n  frames: 3\n  l: [1, 2, 1]\n"))
+    with pytest.raises(InputError, match="solve.l"):
+        with_frames(cfg, 5)
+    with pytest.raises(InputError, match="frames"):
+        with_frames(cfg, 0)
+    assert with_frames(load_config(None), 7)["solve"]["frames"] == 7
+
+
+def test_stage_config_hash_changes_only_with_its_sections():
+    base = load_config(None)
+    edited = load_config(None)
+    edited["solve"]["frames"] = 20
+    assert config_sha256(stage_config(base, "fit")) == config_sha256(stage_config(edited, "fit"))
+    assert config_sha256(stage_config(base, "solve")) != config_sha256(stage_config(edited, "solve"))
+    assert set(stage_config(base, "refit")) == {"fit", "refit"}

@@ -1,0 +1,101 @@
+"""Pose features: continuous, exact round trip to rotations, root rebuilt by integration."""
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from lsopa_cli.features import (fit_spec, integrate_root, local_rotations, raw_features,
+                                reference_rotations, standardise, unstandardise)
+from lsopa_cli.motion_ops import heading, is_tpose_frame, replace_rigidly, sample, split_heading, yaw_matrix
+
+
+def _walk(n=90, fps=30.0, joints=5, seed=0):
+    """A synthetic clip: the root walks a curve while turning, joints swing smoothly."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / fps
+    psi = 0.8 * t + 0.3                       # turning left steadily
+    speed = 1.3
+    vel = speed * np.stack([np.sin(psi), np.zeros(n), np.cos(psi)], axis=1)
+    pos = np.cumsum(vel, axis=0) / fps + [0, 0.9, 0]
+    pos[:, 1] += 0.02 * np.sin(2 * np.pi * t)
+    rots = np.empty((n, joints, 3, 3))
+    rots[:, 0] = yaw_matrix(psi) @ Rotation.from_euler("x", 5 * np.sin(4 * t)[:, None], degrees=True).as_matrix()
+    axes = rng.normal(size=(joints, 3))
+    for j in range(1, joints):
+        rots[:, j] = Rotation.from_rotvec(np.outer(0.6 * np.sin(3 * t + j), axes[j] / np.linalg.norm(axes[j]))).as_matrix()
+    return rots, pos, psi, fps
+
+
+def test_heading_split_recomposes():
+    rots, _, psi, _ = _walk()
+    h, tilt = split_heading(rots[:, 0])
+    np.testing.assert_allclose(yaw_matrix(h) @ tilt, rots[:, 0], atol=1e-12)
+    np.testing.assert_allclose(np.unwrap(h), psi, atol=1e-9)
+    np.testing.assert_allclose(heading(tilt), 0.0, atol=1e-12)
+
+
+def test_features_round_trip_rotations_and_root():
+    rots, pos, psi, fps = _walk()
+    ref = reference_rotations([rots])
+    raw = raw_features(rots, pos, fps, ref)
+    spec = fit_spec(raw, ref)
+    back = unstandardise(standardise(raw, spec), spec)
+    np.testing.assert_allclose(back, raw, atol=1e-10)
+    out = local_rotations(back, ref, psi)
+    np.testing.assert_allclose(out, rots, atol=1e-10)
+    # Integrating the velocity features rebuilds the trajectory (trapezoid on a smooth curve).
+    rebuilt, rebuilt_psi = integrate_root(back, 1 / fps, pos[0], psi[0])
+    np.testing.assert_allclose(rebuilt_psi, psi, atol=2e-3)
+    assert np.abs(rebuilt - pos).max() < 0.02 * np.linalg.norm(pos[-1] - pos[0])
+
+
+def test_constant_columns_are_dropped_and_restored():
+    rots, pos, _, fps = _walk()
+    rots[:, 2] = np.eye(3)                    # a joint without degrees of freedom
+    ref = reference_rotations([rots])
+    raw = raw_features(rots, pos, fps, ref)
+    spec = fit_spec(raw, ref)
+    assert not spec.keep[4 + 3 * 2: 4 + 3 * 3].any()     # joint 2's three columns
+    assert spec.keep[4 + 3 * 1: 4 + 3 * 2].all()
+    y = standardise(raw, spec)
+    np.testing.assert_allclose(y.mean(0), 0, atol=1e-10)
+    np.testing.assert_allclose(y.std(0), 1, atol=1e-10)
+    np.testing.assert_allclose(unstandardise(y, spec), raw, atol=1e-10)
+
+
+def test_features_are_continuous_through_a_full_turn():
+    """Heading goes round more than 360 degrees: no feature may jump."""
+    rots, pos, _, fps = _walk(n=300)
+    raw = raw_features(rots, pos, fps, reference_rotations([rots]))
+    steps = np.abs(np.diff(raw, axis=0)).max(axis=0)
+    assert steps.max() < 0.5
+
+
+def test_sample_hits_frames_exactly_and_slerps_between():
+    rots, pos, _, fps = _walk(n=10)
+    r, p = sample(rots, pos, fps, np.array([0.0, 3 / fps]))
+    np.testing.assert_array_equal(r[1], rots[3])
+    r, p = sample(rots, pos, fps, np.array([2.5 / fps]))
+    np.testing.assert_allclose(p[0], (pos[2] + pos[3]) / 2)
+    mid = Rotation.from_matrix(rots[2, 1]) * Rotation.from_rotvec(
+        0.5 * (Rotation.from_matrix(rots[2, 1]).inv() * Rotation.from_matrix(rots[3, 1])).as_rotvec())
+    np.testing.assert_allclose(r[0, 1], mid.as_matrix(), atol=1e-10)
+
+
+def test_replace_rigidly_turns_and_moves_on_the_ground():
+    rots, pos, psi, _ = _walk(n=20)
+    r, p = replace_rigidly(rots, pos, np.pi / 2, pos[0], np.array([5.0, 99.0, -2.0]))
+    np.testing.assert_allclose(p[0], [5.0, pos[0, 1], -2.0])
+    np.testing.assert_allclose(p[:, 1], pos[:, 1])
+    np.testing.assert_allclose(np.unwrap(heading(r[:, 0])), np.unwrap(psi) + np.pi / 2, atol=1e-9)
+    # Distances travelled are unchanged.
+    np.testing.assert_allclose(np.linalg.norm(np.diff(p, axis=0), axis=1),
+                               np.linalg.norm(np.diff(pos, axis=0), axis=1))
+
+
+def test_tpose_detector():
+    rots, _, _, _ = _walk(n=10)
+    assert not is_tpose_frame(rots)
+    with_tpose = np.concatenate([np.tile(np.eye(3), (1, rots.shape[1], 1, 1)), rots])
+    assert is_tpose_frame(with_tpose)
+    still = np.tile(np.eye(3), (10, rots.shape[1], 1, 1))   # a clip that really starts at rest
+    assert not is_tpose_frame(still)
