@@ -72,26 +72,23 @@ def replace_rigidly(rotations, root_positions, yaw: float, anchor_from, anchor_t
     return rot, pos
 
 
-def is_tpose_frame(rotations: np.ndarray, index: int = 0, tol_deg: float = 1e-3,
-                   jump_deg: float = 10.0) -> bool:
-    """Whether frame `index` is an added rest/T-pose frame.
+def leading_setup_frames(positions_cm: np.ndarray, max_frames: int = 10) -> int:
+    """How many leading frames are an added T-pose (and the ease-in after it), from global joint
+    positions [F, J, 3] in cm.
 
-    The cgspeed CMU conversions prepend a frame whose joint rotations are all zero (identity
-    below the root) and which is far from the frame after it. Both must hold: a real first frame
-    is never exactly the rest pose, and a clip that really starts in rest pose moves smoothly.
+    The cgspeed CMU conversions prepend a rest/T-pose frame (MotionBuilder and DAZ styles); the
+    DAZ ones then ease in over about three frames. Measured on the real files: the first step
+    moves the joints (relative to the root) 21-83 cm against a median step of 0.3-0.8 cm; the
+    ease-in steps are 8-14 cm. A step counts as set-up when it is over 5 cm and over ten times
+    the clip's median step: no real motion moves every joint 6 m/s relative to the hips.
     """
-    if rotations.shape[0] < 2:
-        return False
-    below_root = rotations[index, 1:]
-    angle_from_identity = _angles(below_root, np.eye(3))
-    if angle_from_identity.max(initial=0.0) > np.radians(tol_deg):
-        return False
-    jump = _angles(rotations[index + 1, 1:], below_root)
-    return bool(jump.max(initial=0.0) > np.radians(jump_deg))
-
-
-def _angles(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Rotation angles [J] between matrices a[j] and b[j] (b may be broadcast)."""
-    rel = np.swapaxes(b, -1, -2) @ a
-    cos = (np.trace(rel, axis1=-2, axis2=-1) - 1.0) / 2.0
-    return np.arccos(np.clip(cos, -1.0, 1.0))
+    if positions_cm.shape[0] < 3:
+        return 0
+    rel = positions_cm - positions_cm[:, :1]
+    steps = np.linalg.norm(np.diff(rel, axis=0), axis=2).mean(axis=1)     # [F-1]
+    typical = np.median(steps[: min(len(steps), 240)])
+    threshold = max(5.0, 10.0 * typical)
+    n = 0
+    while n < min(max_frames, len(steps) - 1) and steps[n] > threshold:
+        n += 1
+    return n

@@ -5,7 +5,7 @@ from scipy.spatial.transform import Rotation
 
 from lsopa_cli.features import (fit_spec, integrate_root, local_rotations, raw_features,
                                 reference_rotations, standardise, unstandardise)
-from lsopa_cli.motion_ops import heading, is_tpose_frame, replace_rigidly, sample, split_heading, yaw_matrix
+from lsopa_cli.motion_ops import heading, leading_setup_frames, replace_rigidly, sample, split_heading, yaw_matrix
 
 
 def _walk(n=90, fps=30.0, joints=5, seed=0):
@@ -92,10 +92,17 @@ def test_replace_rigidly_turns_and_moves_on_the_ground():
                                np.linalg.norm(np.diff(pos, axis=0), axis=1))
 
 
-def test_tpose_detector():
-    rots, _, _, _ = _walk(n=10)
-    assert not is_tpose_frame(rots)
-    with_tpose = np.concatenate([np.tile(np.eye(3), (1, rots.shape[1], 1, 1)), rots])
-    assert is_tpose_frame(with_tpose)
-    still = np.tile(np.eye(3), (10, rots.shape[1], 1, 1))   # a clip that really starts at rest
-    assert not is_tpose_frame(still)
+def test_setup_frame_detector():
+    rng = np.random.default_rng(1)
+    n, joints = 200, 6
+    t = np.arange(n) / 120
+    pos = np.cumsum(rng.normal(scale=0.3, size=(n, joints, 3)), axis=0) * 0.1 + np.sin(t)[:, None, None]
+    assert leading_setup_frames(pos) == 0
+    tpose = pos.copy()
+    tpose[0] += rng.normal(scale=40.0, size=(joints, 3))     # a frame far from the motion
+    tpose[0, 0] = pos[0, 0]
+    assert leading_setup_frames(tpose) == 1
+    eased = tpose.copy()
+    eased[1] = pos[2] + 12.0 * np.arange(joints)[:, None] / joints   # one more odd frame
+    eased[1, 0] = pos[1, 0]
+    assert leading_setup_frames(eased) == 2

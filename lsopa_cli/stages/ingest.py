@@ -11,8 +11,8 @@ import numpy as np
 from ..errors import InputError
 from ..fileio import sha256_file
 from ..formats import asfamc, bvh
-from ..motion_ops import is_tpose_frame
-from ..skeleton import Motion, Skeleton
+from ..motion_ops import leading_setup_frames
+from ..skeleton import Motion, Skeleton, joint_positions
 
 AMC_DEFAULT_FPS = 120.0  # an AMC has no frame rate; CMU is 120 fps except the trials listed at 60
 
@@ -63,18 +63,18 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     keep = config["ingest"]["keep_tpose"] if keep_tpose is None else keep_tpose
     start, end = parse_frame_range(frames)
     first = 0
-    tpose = is_tpose_frame(motion.rotations)
-    if tpose and not keep and (start is None or start == 0):
-        warn(f"{path}: frame 0 is an added T-pose (all joint rotations zero); left out "
-             f"(keep it with --keep-tpose or ingest.keep_tpose: true)")
-        first = 1
+    setup = leading_setup_frames(joint_positions(motion) * motion.skeleton.unit_cm)
+    if setup and not keep and (start is None or start == 0):
+        warn(f"{path}: the first {setup} frame(s) are an added T-pose (and its ease-in), not motion; "
+             f"left out (keep them with --keep-tpose or ingest.keep_tpose: true)")
+        first = setup
     start = first if start is None else max(start, first)
     end = motion.n_frames if end is None else end
     if end > motion.n_frames or start >= end:
         raise InputError(f"--frames {frames} is outside the clip's {motion.n_frames} frames", path)
     motion = _slice(motion, start, end)
     group = clip_group(motion)
-    group.update(info, first_frame=start, tpose_dropped=bool(first == 1 and start == 1))
+    group.update(info, first_frame=start, setup_frames_dropped=first)
     inputs = [(info["source_path"], info["source_sha256"])]
     if "asf_path" in info:
         inputs.append((info["asf_path"], info["asf_sha256"]))

@@ -1,0 +1,417 @@
+"""BVH reader and writer <-> :class:`Skeleton` / :class:`Motion`.
+
+Reading: the file is validated line by line first (bvhio hangs on a truncated file and cuts names
+with spaces silently), bvhio's ``readAsBvh`` then parses the hierarchy, and the numbers (OFFSETs
+and MOTION channel values) come from our own float64 parse, since bvhio keeps float32.
+Rotation channels compose as intrinsic rotations in the listed order (scipy UPPERCASE, degrees);
+position channels are allowed on the root only and replace its OFFSET.
+
+Writing is our own (bvhio's writer re-derives Euler angles and jumps branches): deterministic
+text, values printed with ``precision`` decimals, trailing zeros stripped, no ``-0``.
+"""
+
+from __future__ import annotations
+
+import re
+import tempfile
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+with warnings.catch_warnings():   # bvhio's own 'import glm' deprecation notice is not ours to fix
+    warnings.simplefilter("ignore", PendingDeprecationWarning)
+    import bvhio
+
+from ..errors import InputError
+from ..fileio import atomic_write
+from ..skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Motion, Skeleton, global_transforms
+
+CHANNEL_NAMES = POSITION_CHANNELS + ROTATION_CHANNELS
+_FRAMES = re.compile(r"Frames:\s*(\S+)")
+_FRAME_TIME = re.compile(r"Frame\s+Time:\s*(\S+)")
+
+
+@dataclass
+class _Header:
+    """What the line-by-line validation found: the joints (file order) and the MOTION header."""
+    names: list[str]
+    parents: list[int]
+    offsets: list[np.ndarray]          # [3] each, float64
+    channels: list[tuple[str, ...]]
+    end_sites: dict[int, np.ndarray]
+    n_frames: int
+    frame_time: float
+    motion_line: int                   # 0-based index of the MOTION line
+    motion_start: int                  # 0-based index of the first line after "Frame Time"
+    canonical: bool                    # header spelled the way bvhio demands ("Frames: n", ...)
+
+
+class _Lines:
+    """Cursor over the non-empty lines of a file, reporting 1-based line numbers in errors."""
+
+    def __init__(self, lines: list[str], path: str):
+        self.lines, self.path, self.i, self.line = lines, path, 0, 0
+
+    def next(self, expected: str) -> list[str]:
+        while self.i < len(self.lines):
+            self.i += 1
+            tokens = self.lines[self.i - 1].split()
+            if tokens:
+                self.line = self.i
+                return tokens
+        raise InputError(f"unexpected end of file: expected {expected}", self.path, self.i or None)
+
+    def fail(self, message: str):
+        raise InputError(message, self.path, self.line)
+
+
+def _number(token: str, what: str, cur: _Lines) -> float:
+    try:
+        value = float(token)
+    except ValueError:
+        cur.fail(f"expected a number for {what}, got {token!r}")
+    if not np.isfinite(value):
+        cur.fail(f"non-finite value {token!r} for {what}")
+    return value
+
+
+def _offset(cur: _Lines, whose: str) -> np.ndarray:
+    tok = cur.next(f"OFFSET of {whose}")
+    if tok[0] != "OFFSET" or len(tok) != 4:
+        cur.fail(f"expected 'OFFSET x y z' for {whose}, got {' '.join(tok)!r}")
+    return np.array([_number(t, f"OFFSET of {whose}", cur) for t in tok[1:]])
+
+
+def _channels(cur: _Lines, name: str, is_root: bool) -> tuple[str, ...]:
+    tok = cur.next(f"CHANNELS of joint '{name}'")
+    if tok[0] != "CHANNELS" or len(tok) < 2 or not tok[1].isdigit() or int(tok[1]) != len(tok) - 2:
+        cur.fail(f"expected 'CHANNELS n name1 .. name_n' for joint '{name}', got {' '.join(tok)!r}")
+    channels = tuple(tok[2:])
+    bad = [c for c in channels if c not in CHANNEL_NAMES]
+    if bad or len(set(channels)) != len(channels):
+        cur.fail(f"expected distinct channels from {' '.join(CHANNEL_NAMES)} for joint '{name}', "
+                 f"got {' '.join(channels)!r}")
+    if not is_root and any(c in POSITION_CHANNELS for c in channels):
+        cur.fail(f"unsupported: position channels on non-root joint '{name}'")
+    return channels
+
+
+def _validate(lines: list[str], path: str) -> _Header:
+    """Check the whole file's structure and numbers; raise InputError with the line if wrong."""
+    cur = _Lines(lines, path)
+    if cur.next("HIERARCHY") != ["HIERARCHY"]:
+        cur.fail("expected 'HIERARCHY' as the first line")
+    h = _Header([], [], [], [], {}, 0, 0.0, 0, 0, True)
+    tok = cur.next("ROOT name")
+    stack = []    # open joints (their indices)
+    keyword = "ROOT"
+    while True:
+        if tok[0] in ("ROOT", "JOINT") and tok[0] == keyword:
+            if len(tok) != 2:
+                what = "a name" if len(tok) < 2 else f"a name without spaces, got {' '.join(tok[1:])!r}"
+                cur.fail(f"expected {tok[0]} followed by {what} (names with spaces are not supported)")
+            j = len(h.names)
+            h.names.append(tok[1])
+            h.parents.append(stack[-1] if stack else -1)
+            if cur.next("'{'") != ["{"]:
+                cur.fail(f"expected '{{' alone on the line after {tok[0]} {tok[1]}")
+            h.offsets.append(_offset(cur, f"joint '{tok[1]}'"))
+            h.channels.append(_channels(cur, tok[1], j == 0))
+            stack.append(j)
+        elif tok == ["End", "Site"] and stack:
+            if cur.next("'{'") != ["{"]:
+                cur.fail("expected '{' alone on the line after End Site")
+            h.end_sites[stack[-1]] = _offset(cur, f"End Site of '{h.names[stack[-1]]}'")
+            if cur.next("'}'") != ["}"]:
+                cur.fail("expected '}' closing the End Site")
+        elif tok == ["}"] and stack:
+            stack.pop()
+            if not stack:
+                break
+        elif tok[0] == "MOTION" and stack:
+            cur.fail(f"unbalanced braces: expected '}}' closing joint '{h.names[stack[-1]]}' before MOTION")
+        else:
+            wanted = "ROOT name" if keyword == "ROOT" else "JOINT name, End Site or '}'"
+            cur.fail(f"expected {wanted}, got {' '.join(tok)!r}")
+        keyword = "JOINT"
+        tok = cur.next("JOINT, End Site or '}'" + (" (unbalanced braces)" if stack else ""))
+    tok = cur.next("MOTION")
+    if tok == ["}"]:
+        cur.fail("unbalanced braces: '}' after the root joint was closed")
+    if tok != ["MOTION"]:
+        cur.fail(f"expected 'MOTION' after the hierarchy (only one ROOT is supported), got {' '.join(tok)!r}")
+    h.motion_line = cur.i - 1
+    text = " ".join(cur.next("Frames: n"))
+    m = _FRAMES.fullmatch(text)
+    if not m or not m.group(1).isdigit() or int(m.group(1)) < 1:
+        cur.fail(f"expected 'Frames: n' with n >= 1, got {text!r}")
+    h.n_frames, h.canonical = int(m.group(1)), text.startswith("Frames: ")
+    text = " ".join(cur.next("Frame Time: t"))
+    m = _FRAME_TIME.fullmatch(text)
+    if not m:
+        cur.fail(f"expected 'Frame Time: t', got {text!r}")
+    h.frame_time = _number(m.group(1), "Frame Time", cur)
+    if h.frame_time <= 0:
+        cur.fail(f"expected a positive Frame Time, got {m.group(1)}")
+    h.canonical = h.canonical and text.startswith("Frame Time: ")
+    h.motion_start = cur.i
+    return h
+
+
+def _motion_values(lines: list[str], h: _Header, path: str) -> np.ndarray:
+    """The MOTION block as float64 [F, C]: exactly F non-empty lines of C finite numbers."""
+    n_channels = sum(len(c) for c in h.channels)
+    rows, numbers = [], []
+    for i in range(h.motion_start, len(lines)):
+        tokens = lines[i].split()
+        if tokens:
+            rows.append(i + 1)
+            numbers.append(tokens)
+    if len(rows) != h.n_frames:
+        line = rows[h.n_frames] if len(rows) > h.n_frames else len(lines)
+        raise InputError(f"expected {h.n_frames} motion lines (Frames: {h.n_frames}), found "
+                         f"{len(rows)}", path, line)
+    for line, tokens in zip(rows, numbers):
+        if len(tokens) != n_channels:
+            raise InputError(f"expected {n_channels} channel values, got {len(tokens)}", path, line)
+    try:
+        values = np.array(numbers, dtype=np.float64)
+    except ValueError:
+        for line, tokens in zip(rows, numbers):
+            for t in tokens:
+                try:
+                    float(t)
+                except ValueError:
+                    raise InputError(f"expected a number, got {t!r}", path, line) from None
+        raise
+    bad = np.argwhere(~np.isfinite(values))
+    if bad.size:
+        f, c = bad[0]
+        raise InputError(f"non-finite channel value {numbers[f][c]!r} (column {c + 1})", path, rows[f])
+    return values
+
+
+def _bvhio_layout(path: Path, lines: list[str], h: _Header):
+    """Names, channels and parents of the hierarchy as parsed by bvhio (no keyframes)."""
+    try:
+        if h.canonical:
+            container = bvhio.readAsBvh(str(path), loadKeyFrames=False)
+        else:   # bvhio needs "Frames: n" / "Frame Time: t": hand it a normalised header copy
+            header = lines[:h.motion_line + 1] + [f"Frames: {h.n_frames}", f"Frame Time: {h.frame_time!r}"]
+            with tempfile.TemporaryDirectory() as tmp:
+                copy = Path(tmp) / "header.bvh"
+                copy.write_text("\n".join(header) + "\n", encoding="utf-8")
+                container = bvhio.readAsBvh(str(copy), loadKeyFrames=False)
+    except Exception as e:    # bvhio raises bare SyntaxError/IndexError with file handles in args
+        raise InputError(f"bvhio could not parse the hierarchy: {e.__class__.__name__}: "
+                         f"{e.args[0] if e.args else e}", str(path)) from None
+    layout = container.Root.layout()
+    index = {id(joint): i for joint, i, _ in layout}
+    parents = [-1] * len(layout)
+    for joint, i, _ in layout:
+        for child in joint.Children:
+            parents[index[id(child)]] = i
+    return [j.Name for j, _, _ in layout], [tuple(j.Channels) for j, _, _ in layout], parents
+
+
+def _rest_height(skeleton: Skeleton) -> float:
+    """Vertical extent (file units) of the rest pose, joints and End Sites."""
+    eye = np.tile(np.eye(3), (1, skeleton.n_joints, 1, 1))
+    _, pos = global_transforms(skeleton, eye, skeleton.offsets[:1])
+    ys = list(pos[0, :, 1]) + [pos[0, j, 1] + e[1] for j, e in skeleton.end_sites.items()]
+    return float(max(ys) - min(ys))
+
+
+def guess_unit_cm(skeleton: Skeleton) -> float:
+    """Centimetres per file unit, guessed from the rest skeleton's height (BVH has no unit).
+
+    Measured on the CMU conversions: MotionBuilder 25.7 and 3dsMax 24.3 units (the ASF unit,
+    0.45 inch), DAZ 152.7 units (cm: its root path matches the AMC's in cm). A human is 1-2.2 m,
+    so: height < 3 -> metres, < 45 -> ASF units (2.54/0.45 cm; 45 units = 2.5 m), < 90 -> inches,
+    else cm. Pass ``unit_cm`` explicitly to override.
+    """
+    height = _rest_height(skeleton)
+    if height < 3:
+        return 100.0
+    if height < 45:
+        return 2.54 / 0.45
+    if height < 90:
+        return 2.54
+    return 1.0
+
+
+def read_bvh(path: str | Path, fps: float | None = None, unit_cm: float | None = None) -> Motion:
+    """Read a BVH file: Motion with rotations [F, J, 3, 3], root_positions [F, 3] and the raw
+    channel_values [F, C] (float64). ``fps`` overrides 1/Frame Time; ``unit_cm`` overrides the
+    guess of :func:`guess_unit_cm`."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError as e:
+        raise InputError(f"cannot read BVH file: {e.strerror}", str(path)) from None
+    lines = text.splitlines()
+    h = _validate(lines, str(path))
+    values = _motion_values(lines, h, str(path))
+    names, channels, parents = _bvhio_layout(path, lines, h)
+    if names != h.names or channels != h.channels or parents != h.parents:
+        raise InputError("bvhio read the hierarchy differently from the validation "
+                         "(unusual syntax?)", str(path))
+    skeleton = Skeleton(h.names, np.array(h.parents), np.array(h.offsets), h.channels, h.end_sites)
+    skeleton.unit_cm = guess_unit_cm(skeleton) if unit_cm is None else float(unit_cm)
+    if not skeleton.unit_cm > 0:
+        raise InputError(f"unit_cm must be positive, got {unit_cm}", str(path))
+    if fps is None:
+        fps = 1.0 / h.frame_time
+        # Frame Time is usually a rounded 1/fps (".0083333"): snap to the integer it stands for.
+        if abs(fps - round(fps)) <= 1e-4 * fps:
+            fps = float(round(fps))
+    elif not fps > 0:
+        raise InputError(f"fps must be positive, got {fps}", str(path))
+    rotations, root_positions = motion_from_channels(skeleton, values)
+    return Motion(skeleton, rotations, root_positions, float(fps), channel_values=values)
+
+
+def _columns(skeleton: Skeleton) -> list[int]:
+    """First channel column of each joint in a channel row."""
+    starts, c = [], 0
+    for ch in skeleton.channels:
+        starts.append(c)
+        c += len(ch)
+    return starts + [c]
+
+
+def motion_from_channels(skeleton: Skeleton, values: np.ndarray):
+    """Local rotations [F, J, 3, 3] and root positions [F, 3] from channel values [F, C]."""
+    n_frames = values.shape[0]
+    start = _columns(skeleton)
+    rotations = np.tile(np.eye(3), (n_frames, skeleton.n_joints, 1, 1))
+    by_order: dict[str, list[int]] = {}
+    for j in range(skeleton.n_joints):
+        if skeleton.rotation_order(j):
+            by_order.setdefault(skeleton.rotation_order(j), []).append(j)
+    for order, joints in by_order.items():   # one batched scipy call per rotation order
+        cols = [start[j] + k for j in joints for k, c in enumerate(skeleton.channels[j])
+                if c in ROTATION_CHANNELS]
+        angles = values[:, cols].reshape(n_frames * len(joints), len(order))
+        mats = Rotation.from_euler(order, angles, degrees=True).as_matrix()
+        rotations[:, joints] = mats.reshape(n_frames, len(joints), 3, 3)
+    root_positions = np.tile(skeleton.offsets[0], (n_frames, 1))
+    for k, c in enumerate(skeleton.channels[0]):
+        if c in POSITION_CHANNELS:
+            root_positions[:, POSITION_CHANNELS.index(c)] = values[:, k]
+    return rotations, root_positions
+
+
+def channels_from_motion(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray,
+                         previous: np.ndarray | None = None) -> np.ndarray:
+    """Channel values [F, C] (degrees, file units) for rotations [F, J, 3, 3], root_positions [F, 3].
+
+    Euler angles follow each joint's channel order and are continuous in time: of the two Euler
+    solutions (a, b, c) and (a+180, 180-b, c+180) the one nearer the previous frame is taken, and
+    unwrapped by multiples of 360. ``previous`` [C] is the channel row before the first frame.
+    """
+    n_frames = rotations.shape[0]
+    start = _columns(skeleton)
+    out = np.zeros((n_frames, start[-1]))
+    for k, c in enumerate(skeleton.channels[0]):
+        if c in POSITION_CHANNELS:
+            out[:, k] = root_positions[:, POSITION_CHANNELS.index(c)]
+    joints = [j for j in range(skeleton.n_joints) if skeleton.rotation_order(j)]
+    full = [j for j in joints if len(skeleton.rotation_order(j)) == 3]
+    angles = np.zeros((n_frames, skeleton.n_joints, 3))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)   # gimbal lock: any valid solution is fine
+        for j in joints:
+            order = skeleton.rotation_order(j)
+            # Fewer than 3 channels: decompose with the missing axes appended (exact when the
+            # rotation only turns about the listed axes) and keep the listed angles.
+            order3 = order + "".join(a for a in "XYZ" if a not in order)
+            angles[:, j] = Rotation.from_matrix(rotations[:, j]).as_euler(order3, degrees=True)
+    cols = {j: [start[j] + k for k, c in enumerate(skeleton.channels[j]) if c in ROTATION_CHANNELS]
+            for j in joints}
+    prev = None
+    if previous is not None:
+        prev = np.zeros((skeleton.n_joints, 3))
+        for j in joints:
+            prev[j, :len(cols[j])] = np.asarray(previous, dtype=float)[cols[j]]
+    alt = np.zeros(skeleton.n_joints, bool)
+    alt[full] = True     # the second solution only exists when all three axes are channels
+    shift = np.array([180.0, 180.0, 180.0])
+    for f in range(n_frames):
+        a = angles[f]
+        if prev is None:
+            chosen = a
+        else:
+            b = a.copy()
+            b[alt] = a[alt] * np.array([1.0, -1.0, 1.0]) + shift
+            a = a + 360.0 * np.round((prev - a) / 360.0)
+            b = b + 360.0 * np.round((prev - b) / 360.0)
+            take_b = alt & (np.abs(b - prev).sum(1) < np.abs(a - prev).sum(1))
+            chosen = np.where(take_b[:, None], b, a)
+        angles[f] = chosen
+        prev = chosen
+    for j in joints:
+        out[:, cols[j]] = angles[:, j, :len(cols[j])]
+    return out
+
+
+_TRAILING = re.compile(r"(\.\d*?)0+(?=[ \n])")
+_BARE_POINT = re.compile(r"\.(?=[ \n])")
+_MINUS_ZERO = re.compile(r"(?<![\w.])-0(?=[ \n])")
+
+
+def _fmt(text: str) -> str:
+    """Strip trailing zeros of fixed-point numbers in text ending in ' ' or '\\n', and '-0'."""
+    return _MINUS_ZERO.sub("0", _BARE_POINT.sub("", _TRAILING.sub(r"\1", text)))
+
+
+def write_bvh(path: str | Path, skeleton: Skeleton, channel_values: np.ndarray, fps: float,
+              precision: int = 6) -> None:
+    """Write a BVH file atomically: the skeleton's hierarchy and channel_values [F, C]."""
+    values = np.asarray(channel_values, dtype=np.float64)
+    start = _columns(skeleton)
+    if values.ndim != 2 or values.shape[1] != start[-1] or values.shape[0] < 1:
+        raise ValueError(f"channel_values must be [F>=1, {start[-1]}], got {values.shape}")
+    if not np.all(np.isfinite(values)) or not fps > 0:
+        raise ValueError("channel values must be finite and fps positive")
+    for name in skeleton.names:
+        if not name or any(ch.isspace() for ch in name):
+            raise ValueError(f"joint name {name!r} cannot be written to BVH (empty or has spaces)")
+    num = f"%.{precision}f"
+
+    def vec(v) -> str:
+        return _fmt(" ".join(num % x for x in v) + "\n")
+
+    children = {j: [] for j in range(skeleton.n_joints)}
+    for j, p in enumerate(skeleton.parents):
+        if p >= 0:
+            children[int(p)].append(j)
+    out, order = ["HIERARCHY\n"], []
+
+    def joint(j: int, depth: int) -> None:
+        pad = "\t" * depth
+        order.append(j)
+        out.append(f"{pad}{'ROOT' if depth == 0 else 'JOINT'} {skeleton.names[j]}\n{pad}{{\n")
+        out.append(f"{pad}\tOFFSET " + vec(skeleton.offsets[j]))
+        ch = skeleton.channels[j]
+        out.append(f"{pad}\tCHANNELS {len(ch)}" + "".join(" " + c for c in ch) + "\n")
+        for k in children[j]:
+            joint(k, depth + 1)
+        if j in skeleton.end_sites:
+            site = vec(skeleton.end_sites[j])
+            out.append(f"{pad}\tEnd Site\n{pad}\t{{\n{pad}\t\tOFFSET {site}{pad}\t}}\n")
+        out.append(f"{pad}}}\n")
+
+    joint(int(np.flatnonzero(skeleton.parents < 0)[0]), 0)
+    if len(order) != skeleton.n_joints:
+        raise ValueError("skeleton must have exactly one root")
+    # Nested writing is depth first; permute columns in case the skeleton was in another order.
+    cols = [c for j in order for c in range(start[j], start[j + 1])]
+    out.append(f"MOTION\nFrames: {values.shape[0]}\nFrame Time: {1.0 / fps!r}\n")
+    row = " ".join([num] * values.shape[1]) + "\n"
+    out.append(_fmt("".join(row % tuple(r) for r in values[:, cols].tolist())))
+    with atomic_write(path, "w") as f:
+        f.write("".join(out))
