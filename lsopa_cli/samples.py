@@ -67,7 +67,7 @@ def walk(t: np.ndarray) -> dict[str, np.ndarray]:
     knee_l = 8 + 28 * np.clip(np.sin(ph - 0.9), 0, None) ** 1.5 + 6 * np.clip(-np.sin(ph), 0, None)
     knee_r = 8 + 28 * np.clip(np.sin(ph + np.pi - 0.9), 0, None) ** 1.5 + 6 * np.clip(np.sin(ph), 0, None)
     v = {
-        "root": np.stack([zeros, ROOT_HEIGHT - 0.35 + 0.3 * np.cos(2 * ph), speed * t,
+        "root": np.stack([zeros, ROOT_HEIGHT + 0.6 + 0.3 * np.cos(2 * ph), speed * t,
                           zeros + 2, 4 * np.sin(ph), 2 * np.sin(ph)], axis=1),
         "lfemur": np.stack([hip_l, zeros, zeros - 2], axis=1),
         "rfemur": np.stack([hip_r, zeros, zeros + 2], axis=1),
@@ -106,7 +106,7 @@ def swing(t: np.ndarray) -> dict[str, np.ndarray]:
     waggle = 3 * np.sin(2 * np.pi * t / 0.6) * (1 - _smooth(t, 0.5, 0.9))
     knee = 22 + 6 * back * (1 - down)
     v = {
-        "root": np.stack([zeros, ROOT_HEIGHT - 1.8 + zeros, zeros, zeros + 8, 0.25 * twist, zeros], axis=1),
+        "root": np.stack([zeros, ROOT_HEIGHT + 1.25 + zeros, zeros, zeros + 8, 0.25 * twist, zeros], axis=1),
         "lfemur": np.stack([zeros - 22, -0.1 * twist, zeros - 9], axis=1),
         "rfemur": np.stack([zeros - 22, -0.1 * twist, zeros + 9], axis=1),
         "ltibia": (knee + 8 * down * (1 - follow))[:, None],
