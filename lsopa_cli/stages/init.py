@@ -29,7 +29,7 @@ def init(clip_a, clip_b, config: dict) -> dict:
             f"A and B have different skeletons ({a.skeleton.n_joints} joints, root "
             f"'{a.skeleton.names[0]}' vs {b.skeleton.n_joints} joints, root '{b.skeleton.names[0]}'); "
             "lsopa blends clips of one skeleton topology (no retargeting)",
-            clip_b.path,
+            clip_b["clip"].get("source_path", clip_b.path),
         )
     model_fps = float(cfg["model_fps"])
     windows = []
@@ -43,7 +43,7 @@ def init(clip_a, clip_b, config: dict) -> dict:
                 f"clip {name} is shorter than its context window: {motion.n_frames} frames at "
                 f"{motion.fps:g} fps ({have:.2f} s) but {key} = {context} frames at {model_fps:g} fps "
                 f"needs {needed:.2f} s; lower {key}",
-                art.path,
+                art["clip"].get("source_path", art.path),
             )
         times = window_times(motion.n_frames, motion.fps, context, model_fps, at_end)
         rot, pos = sample(motion.rotations, motion.root_positions, motion.fps, times)

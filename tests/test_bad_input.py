@@ -1,0 +1,107 @@
+"""Every kind of bad input: one clear line naming the file, exit code 2, no traceback, no output."""
+
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from lsopa_cli.cli import main
+
+SAMPLES = Path(__file__).resolve().parents[1] / "data_samples"
+WALK, SWING = SAMPLES / "walk.bvh", SAMPLES / "swing.bvh"
+
+
+def fails_cleanly(tmp_path, *args, expect=()):
+    out = tmp_path / "out.bvh"
+    result = CliRunner().invoke(main, [str(a) for a in args] + ["-o", str(out)])
+    assert result.exit_code == 2, result.output
+    lines = [l for l in result.output.splitlines() if l.strip() and not l.startswith("warning:")]
+    assert len(lines) == 1, result.output
+    assert lines[0].startswith("lsopa: error: ")
+    assert "Traceback" not in result.output
+    for text in expect:
+        assert text in lines[0], lines[0]
+    assert list(tmp_path.glob("out.bvh*")) == []
+    return lines[0]
+
+
+def _bvh_text():
+    return WALK.read_text()
+
+
+def test_malformed_bvh(tmp_path):
+    bad = tmp_path / "bad.bvh"
+    lines = _bvh_text().splitlines()
+    motion = lines.index("MOTION")
+    lines[motion + 5] = lines[motion + 5].replace(" ", " x ", 1)
+    bad.write_text("\n".join(lines) + "\n")
+    fails_cleanly(tmp_path, "blend", bad, SWING, expect=("bad.bvh:", f":{motion + 6}:"))
+
+
+def test_truncated_bvh_does_not_hang(tmp_path):
+    bad = tmp_path / "short.bvh"
+    bad.write_text("\n".join(_bvh_text().splitlines()[:-20]) + "\n")
+    fails_cleanly(tmp_path, "blend", WALK, bad, expect=("short.bvh", "Frames"))
+
+
+@pytest.mark.parametrize("value", ["nan", "inf"])
+def test_non_finite_values(tmp_path, value):
+    bad = tmp_path / "nan.bvh"
+    lines = _bvh_text().splitlines()
+    motion = lines.index("MOTION")
+    fields = lines[motion + 10].split()
+    fields[4] = value
+    lines[motion + 10] = " ".join(fields)
+    bad.write_text("\n".join(lines) + "\n")
+    fails_cleanly(tmp_path, "blend", bad, SWING, expect=("nan.bvh:", f":{motion + 11}:"))
+
+
+def test_malformed_asf_and_amc(tmp_path):
+    asf = (SAMPLES / "walk.asf").read_text()
+    (tmp_path / "walk.asf").write_text(asf.replace("length 7.6", "length seven", 1))
+    (tmp_path / "walk.amc").write_text((SAMPLES / "walk.amc").read_text())
+    fails_cleanly(tmp_path, "blend", tmp_path / "walk.amc", SWING, expect=("walk.asf:",))
+    (tmp_path / "walk.asf").write_text(asf)
+    amc = (SAMPLES / "walk.amc").read_text().splitlines()
+    amc[10] = " ".join(amc[10].split()[:-1])          # a bone line missing a value
+    (tmp_path / "walk.amc").write_text("\n".join(amc) + "\n")
+    fails_cleanly(tmp_path, "blend", tmp_path / "walk.amc", SWING, expect=("walk.amc:11:",))
+
+
+def test_amc_without_its_asf(tmp_path, cmu):
+    fails_cleanly(tmp_path, "blend", cmu / "07" / "07_01.amc", SWING, expect=("07_01.amc", "07.asf", "--asf"))
+
+
+def test_different_skeletons(tmp_path, cmu):
+    fails_cleanly(tmp_path, "blend", cmu / "131" / "131_01.bvh", cmu / "10" / "10_01.bvh",
+                  expect=("different skeletons",))
+
+
+def test_clip_shorter_than_its_context_window(tmp_path):
+    short = tmp_path / "short.bvh"
+    lines = _bvh_text().splitlines()
+    motion = lines.index("MOTION")
+    keep = 40   # 1/3 s at 120 fps; the default context is 60 frames at 30 fps = 2 s
+    lines[motion + 1] = f"Frames: {keep}"
+    short.write_text("\n".join(lines[: motion + 3 + keep]) + "\n")
+    fails_cleanly(tmp_path, "blend", short, SWING, expect=("short.bvh", "context", "init.context_a"))
+
+
+def test_bad_config(tmp_path):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text("solve:\n  frames: 5\n  theta: [10, 20]\n")
+    fails_cleanly(tmp_path, "blend", WALK, SWING, "--config", cfg, expect=("bad.yaml", "solve.theta"))
+
+
+def test_missing_file_and_unknown_type(tmp_path):
+    fails_cleanly(tmp_path, "blend", tmp_path / "nope.bvh", SWING, expect=("nope.bvh", "no such file"))
+    txt = tmp_path / "clip.txt"
+    txt.write_text("hello")
+    fails_cleanly(tmp_path, "blend", txt, SWING, expect=("clip.txt", ".bvh"))
+
+
+def test_crlf_bvh_is_accepted(tmp_path):
+    crlf = tmp_path / "crlf.bvh"
+    crlf.write_bytes(_bvh_text().replace("\n", "\r\n").encode())
+    result = CliRunner().invoke(main, ["ingest", str(crlf), "-o", str(tmp_path / "c.h5")])
+    assert result.exit_code == 0, result.output

@@ -1,0 +1,116 @@
+"""The command line end to end on the shipped samples (click's CliRunner, in process)."""
+
+from pathlib import Path
+
+import bvhio
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from lsopa_cli.cli import main
+from lsopa_cli.formats.bvh import read_bvh
+from lsopa_cli.skeleton import joint_positions
+
+SAMPLES = Path(__file__).resolve().parents[1] / "data_samples"
+WALK, SWING = str(SAMPLES / "walk.bvh"), str(SAMPLES / "swing.bvh")
+
+
+def run(*args):
+    result = CliRunner().invoke(main, [str(a) for a in args])
+    return result
+
+
+@pytest.fixture(scope="module")
+def blended(tmp_path_factory):
+    d = tmp_path_factory.mktemp("blend")
+    result = run("blend", WALK, SWING, "-o", d / "out.bvh", "--keep-artifacts", d / "art", "--quiet")
+    assert result.exit_code == 0, result.output
+    return d
+
+
+def test_blend_frame_count_and_untouched_a(blended):
+    out = read_bvh(blended / "out.bvh")
+    a, b = read_bvh(WALK), read_bvh(SWING)
+    # 15 model frames at 30 fps between A's last and B's first frame -> (15+1)*4 - 1 at 120 fps.
+    assert out.n_frames == a.n_frames + 63 + b.n_frames
+    assert out.fps == a.fps
+    np.testing.assert_allclose(out.channel_values[: a.n_frames], a.channel_values, atol=1e-6)
+
+
+def test_stages_by_hand_give_the_same_bytes_as_blend(blended, tmp_path):
+    d = tmp_path
+    assert run("ingest", WALK, "-o", d / "a.h5").exit_code == 0
+    assert run("ingest", SWING, "-o", d / "b.h5").exit_code == 0
+    assert run("init", d / "a.h5", d / "b.h5", "-o", d / "init.h5").exit_code == 0
+    assert run("fit", d / "init.h5", "-o", d / "model.h5", "--quiet").exit_code == 0
+    assert run("solve", d / "model.h5", "-o", d / "transition.h5").exit_code == 0
+    assert run("refit", d / "transition.h5", "-o", d / "refit.h5", "--quiet").exit_code == 0
+    assert run("export", d / "refit.h5", "-o", d / "out.bvh").exit_code == 0
+    assert (d / "out.bvh").read_bytes() == (blended / "out.bvh").read_bytes()
+    # The artifacts themselves are reproducible too (same inputs and config -> same model).
+    for name in ("model.h5", "refit.h5"):
+        from lsopa_cli.artifacts import read_artifact
+        mine = read_artifact(d / name, ("fit", "refit"), "test")
+        theirs = read_artifact(blended / "art" / name, ("fit", "refit"), "test")
+        np.testing.assert_array_equal(mine["model"]["X"], theirs["model"]["X"])
+
+
+def test_export_reads_back_in_bvhio_with_our_joint_positions(blended):
+    ours = read_bvh(blended / "out.bvh")
+    mine = joint_positions(ours)
+    container = bvhio.readAsBvh(str(blended / "out.bvh"))
+    joints = [j for j, _, _ in container.Root.layout()]
+    assert [j.Name for j in joints] == ours.skeleton.names
+    # bvhio has no batch FK: compose its keyframes (float32 glm) by hand for a few frames.
+    for f in (0, 300, 500, 540, 900):
+        world = {}
+        for j, joint in enumerate(joints):
+            key = joint.Keyframes[f]
+            q = key.Rotation
+            from scipy.spatial.transform import Rotation
+            r = Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix()
+            local_pos = np.array(key.Position) if ours.skeleton.parents[j] < 0 else ours.skeleton.offsets[j]
+            p = ours.skeleton.parents[j]
+            if p < 0:
+                world[j] = (r, local_pos)
+            else:
+                pr, pp = world[p]
+                world[j] = (pr @ r, pp + pr @ local_pos)
+            np.testing.assert_allclose(world[j][1], mine[f, j], atol=1e-3)
+
+
+def test_transition_only_and_inspect(blended, tmp_path):
+    result = run("export", blended / "art" / "refit.h5", "-o", tmp_path / "t.bvh", "--transition-only")
+    assert result.exit_code == 0, result.output
+    assert read_bvh(tmp_path / "t.bvh").n_frames == 63
+    result = run("inspect", blended / "art" / "transition.h5")
+    assert result.exit_code == 0
+    assert "lsopa.transition" in result.output and "latents: float64 [15, 3]" in result.output
+    assert "sha256" in result.output
+
+
+def test_methods_and_frames_options(blended, tmp_path):
+    model = blended / "art" / "model.h5"
+    for method in ("linear", "random"):
+        result = run("solve", model, "-o", tmp_path / f"{method}.h5", "--method", method, "--frames", 8)
+        assert result.exit_code == 0, result.output
+    from lsopa_cli.artifacts import read_artifact
+    lin = read_artifact(tmp_path / "linear.h5", "solve", "t")["transition"]["latents"]
+    rnd = read_artifact(tmp_path / "random.h5", "solve", "t")["transition"]["latents"]
+    assert lin.shape == rnd.shape == (8, 3)
+    assert not np.allclose(lin, rnd)
+
+
+def test_wrong_artifact_kind_is_one_clear_line(blended, tmp_path):
+    result = run("solve", blended / "art" / "init.h5", "-o", tmp_path / "t.h5")
+    assert result.exit_code == 2
+    assert "lsopa.init" in result.output and "lsopa fit" in result.output
+    assert "Traceback" not in result.output
+    assert not (tmp_path / "t.h5").exists()
+
+
+def test_frames_below_one_is_rejected(tmp_path):
+    result = run("blend", WALK, SWING, "-o", tmp_path / "o.bvh", "--frames", 0)
+    assert result.exit_code == 2
+    assert "--frames" in result.output
+    assert not (tmp_path / "o.bvh").exists()
