@@ -50,18 +50,29 @@ def _logdet(c: np.ndarray) -> float:
     return 2.0 * float(np.log(np.diagonal(c)).sum())
 
 
+_POTRI_MIN = 100  # below this size invert via trtri + GEMM (see _chol_inv)
+
+
 def _chol_inv(c: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """K^-1 [n, n] from the factor c of _chol (c is overwritten).
+    """K^-1 [n, n] from the factor c of _chol (c is overwritten); out: C-ordered buffer.
 
     G = dL/dK needs all of K^-1. LAPACK potri forms it from L in n^3/3 multiply-adds, a third
-    of cho_solve(c, I). It fills the lower triangle; the upper is the zero _chol left there, so
-    the full symmetric inverse is c + c^T with the diagonal counted once.
+    of cho_solve(c, I), and fills the lower triangle; the upper is the zero _chol left there, so
+    the full inverse is c + c^T with the diagonal counted once. For small n, L^-1 (trtri) then
+    L^-T L^-1 in one GEMM is twice as fast and avoids OpenBLAS's threaded lauum, which on a
+    loaded 2-core machine stalls for milliseconds even at n = 20.
     """
+    n = c.shape[0]
+    if n < _POTRI_MIN:
+        Li, info = lapack.dtrtri(c, lower=1, overwrite_c=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"trtri failed (info={info})")
+        return matmul(Li.T, Li, out=out)
     inv, info = lapack.dpotri(c, lower=1, overwrite_c=1)
     if info != 0:
         raise np.linalg.LinAlgError(f"potri failed (info={info})")
     full = np.add(inv, inv.T, out=out)
-    full[np.arange(full.shape[0]), np.arange(full.shape[0])] *= 0.5
+    full[np.arange(n), np.arange(n)] *= 0.5
     return full
 
 
@@ -217,6 +228,7 @@ class GPDMObjective:
         return L, np.concatenate([gX.ravel(), alpha * ga, beta * gb, w * gw])
 
 
+# One-off conveniences; they build a GPDMObjective per call, so loops should hold one instead.
 def neg_log_posterior(X, alpha, beta, w, Y, starts, lam: float = 1.0, kappa: float = 1e3) -> float:
     """L(X [N, q], alpha [4], beta [2], w [D]; Y [N, D] centred, starts) as in the module docstring."""
     return GPDMObjective(Y, starts, lam, kappa).value(X, alpha, beta, w)

@@ -16,6 +16,8 @@ def gpdm_options(config: dict, n_features: int, q: int) -> dict:
         "kappa": float(cfg["kappa"]),
         "bounds": {k: tuple(v) for k, v in cfg["bounds"].items()},
         "gtol": float(cfg["gtol"]),
+        # Stop on the projected gradient (or the cap) only, not on a small relative decrease.
+        "ftol": 0.0,
     }
 
 

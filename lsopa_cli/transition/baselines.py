@@ -24,7 +24,7 @@ def linear_path(a, b, n: int) -> np.ndarray:
 
 
 def random_path(a, b, n: int, seed: int | None = 0) -> np.ndarray:
-    """RI (random initialisation): n latents uniform in the axis-aligned box between a and b, [n, q].
+    """RI (random initialisation): n latents [n, q] uniform in the axis-aligned box [a, b].
 
     Drawn with ``numpy.random.default_rng(seed)`` so a run repeats, then sorted by their
     projection on d so the path moves forward from a to b rather than jumping back and forth.

@@ -18,8 +18,8 @@ Two solvers, which must agree:
 * ``"trust-constr"`` — the paper's Byrd-Hribar-Nocedal interior-point method
   (scipy.optimize.minimize(method="trust-constr")) on z = (x - a - t_i d)/r_i (unit-sized
   for every frame), where (19)-(21) read e^T z = 0, (|P z|^2 - 1)/2 = 0 (smooth, ~|Pz| - 1 near
-  the sphere) and the linear c^T z >= cos(theta) — equal to the cos form
-  c^T B' >= cos(theta)|B'| wherever (20) holds. Gradients are analytic (J^T (f - f_prev), with
+  the sphere) and the cos form c^T z >= cos(theta) |P z| (see _cone_constraint for why not
+  the linear c^T z >= cos(theta)). Gradients are analytic (J^T (f - f_prev), with
   J = decode_jacobian or central differences); the objective's Hessian is central differences
   of that gradient, the constraints' exact. It is a local method and the problem is not convex
   (on an arc the objective often has a minimum at each end), so by default it starts from the
@@ -165,7 +165,8 @@ def constraint_residuals(latents, a, b, l, theta, c):
     t = step_fractions(n)
     l = np.broadcast_to(np.asarray(l, dtype=float), (n,))
     theta = np.broadcast_to(np.asarray(theta, dtype=float), (n,))
-    rows = [_frame_residuals(g, latents[i], t[i], l[i] * g.dn / (n + 1), theta[i]) for i in range(n)]
+    rows = [_frame_residuals(g, latents[i], t[i], l[i] * g.dn / (n + 1), theta[i])
+            for i in range(n)]
     return tuple(np.array(col) for col in zip(*rows))
 
 
@@ -196,7 +197,8 @@ def _with_jacobian(decode: Decode, decode_jacobian: Decode | None):
         for j in range(x.size):
             step = np.zeros_like(x)
             step[j] = h[j]
-            cols.append((np.asarray(decode(x + step), float) - np.asarray(decode(x - step), float)) / (2 * h[j]))
+            diff = np.asarray(decode(x + step), float) - np.asarray(decode(x - step), float)
+            cols.append(diff / (2 * h[j]))
         return f, np.column_stack(cols)
 
     return fj
@@ -208,7 +210,7 @@ def _frame_trust_constr(g, base, r, theta, fj, f_prev, maxiter, u0):
     base = a + t_i d [q] is the circle's centre. The variable is z = (x - base)/r, an affine
     change of x that makes every frame's problem unit-sized whatever l(i) and |d| are (with
     z = (x - a)/|d| the first frames of a sine schedule, rho ~ 0.02, ran into the iteration cap):
-        (19)  e^T z = 0        (20)  (|P z|^2 - 1)/2 = 0        (21)  c^T z >= cos(theta)
+        (19)  e^T z = 0     (20)  (|P z|^2 - 1)/2 = 0     (21)  c^T z >= cos(theta) |P z|
     """
     cache = {}
 
@@ -246,18 +248,49 @@ def _frame_trust_constr(g, base, r, theta, fj, f_prev, maxiter, u0):
     P = np.eye(g.a.size) - np.outer(g.e, g.e)
     bow = NonlinearConstraint(lambda z: np.array([0.5 * (z @ P @ z - 1.0)]), 0.0, 0.0,
                               jac=lambda z: (P @ z)[None, :], hess=lambda z, v: v[0] * P)
-    rows, lb, ub = [g.e], [0.0], [0.0]
+    cons = [LinearConstraint(g.e[None, :], 0.0, 0.0), bow]
     if theta < np.pi:
-        rows.append(g.c)
-        lb.append(np.cos(theta))
-        ub.append(np.inf)
-    linear = LinearConstraint(np.array(rows), lb, ub)
-    out = minimize(fun, u0, jac=jac, hess=hess, method="trust-constr", constraints=[linear, bow],
+        cons.append(_cone_constraint(P, g.c, theta))
+    out = minimize(fun, u0, jac=jac, hess=hess, method="trust-constr", constraints=cons,
                    options={"maxiter": maxiter, "gtol": 1e-10, "xtol": 1e-12, "barrier_tol": 1e-10,
                             # mu0 = 1e-3 (not 0.1): fewer barrier reductions, same solutions.
-                            "initial_barrier_parameter": 1e-3})
-    status = "ok" if out.status in (1, 2) else ("maxiter" if out.status == 0 else f"failed: {out.message}")
-    return base + r * out.x, int(out.nit), int(out.nfev), status, out.status in (1, 2)
+                            "initial_barrier_parameter": 1e-3,
+                            # A first step no larger than the cap (radius ~ sin(theta)): with
+                            # the default 1 narrow cones (0.5 deg) zig-zagged to the cap.
+                            "initial_tr_radius": np.sin(theta) if theta < np.pi / 2 else 1.0})
+    ok = out.status in (1, 2)
+    status = "ok" if ok else ("maxiter" if out.status == 0 else f"failed: {out.message}")
+    return base + r * out.x, int(out.nit), int(out.nfev), status, ok
+
+
+def _cone_constraint(P: np.ndarray, c: np.ndarray, theta: float) -> NonlinearConstraint:
+    """(21) as (c^T z - cos(theta) |P z|) / sin(theta) >= 0.
+
+    This cos form is homogeneous of degree 1 in z, so on the sphere its gradient is orthogonal
+    to that of (20); the linear form c^T z >= cos(theta) is not, and for narrow cones its
+    gradient is nearly parallel to (20)'s (ill-conditioned multipliers: the interior point hit
+    its iteration cap at theta = 0.5 deg). Dividing by sin(theta) makes the gradient unit-sized
+    on the cone's edge. |P z| is floored at 1e-12: B' = 0 is far from the sphere |P z| = 1.
+    """
+    ct, st = np.cos(theta), np.sin(theta)
+
+    def norm(z):
+        pz = P @ z
+        return pz, max(np.linalg.norm(pz), 1e-12)
+
+    def fun(z):
+        _, n = norm(z)
+        return np.array([(c @ z - ct * n) / st])
+
+    def jac(z):
+        pz, n = norm(z)
+        return ((c - ct * pz / n) / st)[None, :]
+
+    def hess(z, v):
+        pz, n = norm(z)
+        return (-v[0] * ct / st) * (P / n - np.outer(pz, pz) / n ** 3)
+
+    return NonlinearConstraint(fun, 0.0, np.inf, jac=jac, hess=hess)
 
 
 def _frame_angle(g, t, r, theta, decode, fj, f_prev, grid_step):
@@ -287,7 +320,8 @@ def _arc_search(g, base, r, half, cost_u, grid_step, count):
     full = half >= np.pi
     k = max(int(np.ceil(2 * half / grid_step)), 8)
     # On the full circle the grid is periodic (no duplicate end point), on an arc it is closed.
-    phis = np.linspace(-np.pi, np.pi, k, endpoint=False) if full else np.linspace(-half, half, k + 1)
+    phis = (np.linspace(-np.pi, np.pi, k, endpoint=False) if full
+            else np.linspace(-half, half, k + 1))
     step = phis[1] - phis[0]
 
     def cost(phi):
@@ -324,7 +358,8 @@ def _cap_samples(g: _Geometry, half: float, per_side: int = 12, n_dirs: int = 16
     if q == 3:
         # phi = half k/6, k = 0, -1, 1, ..., -6, 6 — built from integers, not sorted floats, so
         # row j is the same k for every half (_start_direction relies on that).
-        ks = np.r_[0, np.column_stack([-np.arange(1, per_side + 1), np.arange(1, per_side + 1)]).ravel()]
+        k = np.arange(1, per_side + 1)
+        ks = np.r_[0, np.column_stack([-k, k]).ravel()]
         if half >= np.pi:
             ks = ks[:-1]   # phi = -pi and pi are one point on the full circle
         phis = min(half, np.pi) * ks / per_side
@@ -375,7 +410,8 @@ def _cap_search(g, base, r, half, fj, f_prev, cost_u, count):
 
 def solve_lsopa(a, b, decode: Decode, l, theta, C="auto", *, decode_jacobian: Decode | None = None,
                 solver: str = "trust-constr", start: str = "sampled", a_prev=None, b_next=None,
-                maxiter: int = 200, grid_step: float = np.deg2rad(1.0), d_tol: float = 1e-9) -> LsopaResult:
+                maxiter: int = 200, grid_step: float = np.deg2rad(1.0),
+                d_tol: float = 1e-9) -> LsopaResult:
     """Solve the N' = len(l) LSOPA frames in order (see the module docstring).
 
     a, b [q]; decode(x [q]) -> [D]; decode_jacobian(x [q]) -> [D, q] (optional: central
@@ -401,7 +437,8 @@ def solve_lsopa(a, b, decode: Decode, l, theta, C="auto", *, decode_jacobian: De
     if a.shape != b.shape:
         raise ValueError(f"a and b must have the same length, got {a.size} and {b.size}")
     if l.size < 1 or theta.shape != l.shape:
-        raise ValueError(f"l and theta must both have N' >= 1 values, got {l.size} and {theta.size}")
+        raise ValueError(f"l and theta must both have N' >= 1 values, "
+                         f"got {l.size} and {theta.size}")
     if np.any(l < 0) or np.any(theta <= 0) or not np.all(np.isfinite(l) & np.isfinite(theta)):
         raise ValueError("l must be >= 0 and theta > 0 (finite) on every frame")
     n, q = l.size, a.size
@@ -415,9 +452,11 @@ def solve_lsopa(a, b, decode: Decode, l, theta, C="auto", *, decode_jacobian: De
     notes, status = [], ["linear: l = 0" if li == 0 else "ok" for li in l]
     degenerate = None
     if dn <= d_tol * max(1.0, np.linalg.norm(a), np.linalg.norm(b)):
-        degenerate = ("|d| ~ 0", f"a and b coincide (|d| = {dn:.3g}): straight path a + t d, no bow")
+        degenerate = ("|d| ~ 0",
+                      f"a and b coincide (|d| = {dn:.3g}): straight path a + t d, no bow")
     elif q == 1 and np.any(l > 0):
-        degenerate = ("q = 1", "q = 1: omega is a point, so the bow l(i) was dropped and the path is LI")
+        degenerate = ("q = 1",
+                      "q = 1: omega is a point, so the bow l(i) was dropped and the path is LI")
     if degenerate is not None or not np.any(l > 0):
         if degenerate is not None:
             notes.append(degenerate[1])

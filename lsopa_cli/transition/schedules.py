@@ -129,9 +129,11 @@ def resolve_direction(C, a, b, a_prev=None, b_next=None, rtol: float = 1e-9) -> 
     q = a.size
     dn = np.linalg.norm(d)
     if dn == 0.0:
-        raise ValueError("C: a and b coincide, so omega (the plane perpendicular to b - a) is undefined")
+        raise ValueError("C: a and b coincide, so omega (the plane perpendicular to b - a) "
+                         "is undefined")
     if q < 2:
-        raise ValueError("C: the latent space is 1-D (q = 1), so omega is a point and there is no bow direction")
+        raise ValueError("C: the latent space is 1-D (q = 1), so omega is a point and there is "
+                         "no bow direction")
     e = d / dn
 
     def project(v):
@@ -154,7 +156,8 @@ def resolve_direction(C, a, b, a_prev=None, b_next=None, rtol: float = 1e-9) -> 
 
     C = np.asarray(C, dtype=float)
     if C.shape != (q,):
-        raise ValueError(f"C: expected a vector of length {q} (the latent dimension), got shape {C.shape}")
+        raise ValueError(f"C: expected a vector of length {q} (the latent dimension), "
+                         f"got shape {C.shape}")
     if not np.all(np.isfinite(C)):
         raise ValueError("C: must be finite")
     pc = project(C)
