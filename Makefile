@@ -7,7 +7,9 @@
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-LSOPA := $(BIN)/lsopa
+LSOPA ?= $(BIN)/lsopa
+# The set-up stamp; the batch test passes VENV_STAMP= so it never reinstalls.
+VENV_STAMP ?= $(VENV)/.installed
 CONFIG ?= configs/default.yaml
 PAIRS ?= data_samples/pairs.txt
 BUILD ?= build
@@ -47,7 +49,12 @@ ifneq ($(filter batch,$(MAKECMDGOALS)),)
 include $(BUILD)/batch.mk
 endif
 
-$(BUILD)/batch.mk: $(PAIRS) $(VENV)/.installed
+# Regenerated on every run (PAIRS, CONFIG or the paths may have changed), but replaced only when
+# its content changes, so make does not restart for nothing.
+$(BUILD)/batch.mk: $(PAIRS) $(VENV_STAMP) FORCE
 	@mkdir -p $(BUILD)
-	$(LSOPA) batch-rules $(PAIRS) --config $(CONFIG) --build $(BUILD) --out $(OUT)/batch --lsopa $(LSOPA) > $@.tmp
-	@mv $@.tmp $@
+	@$(LSOPA) batch-rules $(PAIRS) --config $(CONFIG) --build $(BUILD) --out $(OUT)/batch --lsopa $(LSOPA) > $@.tmp
+	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi
+
+.PHONY: FORCE
+FORCE:

@@ -30,14 +30,19 @@ fit:
   # Initial per-feature scale w_m, and the width kappa of its Gaussian prior.
   w: 1.0
   kappa: 1000.0
-  # [low, high] bounds on the hyperparameters during the fit. They give the MAP problem a minimum:
-  # unbounded, the dynamics noise precision alpha4 runs off to ~1e8 on real CMU windows and the
-  # objective never stops falling. The fit reports which bounds are active.
+  # [low, high] bounds on every hyperparameter of a group during the fit. They give the MAP
+  # problem a minimum: unbounded (or at the reference code's [1e-6, 1e6]) the dynamics noise
+  # precision alpha4 runs off to ~1e6-1e8 and beta1 (the inverse kernel width) to thousands on
+  # real CMU windows while the objective keeps creeping down: a model that interpolates its
+  # frames and nothing between them. 1e3 caps the noise at ~3% of the latents' spread.
   bounds:
-    alpha: [1.0e-6, 1.0e+6]
-    beta: [1.0e-6, 1.0e+6]
-    w: [1.0e-6, 1.0e+6]
-  # L-BFGS-B iteration cap and projected-gradient tolerance (convergence test).
+    alpha: [1.0e-3, 1.0e+3]
+    beta: [1.0e-3, 1.0e+3]
+    w: [1.0e-3, 1.0e+3]
+  # L-BFGS-B iteration cap, and the convergence test: stop when the projected gradient's largest
+  # component is below gtol. On real CMU windows the fit usually ends at the cap: after ~300
+  # iterations the objective changes by well under 1% while the gradient stays large along
+  # flat, ill-conditioned latent directions. The artifact records which stop happened.
   max_iter: 300
   gtol: 1.0e-4
 

@@ -37,9 +37,9 @@ DEFAULTS: dict = {
         "w": 1.0,
         "kappa": 1000.0,
         "bounds": {
-            "alpha": [1e-6, 1e6],
-            "beta": [1e-6, 1e6],
-            "w": [1e-6, 1e6],
+            "alpha": [1e-3, 1e3],
+            "beta": [1e-3, 1e3],
+            "w": [1e-3, 1e3],
         },
         "max_iter": 300,
         "gtol": 1e-4,

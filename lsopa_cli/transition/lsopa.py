@@ -258,8 +258,11 @@ def _frame_trust_constr(g, base, r, theta, fj, f_prev, maxiter, u0):
                             # A first step no larger than the cap (radius ~ sin(theta)): with
                             # the default 1 narrow cones (0.5 deg) zig-zagged to the cap.
                             "initial_tr_radius": np.sin(theta) if theta < np.pi / 2 else 1.0})
+    # Status 4 ("constraint violation exceeds gtol") is judged by the caller on the residuals
+    # in latent units: gtol = 1e-10 on z can be out of reach when r_i is ~1e-7.
     ok = out.status in (1, 2)
-    status = "ok" if ok else ("maxiter" if out.status == 0 else f"failed: {out.message}")
+    status = {0: "maxiter", 4: "constraint gtol"}.get(out.status, "ok" if ok else
+                                                        f"failed: {out.message}")
     return base + r * out.x, int(out.nit), int(out.nfev), status, ok
 
 
@@ -410,7 +413,7 @@ def _cap_search(g, base, r, half, fj, f_prev, cost_u, count):
 
 def solve_lsopa(a, b, decode: Decode, l, theta, C="auto", *, decode_jacobian: Decode | None = None,
                 solver: str = "trust-constr", start: str = "sampled", a_prev=None, b_next=None,
-                maxiter: int = 200, grid_step: float = np.deg2rad(1.0),
+                maxiter: int = 100, grid_step: float = np.deg2rad(1.0),
                 d_tol: float = 1e-9) -> LsopaResult:
     """Solve the N' = len(l) LSOPA frames in order (see the module docstring).
 
@@ -483,6 +486,8 @@ def solve_lsopa(a, b, decode: Decode, l, theta, C="auto", *, decode_jacobian: De
                     g, base, r, theta[i], fj, f_prev, maxiter, u0)
                 nfev[i] += n0
                 raw[i] = _frame_residuals(g, xi, t[i], r, theta[i])
+                if status[i] == "constraint gtol" and raw[i].max() <= 1e-9:
+                    status[i], ok[i] = "ok", True
                 xi = _project_feasible(g, xi, t[i], r, theta[i])
             else:
                 xi, nit[i], nfev[i], status[i], ok[i] = _frame_angle(
