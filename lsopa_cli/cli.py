@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import functools
 import sys
+from pathlib import Path
 
 import click
 
@@ -196,3 +197,72 @@ def batch_rules_cmd(pairs, config_path, build, out, lsopa_cmd):
     """Print make rules that blend every `A B` pair of PAIRS through the stage artifacts."""
     load_config(config_path)  # fail now, not in the middle of a make run
     click.echo(make_rules(pairs, config_path, build=build, out=out, lsopa=lsopa_cmd), nl=False)
+
+
+@main.command("evaluate")
+@click.argument("take", required=False, type=click.Path(dir_okay=False))
+@click.option("--asf", type=click.Path(dir_okay=False), default=None, help="Skeleton of an .amc take.")
+@click.option("--fps", type=float, default=None, help="Source frame rate of the take.")
+@click.option("--gap", default=None, metavar="START:LENGTH",
+              help="Frames to cut, at the model rate (e.g. 300:15) or in seconds (10s:0.5s).")
+@click.option("--context", type=float, default=None,
+              help="Seconds of context each side (default: init.context_a frames at model_fps).")
+@click.option("--methods", default=None, help="Comma-separated: lsopa,linear,random,slerp,hermite (default all).")
+@click.option("--suite", type=click.Path(dir_okay=False), default=None, help="Run every case of a suite YAML.")
+@click.option("--no-figures", is_flag=True, help="Skip the PNG figures of a single case.")
+@click.option("-o", "--output", required=True, type=click.Path(file_okay=False), help="Output folder.")
+@config_option
+@_clean_errors
+def evaluate_cmd(take, asf, fps, gap, context, methods, suite, no_figures, output, config_path):
+    """Gap filling on a real take: cut a gap, fill it with each method, measure against the truth."""
+    from .evaluation.cases import Case, load_suite, parse_gap, parse_methods
+    from .evaluation.report import run_suite, write_case
+    from .evaluation.runner import evaluate_case
+
+    config = _config(config_path)
+    model_fps = float(config["init"]["model_fps"])
+    if suite:
+        if take or gap:
+            raise InputError("give either --suite or TAKE --gap, not both")
+        spec = load_suite(suite, model_fps)
+        if context is not None:
+            spec["context"] = context
+        summary = run_suite(spec, config, output, progress=_progress_bar)
+        best = min(summary["methods"], key=lambda m: summary["methods"][m]["mean_er_cm"])
+        click.echo(f"wrote {output}/summary.md: {len(summary['cases'])} cases; lowest mean Er: {best} "
+                   f"({summary['methods'][best]['mean_er_cm']:.2f} cm)", err=True)
+        return
+    if not take or not gap:
+        raise InputError("evaluate needs TAKE and --gap START:LENGTH (or --suite FILE)")
+    start, length = parse_gap(gap, model_fps)
+    case = Case(f"{Path(take).stem}@{start}:{length}", take, start, length, asf, fps)
+    result = evaluate_case(case, config, parse_methods(methods), context)
+    write_case(result, output, figures=not no_figures)
+    for name, m in result.metrics["methods"].items():
+        click.echo(f"{name:8s} mean Er {m['mean_er_cm']:7.2f} cm  (root-relative {m['mean_er_rel_cm']:.2f})", err=True)
+
+
+def _progress_bar(done: int, total: int, name: str) -> None:
+    width = 30
+    filled = int(width * done / max(total, 1))
+    end = "\n" if done == total else ""
+    click.echo(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {name:40.40s}", err=True, nl=False)
+    if end:
+        click.echo("", err=True)
+
+
+@main.command("plot")
+@click.argument("clip_a", type=click.Path(dir_okay=False))
+@click.argument("clip_b", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", required=True, type=click.Path(file_okay=False), help="Output folder.")
+@click.option("--asf-a", type=click.Path(dir_okay=False), default=None, help="ASF of an .amc clip A.")
+@click.option("--asf-b", type=click.Path(dir_okay=False), default=None, help="ASF of an .amc clip B.")
+@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
+@config_option
+@_clean_errors
+def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, frames, config_path):
+    """Filmstrip and latent figures of LSOPA, LI and RI transitions from CLIP_A to CLIP_B."""
+    from .evaluation.compare import compare_blend
+
+    for path in compare_blend(clip_a, clip_b, _config(config_path, frames), output, asf_a, asf_b):
+        click.echo(f"wrote {path}", err=True)

@@ -27,11 +27,11 @@ def project(positions: np.ndarray, view_deg: float) -> np.ndarray:
 
 
 def filmstrip(rows: list[tuple[str, np.ndarray]], parents, path, frames: int = 8,
-              view_deg: float = 60.0, title: str | None = None) -> None:
+              view_deg: float = 60.0, title: str | None = None, colors: list | None = None) -> None:
     """One row of `frames` stick figures per (label, positions [F, J, 3]) entry, frames spread
     evenly over each clip; every panel has the same scale, centred on its own root."""
     plt = _pyplot()
-    fig, axes = plt.subplots(len(rows), frames, figsize=(1.6 * frames, 2.4 * len(rows)), squeeze=False)
+    fig, axes = plt.subplots(len(rows), frames, figsize=(1.5 * frames, 2.0 * len(rows) + 0.4), squeeze=False)
     all_pos = np.concatenate([project(p - p[:, :1] * [1, 0, 1], view_deg) for _, p in rows], axis=0)
     half_w = np.abs(all_pos[..., 0]).max() * 1.05
     lo, hi = all_pos[..., 1].min(), all_pos[..., 1].max()
@@ -42,7 +42,7 @@ def filmstrip(rows: list[tuple[str, np.ndarray]], parents, path, frames: int = 8
             p2 = project(pos[f] - pos[f, 0] * [1, 0, 1], view_deg)
             for j, parent in enumerate(parents):
                 if parent >= 0:
-                    ax.plot(p2[[parent, j], 0], p2[[parent, j], 1], "-", color="C0" if r == 0 else f"C{r}", lw=1.6)
+                    ax.plot(p2[[parent, j], 0], p2[[parent, j], 1], "-", color=colors[r] if colors else f"C{r}", lw=1.6)
             ax.plot(p2[:, 0], p2[:, 1], ".", color="k", ms=2)
             ax.set_xlim(-half_w, half_w)
             ax.set_ylim(lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo))

@@ -1,0 +1,95 @@
+"""Evaluation cases: a real take, a gap cut out of it, and the context kept on each side.
+
+A gap is START:LENGTH in frames of the model rate (30 fps by default), or in seconds with an `s`
+suffix (`10s:0.5s`). Model frame m is at time m / model_fps. The gap's LENGTH frames are N', the
+frames the methods make; A ends on model frame START-1 and B starts on model frame START+LENGTH,
+so at a 120 fps source the truth is the (LENGTH+1)*4 - 1 source frames strictly between them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from ..errors import InputError
+
+METHODS = ("lsopa", "linear", "random", "slerp", "hermite")
+MODEL_METHODS = ("lsopa", "linear", "random")
+
+
+@dataclass
+class Case:
+    name: str
+    take: str                 # path of the take file
+    gap_start: int            # model frames
+    gap_length: int           # model frames (N')
+    asf: str | None = None
+    fps: float | None = None  # source frame rate override (AMC: default 120)
+
+
+def _frames(text: str, model_fps: float, what: str) -> int:
+    text = text.strip()
+    try:
+        if text.endswith("s"):
+            return int(round(float(text[:-1]) * model_fps))
+        return int(text)
+    except ValueError:
+        raise InputError(f"--gap {what} must be frames (e.g. 300) or seconds (e.g. 10s), got {text!r}") from None
+
+
+def parse_gap(text: str, model_fps: float) -> tuple[int, int]:
+    parts = str(text).split(":")
+    if len(parts) != 2:
+        raise InputError(f"--gap must be START:LENGTH, got {text!r}")
+    start, length = _frames(parts[0], model_fps, "START"), _frames(parts[1], model_fps, "LENGTH")
+    if start < 1:
+        raise InputError(f"--gap START must be >= 1 (A needs at least one frame), got {start}")
+    if length < 1:
+        raise InputError(f"--gap LENGTH must be >= 1 frame, got {length}")
+    return start, length
+
+
+def parse_methods(text: str | None) -> tuple[str, ...]:
+    if not text:
+        return METHODS
+    methods = tuple(m.strip() for m in text.split(",") if m.strip())
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown or not methods:
+        raise InputError(f"--methods: unknown method {unknown[0] if unknown else text!r} (known: {', '.join(METHODS)})")
+    return methods
+
+
+def load_suite(path: str, model_fps: float) -> dict:
+    """{"cases": [Case], "methods": (...), "context": seconds | None} from a suite YAML file.
+
+    Keys: `data_root` (folder the takes are relative to; itself relative to the suite file),
+    `context` (seconds each side, optional), `methods` (optional list), `cases`: a list of
+    {name, take, gap: "START:LENGTH", asf (optional), fps (optional)}.
+    """
+    try:
+        with open(path, encoding="utf-8") as fh:
+            spec = yaml.safe_load(fh)
+    except FileNotFoundError:
+        raise InputError("suite file not found", path) from None
+    except yaml.YAMLError as err:
+        raise InputError(f"invalid YAML: {err}", path) from None
+    if not isinstance(spec, dict) or not isinstance(spec.get("cases"), list) or not spec["cases"]:
+        raise InputError("a suite needs a non-empty 'cases' list", path)
+    unknown = set(spec) - {"data_root", "context", "methods", "cases"}
+    if unknown:
+        raise InputError(f"unknown suite key '{sorted(unknown)[0]}'", path)
+    root = (Path(path).parent / spec.get("data_root", ".")).resolve()
+    cases = []
+    for k, item in enumerate(spec["cases"]):
+        if not isinstance(item, dict) or not {"name", "take", "gap"} <= set(item):
+            raise InputError(f"case {k + 1} needs name, take and gap", path)
+        extra = set(item) - {"name", "take", "gap", "asf", "fps"}
+        if extra:
+            raise InputError(f"case '{item['name']}': unknown key '{sorted(extra)[0]}'", path)
+        start, length = parse_gap(item["gap"], model_fps)
+        asf = str(root / item["asf"]) if item.get("asf") else None
+        cases.append(Case(str(item["name"]), str(root / item["take"]), start, length, asf, item.get("fps")))
+    methods = parse_methods(",".join(spec["methods"])) if spec.get("methods") else METHODS
+    return {"cases": cases, "methods": methods, "context": spec.get("context"), "data_root": str(root)}

@@ -1,0 +1,49 @@
+"""`lsopa plot`: LSOPA, LI and RI transitions between two unrelated clips, side by side (the
+paper's Figure 4 and its latent-space Figures 1 and 3). There is no ground truth here: this is
+for looking."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import numpy as np
+
+from ..motion_ops import heading
+from ..skeleton import global_transforms
+from ..stages.export import decode_transition
+from ..stages.fit import fit
+from ..stages.ingest import ingest, motion_from_group
+from ..stages.init import init
+from ..stages.refit import refit
+from ..stages.solve import solve
+from .figures import filmstrip_figure, latent_figure
+from .runner import _art
+
+METHODS = ("lsopa", "linear", "random")
+
+
+def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=None) -> list[Path]:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    ga, _ = ingest(str(clip_a), config, asf=asf_a, warn=warn)
+    gb, _ = ingest(str(clip_b), config, asf=asf_b, warn=warn)
+    model = fit(_art(init(_art(ga), _art(gb), config)), config)
+    a = motion_from_group(ga["clip"])
+    paths, variances, rows = {}, {}, []
+    for method in METHODS:
+        cfg = copy.deepcopy(config)
+        cfg["solve"]["method"] = method
+        solved = solve(_art(model), cfg)
+        rots, pos, _ = decode_transition(_art(refit(_art(solved), cfg)), a.fps, a.root_positions[-1],
+                                         float(heading(a.rotations[-1, 0])))
+        _, p = global_transforms(a.skeleton, rots, pos)
+        rows.append((method, p * a.skeleton.unit_cm))
+        paths[method] = solved["transition"]["latents"]
+        variances[method] = solved["transition"]["variance"]
+    title = f"{Path(clip_a).name} -> {Path(clip_b).name}: A's last frame, transition, B's first frame"
+    filmstrip_figure(rows, a.skeleton.parents, out / "filmstrip.png", title)
+    m = model["model"]
+    latent_figure(m["X"], int(m["starts"][1]), paths, out / "latent.png",
+                  f"{Path(clip_a).name} -> {Path(clip_b).name}", variances)
+    return [out / "filmstrip.png", out / "latent.png"]

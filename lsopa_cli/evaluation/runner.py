@@ -1,0 +1,162 @@
+"""Run the gap-filling test: cut a gap out of a take, fill it with every method, measure.
+
+The model-based methods (lsopa, linear = LI, random = RI) go through the same stage functions as
+`lsopa blend`, in memory, with the same config; B's placement is fixed (it is ground truth), so
+the rebuilt root is made to land on B's first frame (METHOD.md section 5). The fit is shared by
+the three (it does not depend on the method); each gets its own solve and refit.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..artifacts import Artifact
+from ..errors import InputError
+from ..motion_ops import heading
+from ..skeleton import Motion, global_transforms
+from ..stages.export import decode_transition, transition_frame_count
+from ..stages.fit import fit
+from ..stages.ingest import clip_group, read_clip
+from ..stages.init import init
+from ..stages.refit import refit
+from ..stages.solve import solve
+from . import interpolation, metrics
+from .cases import MODEL_METHODS, Case
+
+
+@dataclass
+class MethodResult:
+    rotations: np.ndarray          # [K, J, 3, 3]
+    positions_cm: np.ndarray       # [K, J, 3]
+    wall_s: float
+    latents: np.ndarray | None = None      # [N', q] (model methods)
+    variance: np.ndarray | None = None     # [N']
+    residual_max: float | None = None
+
+
+@dataclass
+class CaseResult:
+    case: dict
+    truth_cm: np.ndarray           # [K + 2, J, 3] A's last frame, the cut frames, B's first
+    parents: np.ndarray
+    methods: dict[str, MethodResult] = field(default_factory=dict)
+    model_latents: np.ndarray | None = None   # [N, q] fitted latents of A's and B's windows
+    n_a: int = 0
+    metrics: dict = field(default_factory=dict)
+
+
+def _slice(m: Motion, start: int, end: int) -> Motion:
+    return Motion(m.skeleton, m.rotations[start:end], m.root_positions[start:end], m.fps)
+
+
+def _art(groups: dict) -> Artifact:
+    return Artifact("<memory>", "", {}, groups)
+
+
+def evaluate_case(case: Case, config: dict, methods, context_s: float | None = None,
+                  take: Motion | None = None) -> CaseResult:
+    if take is None:
+        take, _ = read_clip(case.take, case.asf, case.fps)
+    model_fps = float(config["init"]["model_fps"])
+    fps = take.fps
+    at = lambda model_frame: int(round(model_frame / model_fps * fps))  # noqa: E731
+    a_last, b_first = at(case.gap_start - 1), at(case.gap_start + case.gap_length)
+    if b_first >= take.n_frames - 1:
+        raise InputError(f"gap {case.gap_start}:{case.gap_length} ends beyond the take's "
+                         f"{take.n_frames / fps * model_fps:.0f} model frames", case.take)
+    k = b_first - a_last - 1
+    if k != transition_frame_count(case.gap_length, model_fps, fps):
+        raise InputError(f"the take's {fps:g} fps is not a multiple of the model's {model_fps:g} fps", case.take)
+
+    # Context: as configured (or --context), cut short where the take ends.
+    wanted = int(round(context_s * model_fps)) if context_s is not None else int(config["init"]["context_a"])
+    ctx_a = min(wanted, int(np.floor(a_last / fps * model_fps + 1e-9)) + 1)
+    ctx_b = min(wanted, int(np.floor((take.n_frames - 1 - b_first) / fps * model_fps + 1e-9)) + 1)
+    if min(ctx_a, ctx_b) < 3:
+        raise InputError(f"gap {case.gap_start}:{case.gap_length} leaves under 3 context frames on one side", case.take)
+    cfg = copy.deepcopy(config)
+    cfg["init"]["context_a"], cfg["init"]["context_b"] = ctx_a, ctx_b
+    cfg["solve"]["frames"] = case.gap_length
+
+    span = int(np.ceil(max(ctx_a, ctx_b) / model_fps * fps)) + 2
+    a = _slice(take, max(0, a_last - span), a_last + 1)
+    b = _slice(take, b_first, min(take.n_frames, b_first + span))
+    unit = take.skeleton.unit_cm
+    _, truth = global_transforms(take.skeleton, take.rotations[a_last: b_first + 1],
+                                 take.root_positions[a_last: b_first + 1])
+    result = CaseResult(
+        case={"name": case.name, "take": case.take, "gap_start": case.gap_start,
+              "gap_length": case.gap_length, "fps": fps, "model_fps": model_fps,
+              "context_a": ctx_a, "context_b": ctx_b, "transition_frames": k},
+        truth_cm=truth * unit, parents=take.skeleton.parents)
+
+    model_methods = [m for m in methods if m in MODEL_METHODS]
+    if model_methods:
+        t0 = time.perf_counter()
+        clip_a, clip_b = _art({"clip": clip_group(a)}), _art({"clip": clip_group(b)})
+        model = fit(_art(init(clip_a, clip_b, cfg)), cfg)
+        fit_s = time.perf_counter() - t0
+        result.model_latents = model["model"]["X"]
+        result.n_a = int(model["model"]["starts"][1])
+        for method in model_methods:
+            t0 = time.perf_counter()
+            mcfg = copy.deepcopy(cfg)
+            mcfg["solve"]["method"] = method
+            solved = solve(_art(model), mcfg)
+            refitted = refit(_art(solved), mcfg)
+            rots, pos, _ = decode_transition(
+                _art(refitted), fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
+                b_position=b.root_positions[0], b_heading=float(heading(b.rotations[0, 0])))
+            trans = solved["transition"]
+            result.methods[method] = _result(take, rots[1:-1], pos[1:-1], fit_s + time.perf_counter() - t0,
+                                             trans["latents"], trans["variance"],
+                                             float(trans["residuals"].max()) if method == "lsopa" else None)
+    for method in methods:
+        if method in MODEL_METHODS:
+            continue
+        t0 = time.perf_counter()
+        if method == "slerp":
+            rots, pos = interpolation.slerp(a.rotations[-1], a.root_positions[-1], b.rotations[0], b.root_positions[0], k)
+        else:
+            rots, pos = interpolation.hermite(a.rotations[-2:], a.root_positions[-2:], b.rotations[:2], b.root_positions[:2], k)
+        result.methods[method] = _result(take, rots, pos, time.perf_counter() - t0)
+
+    result.metrics = case_metrics(result, take)
+    return result
+
+
+def _result(take, rots, pos, wall, latents=None, variance=None, residual=None) -> MethodResult:
+    _, p = global_transforms(take.skeleton, rots, pos)
+    return MethodResult(rots, p * take.skeleton.unit_cm, wall, latents, variance, residual)
+
+
+def case_metrics(result: CaseResult, take: Motion) -> dict:
+    truth = result.truth_cm
+    inner = truth[1:-1]
+    feet = metrics.foot_joints(take.skeleton.names)
+    _, all_pos = global_transforms(take.skeleton, take.rotations, take.root_positions)
+    ground = float((all_pos[:, feet, 1] * take.skeleton.unit_cm).min()) if feet else 0.0
+    s, e = result.case["gap_start"], result.case["gap_length"]
+    a_last = int(round((s - 1) / result.case["model_fps"] * result.case["fps"]))
+    truth_rot = take.rotations[a_last + 1: a_last + 1 + len(inner)]
+    out = {"case": result.case, "methods": {}}
+    for name, m in result.methods.items():
+        er = metrics.er_per_frame(inner, m.positions_cm)
+        span = np.concatenate([truth[:1], m.positions_cm, truth[-1:]])
+        out["methods"][name] = {
+            "er_cm": [round(float(v), 6) for v in er],
+            "mean_er_cm": round(float(er.mean()), 6),
+            "mean_er_rel_cm": round(float(metrics.er_root_relative(inner, m.positions_cm).mean()), 6),
+            "mean_rot_err_deg": round(float(metrics.rotation_error_deg(truth_rot, m.rotations).mean()), 6),
+            "smoothness": round(metrics.smoothness_ratio(truth, span), 6),
+            "foot_skate_cm": round(metrics.foot_skating(span, feet, ground), 6),
+            "truth_foot_skate_cm": round(metrics.foot_skating(truth, feet, ground), 6),
+            "constraint_residual_max": m.residual_max,
+            "max_variance": None if m.variance is None else round(float(m.variance.max()), 6),
+            "wall_s": round(m.wall_s, 4),
+        }
+    return out
