@@ -15,7 +15,7 @@ PAIRS ?= data_samples/pairs.txt
 BUILD ?= build
 OUT ?= out
 
-.PHONY: demo test bench samples clean venv batch
+.PHONY: demo test bench samples clean venv batch evaluate figures update-reference
 .DEFAULT_GOAL := demo
 
 $(VENV)/.installed: pyproject.toml
@@ -40,6 +40,23 @@ bench: $(VENV)/.installed
 
 samples: $(VENV)/.installed
 	$(BIN)/python -m lsopa_cli.samples data_samples
+
+# The paper's error test on real CMU takes (needs ../shared/data/cmu): summary.md, summary.json.
+evaluate: $(VENV)/.installed
+	$(LSOPA) evaluate --suite configs/suites/cmu.yaml -o $(OUT)/evaluate
+	@echo "suite results: $(OUT)/evaluate/summary.md"
+
+# The README's figures: one evaluated case, and the paper-style pairs compared by eye.
+CMU ?= ../shared/data/cmu
+figures: $(VENV)/.installed
+	$(LSOPA) evaluate $(CMU)/13/13_29.amc --gap 296:15 -o docs/figures/13_29-twist-armcircle
+	$(LSOPA) plot $(CMU)/05/05_01.amc $(CMU)/05/05_02.amc -o docs/figures/walk-to-dance
+	$(LSOPA) plot $(CMU)/02/02_01.amc $(CMU)/11/11_01.amc -o docs/figures/walk-to-kick
+
+# Rewrite the CI regression reference (tests/reference/ci_suite.json) and show what changed.
+# Commit the result deliberately, with the reason in the message.
+update-reference: $(VENV)/.installed
+	$(BIN)/python -m lsopa_cli.evaluation.regression --update
 
 clean:
 	rm -rf $(BUILD) $(OUT)
