@@ -54,8 +54,9 @@ def worker(repeats: int) -> None:
 
 def run_mode(single: bool, repeats: int) -> dict[int, list[float]]:
     env = {k: v for k, v in os.environ.items() if k not in THREAD_VARS}
-    if single:
-        env.update({k: "1" for k in THREAD_VARS})
+    # Set both modes explicitly: importing lsopa_cli defaults the BLAS to one thread, so "default"
+    # must say what BLAS would otherwise use (one thread per core).
+    env.update({k: "1" if single else str(os.cpu_count() or 1) for k in THREAD_VARS})
     res = subprocess.run(
         [sys.executable, os.path.abspath(__file__), "--worker", "--repeats", str(repeats)],
         env=env, capture_output=True, text=True, check=True,
@@ -74,7 +75,7 @@ def main() -> None:
     single = run_mode(True, args.repeats)
     default = run_mode(False, args.repeats)
     print(f"GPDM objective + gradient, q={Q}, D={D}, two sequences; ms per evaluation")
-    print(f"(cpu count {os.cpu_count()}; default = no *_NUM_THREADS set; a mean far above the")
+    print(f"(cpu count {os.cpu_count()}; default = BLAS's own default, one thread per core; a mean far above the")
     print(" median means stalls: BLAS threads waiting for a busy core)")
     print(f"{'N':>6} {'1 thread':>10} {'(mean)':>8} {'default':>10} {'(mean)':>8}")
     for n in SIZES:

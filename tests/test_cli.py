@@ -114,3 +114,30 @@ def test_frames_below_one_is_rejected(tmp_path):
     assert result.exit_code == 2
     assert "--frames" in result.output
     assert not (tmp_path / "o.bvh").exists()
+
+
+def test_b_at_another_frame_rate_is_resampled_to_a(tmp_path):
+    """B declared at 60 fps (its 480 frames last 8 s) comes out at A's 120 fps: 959 frames."""
+    result = run("blend", WALK, SWING, "-o", tmp_path / "o.bvh", "--fps-b", 60, "--quiet")
+    assert result.exit_code == 0, result.output
+    out = read_bvh(tmp_path / "o.bvh")
+    assert out.fps == 120
+    assert out.n_frames == 480 + 63 + 959
+
+
+def test_leading_tpose_is_dropped_with_a_warning_or_kept(tmp_path):
+    lines = Path(WALK).read_text().splitlines()
+    motion = lines.index("MOTION")
+    n = int(lines[motion + 1].split()[1])
+    first = lines[motion + 3].split()
+    tpose = " ".join(first[:3] + ["0"] * (len(first) - 3))    # root where frame 1 is, all angles 0
+    lines[motion + 1] = f"Frames: {n + 1}"
+    lines.insert(motion + 3, tpose)
+    clip = tmp_path / "tpose.bvh"
+    clip.write_text("\n".join(lines) + "\n")
+    result = run("ingest", clip, "-o", tmp_path / "c.h5")
+    assert result.exit_code == 0 and "T-pose" in result.output
+    from lsopa_cli.artifacts import read_artifact
+    assert read_artifact(tmp_path / "c.h5", "ingest", "t")["clip"]["rotations"].shape[0] == n
+    assert run("ingest", clip, "-o", tmp_path / "k.h5", "--keep-tpose").exit_code == 0
+    assert read_artifact(tmp_path / "k.h5", "ingest", "t")["clip"]["rotations"].shape[0] == n + 1
