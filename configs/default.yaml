@@ -4,8 +4,9 @@
 # Each stage reads only its own section(s) (refit also reads `fit`), and records them in its artifact.
 
 ingest:
-  # The cgspeed CMU BVH conversions add a T-pose as frame 1. It is detected (all joint rotations
-  # zero, far from the next frame) and dropped with a warning; true keeps it.
+  # The cgspeed CMU BVH conversions add a T-pose as frame 1 (the DAZ ones then ease in over about
+  # three frames). Leading frames whose joints jump over 5 cm and 10x the clip's median step are
+  # detected and dropped with a warning; true keeps them.
   keep_tpose: false
 
 init:

@@ -74,22 +74,27 @@ METHODS = ("lsopa", "linear", "random")
 SCHEDULES = {"constant": ("value",), "sine": ("peak",)}
 
 
+def read_yaml(path: str, what: str = "config"):
+    """A YAML file's content; a missing file or a syntax error is an InputError with the line."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return yaml.safe_load(fh)
+    except FileNotFoundError:
+        raise InputError(f"{what} file not found", path) from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        line = mark.line + 1 if mark is not None else None
+        problem = getattr(err, "problem", None) or "not valid YAML"
+        raise InputError(f"invalid YAML: {problem}", path, line) from None
+
+
 def load_config(path: str | Path | None) -> dict:
     """The validated config: DEFAULTS overlaid with the YAML file (if any)."""
     config = copy.deepcopy(DEFAULTS)
     if path is None:
         return config
     path = str(path)
-    try:
-        with open(path, encoding="utf-8") as fh:
-            user = yaml.safe_load(fh)
-    except FileNotFoundError:
-        raise InputError("config file not found", path) from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        problem = getattr(err, "problem", None) or "not valid YAML"
-        raise InputError(f"invalid YAML: {problem}", path, line) from None
+    user = read_yaml(path)
     if user is None:
         return config
     if not isinstance(user, dict):

@@ -11,8 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
-
+from ..config import read_yaml
 from ..errors import InputError
 
 METHODS = ("lsopa", "linear", "random", "slerp", "hermite")
@@ -68,13 +67,7 @@ def load_suite(path: str, model_fps: float) -> dict:
     `context` (seconds each side, optional), `methods` (optional list), `cases`: a list of
     {name, take, gap: "START:LENGTH", asf (optional), fps (optional)}.
     """
-    try:
-        with open(path, encoding="utf-8") as fh:
-            spec = yaml.safe_load(fh)
-    except FileNotFoundError:
-        raise InputError("suite file not found", path) from None
-    except yaml.YAMLError as err:
-        raise InputError(f"invalid YAML: {err}", path) from None
+    spec = read_yaml(path, "suite")
     if not isinstance(spec, dict) or not isinstance(spec.get("cases"), list) or not spec["cases"]:
         raise InputError("a suite needs a non-empty 'cases' list", path)
     unknown = set(spec) - {"data_root", "context", "methods", "cases"}
