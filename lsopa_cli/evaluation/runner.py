@@ -16,7 +16,7 @@ import numpy as np
 
 from ..artifacts import Artifact
 from ..errors import InputError
-from ..motion_ops import heading
+from ..motion_ops import heading, leading_setup_frames
 from ..skeleton import Motion, global_transforms
 from ..stages.export import decode_transition, transition_frame_count
 from ..stages.fit import fit
@@ -74,7 +74,11 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
 
     # Context: as configured (or --context), cut short where the take ends.
     wanted = int(round(context_s * model_fps)) if context_s is not None else int(config["init"]["context_a"])
-    ctx_a = min(wanted, int(np.floor(a_last / fps * model_fps + 1e-9)) + 1)
+    # A's context never reaches into an added T-pose at the take's start (gap frames keep the
+    # file's numbering).
+    setup = leading_setup_frames(global_transforms(take.skeleton, take.rotations, take.root_positions)[1]
+                                 * take.skeleton.unit_cm)
+    ctx_a = min(wanted, int(np.floor((a_last - setup) / fps * model_fps + 1e-9)) + 1)
     ctx_b = min(wanted, int(np.floor((take.n_frames - 1 - b_first) / fps * model_fps + 1e-9)) + 1)
     if min(ctx_a, ctx_b) < 3:
         raise InputError(f"gap {case.gap_start}:{case.gap_length} leaves under 3 context frames on one side", case.take)
@@ -83,7 +87,7 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
     cfg["solve"]["frames"] = case.gap_length
 
     span = int(np.ceil(max(ctx_a, ctx_b) / model_fps * fps)) + 2
-    a = _slice(take, max(0, a_last - span), a_last + 1)
+    a = _slice(take, max(setup, a_last - span), a_last + 1)
     b = _slice(take, b_first, min(take.n_frames, b_first + span))
     unit = take.skeleton.unit_cm
     _, truth = global_transforms(take.skeleton, take.rotations[a_last: b_first + 1],
