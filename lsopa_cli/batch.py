@@ -14,6 +14,7 @@ A pairs file has one pair a line, `A B` (paths relative to where make runs); bla
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 
 from .errors import InputError
@@ -35,15 +36,21 @@ def read_pairs(path: str) -> list[tuple[str, str]]:
         fields = line.split()
         if len(fields) != 2:
             raise InputError(f"expected two clip paths 'A B', got {len(fields)} fields", path, number)
+        if (fields[0], fields[1]) in pairs:
+            raise InputError(f"pair '{fields[0]} {fields[1]}' is listed twice", path, number)
         pairs.append((fields[0], fields[1]))
     if not pairs:
         raise InputError("no pairs in the file", path)
     return pairs
 
 
-def clip_key(path: str) -> str:
-    """A file-name-safe name for a clip: its name with the dot, e.g. walk.bvh -> walk_bvh."""
-    return Path(path).name.replace(".", "_")
+def clip_keys(clips) -> dict[str, str]:
+    """A file-name-safe name per clip: walk.bvh -> walk_bvh; two different paths with the same
+    file name also get a short hash of their path, so their artifacts never collide."""
+    names = {c: Path(c).name.replace(".", "_") for c in clips}
+    clash = {n for n in names.values() if list(names.values()).count(n) > 1}
+    return {c: (f"{n}-{hashlib.sha256(c.encode()).hexdigest()[:8]}" if n in clash else n)
+            for c, n in names.items()}
 
 
 def make_rules(pairs_path: str, config: str, build: str = "build", out: str = "out/batch",
@@ -59,20 +66,21 @@ def make_rules(pairs_path: str, config: str, build: str = "build", out: str = "o
                   f"\t@{lsopa} config --stage {stage} --config {config} > $@.tmp",
                   "\t@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi", ""]
     clips = sorted({c for pair in pairs for c in pair})
+    key = clip_keys(clips)
     for clip in clips:
         if " " in clip:
             raise InputError(f"clip path {clip!r} contains a space (make cannot handle it)", pairs_path)
         deps = [clip]
         if clip.lower().endswith(".amc"):
             deps.append(str(default_asf_path(clip)))
-        lines += [f"{build}/clips/{clip_key(clip)}.h5: {' '.join(deps)} {cfg}/ingest.json",
+        lines += [f"{build}/clips/{key[clip]}.h5: {' '.join(deps)} {cfg}/ingest.json",
                   "\t@mkdir -p $(@D)",
                   f"\t{lsopa} ingest {clip} -o $@ --config {config}", ""]
     outputs = []
     for a, b in pairs:
-        name = f"{clip_key(a)}--{clip_key(b)}"
+        name = f"{key[a]}--{key[b]}"
         d = f"{build}/pairs/{name}"
-        ca, cb = f"{build}/clips/{clip_key(a)}.h5", f"{build}/clips/{clip_key(b)}.h5"
+        ca, cb = f"{build}/clips/{key[a]}.h5", f"{build}/clips/{key[b]}.h5"
         bvh = f"{out}/{name}.bvh"
         outputs.append(bvh)
         lines += [

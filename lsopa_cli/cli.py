@@ -30,6 +30,10 @@ def _clean_errors(fn):
         except InputError as err:
             click.echo(f"lsopa: error: {err}", err=True)
             sys.exit(EXIT_BAD_INPUT)
+        except OSError as err:   # unreadable input, unwritable output, full disk
+            where = f"{err.filename}: " if err.filename else ""
+            click.echo(f"lsopa: error: {where}{err.strerror or err}", err=True)
+            sys.exit(EXIT_BAD_INPUT)
         except KeyboardInterrupt:
             click.echo("lsopa: interrupted", err=True)
             sys.exit(130)
@@ -221,9 +225,12 @@ def evaluate_cmd(take, asf, fps, gap, context, methods, suite, no_figures, outpu
 
     config = _config(config_path)
     model_fps = float(config["init"]["model_fps"])
+    if context is not None and not (context > 0 and context != float("inf")):
+        raise InputError(f"--context must be seconds > 0, got {context}")
     if suite:
-        if take or gap:
-            raise InputError("give either --suite or TAKE --gap, not both")
+        if take or gap or asf or fps is not None or methods or no_figures:
+            raise InputError("--suite takes its cases, methods, skeletons and frame rates from the "
+                             "suite file; give either --suite or TAKE --gap [options], not both")
         spec = load_suite(suite, model_fps)
         if context is not None:
             spec["context"] = context

@@ -81,6 +81,10 @@ def read_yaml(path: str, what: str = "config"):
             return yaml.safe_load(fh)
     except FileNotFoundError:
         raise InputError(f"{what} file not found", path) from None
+    except UnicodeDecodeError:
+        raise InputError(f"{what} file is not UTF-8 text", path) from None
+    except OSError as err:
+        raise InputError(f"cannot read {what} file: {err.strerror}", path) from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None
@@ -126,7 +130,7 @@ def _number(config: dict, dotted: str, path: str | None, *, integer=False, posit
     for part in key.split("."):
         value = value[part]
     ok = isinstance(value, int) if integer else isinstance(value, (int, float))
-    if isinstance(value, bool) or not ok or not math.isfinite(value):
+    if isinstance(value, bool) or not ok or not _finite(value):
         kind = "an integer" if integer else "a number"
         raise InputError(f"config key '{dotted}' must be {kind}, got {value!r}", path)
     if positive and value <= 0:
@@ -136,9 +140,16 @@ def _number(config: dict, dotted: str, path: str | None, *, integer=False, posit
     return value
 
 
+def _finite(value) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer too large for a float
+        return False
+
+
 def _vector(value, dotted: str, length: int | None, path: str | None, positive=False):
     if not isinstance(value, list) or not all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value
+        isinstance(v, (int, float)) and not isinstance(v, bool) and _finite(v) for v in value
     ):
         raise InputError(f"config key '{dotted}' must be a list of numbers, got {value!r}", path)
     if length is not None and len(value) != length:
@@ -204,7 +215,7 @@ def _schedule(value, dotted: str, n_frames: int, path: str | None) -> None:
         raise InputError(f"unknown config key '{dotted}.{sorted(extra)[0]}'", path)
     for p in params:
         v = value.get(p)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v) or v < 0:
             raise InputError(f"config key '{dotted}.{p}' must be a number >= 0, got {v!r}", path)
 
 

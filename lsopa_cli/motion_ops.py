@@ -20,10 +20,10 @@ def sample(rotations: np.ndarray, root_positions: np.ndarray, fps: float, times:
     times = np.clip(np.asarray(times, dtype=float), 0.0, src_t[-1])
     frame = times * fps
     on_frame = np.abs(frame - np.round(frame)) < 1e-9
-    out_rot = np.empty((len(times), n_joints, 3, 3))
     if on_frame.all():
         idx = np.round(frame).astype(int)
         return rotations[idx].copy(), root_positions[idx].copy()
+    out_rot = np.empty((len(times), n_joints, 3, 3))
     for j in range(n_joints):
         out_rot[:, j] = Slerp(src_t, Rotation.from_matrix(rotations[:, j]))(times).as_matrix()
     idx = np.round(frame[on_frame]).astype(int)

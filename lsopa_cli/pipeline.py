@@ -41,6 +41,8 @@ def _inputs(*paths) -> list[tuple[str, str]]:
 
 
 def _check_output(out, *inputs) -> None:
+    if not Path(out).parent.is_dir():
+        raise InputError(f"cannot write here: folder '{Path(out).parent}' does not exist", str(out))
     for p in inputs:
         if Path(out).resolve() == Path(p).resolve():
             raise InputError("output would overwrite an input", str(out))

@@ -105,3 +105,24 @@ def test_crlf_bvh_is_accepted(tmp_path):
     crlf.write_bytes(_bvh_text().replace("\n", "\r\n").encode())
     result = CliRunner().invoke(main, ["ingest", str(crlf), "-o", str(tmp_path / "c.h5")])
     assert result.exit_code == 0, result.output
+
+
+def test_output_folder_missing(tmp_path):
+    result = CliRunner().invoke(main, ["blend", str(WALK), str(SWING), "-o", str(tmp_path / "no" / "o.bvh")])
+    assert result.exit_code == 2 and "does not exist" in result.output
+    assert "Traceback" not in result.output
+
+
+@pytest.mark.parametrize("gap", ["infs:1", "1e400s:15", "nan:15"])
+def test_evaluate_odd_gap_numbers(tmp_path, gap):
+    result = CliRunner().invoke(main, ["evaluate", str(WALK), "--gap", gap, "-o", str(tmp_path / "e")])
+    assert result.exit_code == 2 and "--gap" in result.output
+
+
+def test_suite_names_must_be_unique_folder_names(tmp_path):
+    suite = tmp_path / "s.yaml"
+    for cases in ('[{name: a, take: w.bvh, gap: "60:15"}, {name: a, take: w.bvh, gap: "70:15"}]',
+                  '[{name: ../x, take: w.bvh, gap: "60:15"}]', '[{name: a, take: w.bvh, gap: "60:15", fps: "120"}]'):
+        suite.write_text(f"cases: {cases}\n")
+        result = CliRunner().invoke(main, ["evaluate", "--suite", str(suite), "-o", str(tmp_path / "e")])
+        assert result.exit_code == 2 and "s.yaml" in result.output, result.output

@@ -50,3 +50,14 @@ def test_pairs_file_errors(tmp_path):
     bad.write_text("# nothing\n")
     with pytest.raises(InputError, match="no pairs"):
         make_rules(str(bad), "c.yaml")
+
+
+def test_same_file_names_in_different_folders_do_not_collide(tmp_path):
+    pairs = tmp_path / "pairs.txt"
+    pairs.write_text("x/walk.bvh y/walk.bvh\ny/walk.bvh x/walk.bvh\n")
+    rules = make_rules(str(pairs), "c.yaml")
+    targets = [line.split(":")[0] for line in rules.splitlines() if line.startswith("build/clips/")]
+    assert len(set(targets)) == 2
+    pairs.write_text("a.bvh b.bvh\na.bvh b.bvh\n")
+    with pytest.raises(InputError, match="pairs.txt:2: .*twice"):
+        read_pairs(pairs)

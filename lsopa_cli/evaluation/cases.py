@@ -8,6 +8,8 @@ so at a 120 fps source the truth is the (LENGTH+1)*4 - 1 source frames strictly 
 
 from __future__ import annotations
 
+import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,12 +31,15 @@ class Case:
 
 
 def _frames(text: str, model_fps: float, what: str) -> int:
-    text = text.strip()
+    text = str(text).strip()
     try:
         if text.endswith("s"):
-            return int(round(float(text[:-1]) * model_fps))
+            seconds = float(text[:-1])
+            if not math.isfinite(seconds):
+                raise ValueError
+            return int(round(seconds * model_fps))
         return int(text)
-    except ValueError:
+    except (ValueError, OverflowError):
         raise InputError(f"--gap {what} must be frames (e.g. 300) or seconds (e.g. 10s), got {text!r}") from None
 
 
@@ -73,16 +78,42 @@ def load_suite(path: str, model_fps: float) -> dict:
     unknown = set(spec) - {"data_root", "context", "methods", "cases"}
     if unknown:
         raise InputError(f"unknown suite key '{sorted(unknown)[0]}'", path)
+    if not isinstance(spec.get("data_root", "."), str):
+        raise InputError("suite key 'data_root' must be a folder path", path)
+    context = spec.get("context")
+    if context is not None and not _positive(context):
+        raise InputError(f"suite key 'context' must be seconds > 0, got {context!r}", path)
+    methods = spec.get("methods")
+    if methods is not None and (not isinstance(methods, list) or not all(isinstance(m, str) for m in methods)):
+        raise InputError("suite key 'methods' must be a list of method names", path)
     root = (Path(path).parent / spec.get("data_root", ".")).resolve()
     cases = []
     for k, item in enumerate(spec["cases"]):
         if not isinstance(item, dict) or not {"name", "take", "gap"} <= set(item):
             raise InputError(f"case {k + 1} needs name, take and gap", path)
+        name = item["name"]
+        # Names become folder names under -o: keep them plain and unique.
+        if not isinstance(name, str) or not SAFE_NAME.fullmatch(name) or name in {c.name for c in cases}:
+            raise InputError(f"case {k + 1}: name {name!r} must be unique and made of letters, digits, "
+                             "'_', '-', '.', '@' (it names a folder)", path)
         extra = set(item) - {"name", "take", "gap", "asf", "fps"}
         if extra:
-            raise InputError(f"case '{item['name']}': unknown key '{sorted(extra)[0]}'", path)
+            raise InputError(f"case '{name}': unknown key '{sorted(extra)[0]}'", path)
+        for key in ("take", "gap", "asf"):
+            if key in item and not isinstance(item[key], str):
+                raise InputError(f"case '{name}': '{key}' must be a string", path)
+        if item.get("fps") is not None and not _positive(item["fps"]):
+            raise InputError(f"case '{name}': 'fps' must be a number > 0", path)
         start, length = parse_gap(item["gap"], model_fps)
         asf = str(root / item["asf"]) if item.get("asf") else None
-        cases.append(Case(str(item["name"]), str(root / item["take"]), start, length, asf, item.get("fps")))
-    methods = parse_methods(",".join(spec["methods"])) if spec.get("methods") else METHODS
-    return {"cases": cases, "methods": methods, "context": spec.get("context"), "data_root": str(root)}
+        cases.append(Case(name, str(root / item["take"]), start, length, asf, item.get("fps")))
+    methods = parse_methods(",".join(methods)) if methods else METHODS
+    return {"cases": cases, "methods": methods, "context": context, "data_root": str(root)}
+
+
+SAFE_NAME = re.compile(r"[A-Za-z0-9_@.-]+")
+
+
+def _positive(value) -> bool:
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and math.isfinite(float(value)) and value > 0)

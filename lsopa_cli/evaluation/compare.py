@@ -4,21 +4,14 @@ for looking."""
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
-
-import numpy as np
 
 from ..motion_ops import heading
 from ..skeleton import global_transforms
 from ..stages.export import decode_transition
-from ..stages.fit import fit
 from ..stages.ingest import ingest, motion_from_group
-from ..stages.init import init
-from ..stages.refit import refit
-from ..stages.solve import solve
 from .figures import filmstrip_figure, latent_figure
-from .runner import _art
+from .runner import _art, model_transitions
 
 METHODS = ("lsopa", "linear", "random")
 
@@ -28,14 +21,13 @@ def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=
     out.mkdir(parents=True, exist_ok=True)
     ga, _ = ingest(str(clip_a), config, asf=asf_a, warn=warn)
     gb, _ = ingest(str(clip_b), config, asf=asf_b, warn=warn)
-    model = fit(_art(init(_art(ga), _art(gb), config)), config)
-    a = motion_from_group(ga["clip"])
+    a, b = motion_from_group(ga["clip"]), motion_from_group(gb["clip"])
     paths, variances, rows = {}, {}, []
-    for method in METHODS:
-        cfg = copy.deepcopy(config)
-        cfg["solve"]["method"] = method
-        solved = solve(_art(model), cfg)
-        rots, pos, _ = decode_transition(_art(refit(_art(solved), cfg)), a.fps, a.root_positions[-1],
+    for method, solved, refitted in model_transitions(a, b, config, METHODS):
+        if method == "fit":
+            model = solved
+            continue
+        rots, pos, _ = decode_transition(_art(refitted), a.fps, a.root_positions[-1],
                                          float(heading(a.rotations[-1, 0])))
         _, p = global_transforms(a.skeleton, rots, pos)
         rows.append((method, p * a.skeleton.unit_cm))

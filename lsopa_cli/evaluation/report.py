@@ -80,7 +80,7 @@ def summarise(rows: list[dict], methods) -> dict:
 
 
 def summary_markdown(summary: dict, methods) -> str:
-    lines = ["| case | gap (start:length @30fps) | " + " | ".join(methods) + " |",
+    lines = ["| case | gap (start:length, model frames) | " + " | ".join(methods) + " |",
              "|---|---|" + "---:|" * len(methods)]
     for r in summary["cases"]:
         best = min(methods, key=lambda m: r["methods"][m]["mean_er_cm"])

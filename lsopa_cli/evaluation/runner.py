@@ -20,7 +20,7 @@ from ..motion_ops import heading, leading_setup_frames
 from ..skeleton import Motion, global_transforms
 from ..stages.export import decode_transition, transition_frame_count
 from ..stages.fit import fit
-from ..stages.ingest import clip_group, read_clip
+from ..stages.ingest import clip_group, read_clip, slice_motion
 from ..stages.init import init
 from ..stages.refit import refit
 from ..stages.solve import solve
@@ -49,12 +49,20 @@ class CaseResult:
     metrics: dict = field(default_factory=dict)
 
 
-def _slice(m: Motion, start: int, end: int) -> Motion:
-    return Motion(m.skeleton, m.rotations[start:end], m.root_positions[start:end], m.fps)
-
-
 def _art(groups: dict) -> Artifact:
     return Artifact("<memory>", "", {}, groups)
+
+
+def model_transitions(clip_a: Motion, clip_b: Motion, config: dict, methods):
+    """The model (fit once) and, per method, its solve and refit groups: the stage functions of
+    `lsopa blend`, in memory. Yields ("fit", model groups) first, then (method, solved, refitted)."""
+    model = fit(_art(init(_art({"clip": clip_group(clip_a)}), _art({"clip": clip_group(clip_b)}), config)), config)
+    yield "fit", model, None
+    for method in methods:
+        cfg = copy.deepcopy(config)
+        cfg["solve"]["method"] = method
+        solved = solve(_art(model), cfg)
+        yield method, solved, refit(_art(solved), cfg)
 
 
 def evaluate_case(case: Case, config: dict, methods, context_s: float | None = None,
@@ -87,31 +95,28 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
     cfg["solve"]["frames"] = case.gap_length
 
     span = int(np.ceil(max(ctx_a, ctx_b) / model_fps * fps)) + 2
-    a = _slice(take, max(setup, a_last - span), a_last + 1)
-    b = _slice(take, b_first, min(take.n_frames, b_first + span))
+    a = slice_motion(take, max(setup, a_last - span), a_last + 1)
+    b = slice_motion(take, b_first, min(take.n_frames, b_first + span))
     unit = take.skeleton.unit_cm
     _, truth = global_transforms(take.skeleton, take.rotations[a_last: b_first + 1],
                                  take.root_positions[a_last: b_first + 1])
     result = CaseResult(
         case={"name": case.name, "take": case.take, "gap_start": case.gap_start,
               "gap_length": case.gap_length, "fps": fps, "model_fps": model_fps,
-              "context_a": ctx_a, "context_b": ctx_b, "transition_frames": k},
+              "context_a": ctx_a, "context_b": ctx_b, "transition_frames": k,
+              "a_last_frame": a_last, "setup_frames": setup},
         truth_cm=truth * unit, parents=take.skeleton.parents)
 
     model_methods = [m for m in methods if m in MODEL_METHODS]
     if model_methods:
         t0 = time.perf_counter()
-        clip_a, clip_b = _art({"clip": clip_group(a)}), _art({"clip": clip_group(b)})
-        model = fit(_art(init(clip_a, clip_b, cfg)), cfg)
-        fit_s = time.perf_counter() - t0
-        result.model_latents = model["model"]["X"]
-        result.n_a = int(model["model"]["starts"][1])
-        for method in model_methods:
-            t0 = time.perf_counter()
-            mcfg = copy.deepcopy(cfg)
-            mcfg["solve"]["method"] = method
-            solved = solve(_art(model), mcfg)
-            refitted = refit(_art(solved), mcfg)
+        for method, solved, refitted in model_transitions(a, b, cfg, model_methods):
+            if method == "fit":
+                fit_s = time.perf_counter() - t0
+                result.model_latents = solved["model"]["X"]
+                result.n_a = int(solved["model"]["starts"][1])
+                t0 = time.perf_counter()
+                continue
             rots, pos, _ = decode_transition(
                 _art(refitted), fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
                 b_position=b.root_positions[0], b_heading=float(heading(b.rotations[0, 0])))
@@ -119,6 +124,7 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
             result.methods[method] = _result(take, rots[1:-1], pos[1:-1], fit_s + time.perf_counter() - t0,
                                              trans["latents"], trans["variance"],
                                              float(trans["residuals"].max()) if method == "lsopa" else None)
+            t0 = time.perf_counter()
     for method in methods:
         if method in MODEL_METHODS:
             continue
@@ -142,10 +148,10 @@ def case_metrics(result: CaseResult, take: Motion) -> dict:
     truth = result.truth_cm
     inner = truth[1:-1]
     feet = metrics.foot_joints(take.skeleton.names)
-    _, all_pos = global_transforms(take.skeleton, take.rotations, take.root_positions)
+    setup = result.case["setup_frames"]
+    _, all_pos = global_transforms(take.skeleton, take.rotations[setup:], take.root_positions[setup:])
     ground = float((all_pos[:, feet, 1] * take.skeleton.unit_cm).min()) if feet else 0.0
-    s, e = result.case["gap_start"], result.case["gap_length"]
-    a_last = int(round((s - 1) / result.case["model_fps"] * result.case["fps"]))
+    a_last = result.case["a_last_frame"]
     truth_rot = take.rotations[a_last + 1: a_last + 1 + len(inner)]
     out = {"case": result.case, "methods": {}}
     for name, m in result.methods.items():

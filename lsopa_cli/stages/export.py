@@ -10,9 +10,9 @@ How the transition is made into frames at A's frame rate (METHOD.md section 5):
    this the first transition frame would jump away from A (and the last from B).
 3. The root is integrated from A's last frame (planar velocity and yaw rate, trapezoidal).
 4. B is rotated about the vertical and moved on the ground plane so that its first frame lands
-   where the integrated root arrives one frame after the transition ends ("free" placement), or
-   B stays put and the integration residual is spread over the transition ("fixed" placement,
-   for gap filling where B's position is ground truth).
+   where the integrated root arrives one frame after the transition ends. (For gap filling,
+   where B's position is ground truth, `decode_transition` instead spreads the integration
+   residual over the transition so the root lands on B.)
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from ..errors import InputError
 from ..features import FeatureSpec, integrate_root, local_rotations, unstandardise
 from ..formats.bvh import channels_from_motion
 from ..motion_ops import heading, replace_rigidly, sample
@@ -43,6 +44,9 @@ def decode_transition(art, fps: float, start_position, start_heading, b_position
     n_a, n_t = int(refit["n_a"]), int(refit["n_transition"])
     path = refit["X"][n_a - 1: n_a + n_t + 1]
     k = transition_frame_count(n_t, float(init["model_fps"]), fps)
+    if k == 0:
+        raise InputError(f"{n_t} transition frame(s) at {init['model_fps']:g} fps make no frame at "
+                         f"{fps:g} fps; raise solve.frames")
     s = np.arange(k + 2) / (k + 1)
     latents = CubicSpline(np.arange(n_t + 2), path, axis=0)(s * (n_t + 1))
     raw = unstandardise(pose_map(refit).mean(latents), spec)
@@ -60,7 +64,7 @@ def decode_transition(art, fps: float, start_position, start_heading, b_position
     return local_rotations(raw, spec.reference, psi), pos, psi
 
 
-def export(art, b_placement: str = "free", transition_only: bool = False):
+def export(art, transition_only: bool = False):
     """(skeleton, channel rows [F, C], fps, frame counts {a, transition, b}) for the output BVH."""
     a = motion_from_group(art["clip_a"])
     b = motion_from_group(art["clip_b"])
@@ -74,12 +78,8 @@ def export(art, b_placement: str = "free", transition_only: bool = False):
         b_rot, b_pos = sample(b_rot, b_pos, b.fps, times)
     b_psi0 = float(heading(b_rot[0, 0]))
 
-    fixed = b_placement == "fixed"
-    rots, pos, psi = decode_transition(
-        art, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
-        b_position=b_pos[0] if fixed else None, b_heading=b_psi0 if fixed else None)
-    if not fixed:
-        b_rot, b_pos = replace_rigidly(b_rot, b_pos, psi[-1] - b_psi0, b_pos[0], pos[-1])
+    rots, pos, psi = decode_transition(art, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])))
+    b_rot, b_pos = replace_rigidly(b_rot, b_pos, psi[-1] - b_psi0, b_pos[0], pos[-1])
 
     trans = Motion(a.skeleton, rots[1:-1], pos[1:-1], fps)
     t_values = channels_from_motion(a.skeleton, trans.rotations, trans.root_positions, previous=a_values[-1])

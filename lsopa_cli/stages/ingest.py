@@ -72,7 +72,7 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     end = motion.n_frames if end is None else end
     if end > motion.n_frames or start >= end:
         raise InputError(f"--frames {frames} is outside the clip's {motion.n_frames} frames", path)
-    motion = _slice(motion, start, end)
+    motion = slice_motion(motion, start, end)
     group = clip_group(motion)
     group.update(info, first_frame=start, setup_frames_dropped=first)
     inputs = [(info["source_path"], info["source_sha256"])]
@@ -81,7 +81,7 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     return {"clip": group}, inputs
 
 
-def _slice(motion: Motion, start: int, end: int) -> Motion:
+def slice_motion(motion: Motion, start: int, end: int) -> Motion:
     values = None if motion.channel_values is None else motion.channel_values[start:end]
     return Motion(motion.skeleton, motion.rotations[start:end], motion.root_positions[start:end],
                   motion.fps, values)
