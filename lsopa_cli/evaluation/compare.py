@@ -11,7 +11,7 @@ from ..skeleton import global_transforms
 from ..stages.export import decode_transition
 from ..stages.ingest import ingest, motion_from_group
 from .figures import filmstrip_figure, latent_figure
-from .runner import _art, model_transitions
+from .runner import _art, fit_model, transition_for
 
 METHODS = ("lsopa", "linear", "random")
 
@@ -22,11 +22,10 @@ def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=
     ga, _ = ingest(str(clip_a), config, asf=asf_a, warn=warn)
     gb, _ = ingest(str(clip_b), config, asf=asf_b, warn=warn)
     a, b = motion_from_group(ga["clip"]), motion_from_group(gb["clip"])
+    model = fit_model(a, b, config)
     paths, variances, rows = {}, {}, []
-    for method, solved, refitted in model_transitions(a, b, config, METHODS):
-        if method == "fit":
-            model = solved
-            continue
+    for method in METHODS:
+        solved, refitted = transition_for(model, config, method)
         rots, pos, _ = decode_transition(_art(refitted), a.fps, a.root_positions[-1],
                                          float(heading(a.rotations[-1, 0])))
         _, p = global_transforms(a.skeleton, rots, pos)

@@ -53,16 +53,18 @@ def _art(groups: dict) -> Artifact:
     return Artifact("<memory>", "", {}, groups)
 
 
-def model_transitions(clip_a: Motion, clip_b: Motion, config: dict, methods):
-    """The model (fit once) and, per method, its solve and refit groups: the stage functions of
-    `lsopa blend`, in memory. Yields ("fit", model groups) first, then (method, solved, refitted)."""
-    model = fit(_art(init(_art({"clip": clip_group(clip_a)}), _art({"clip": clip_group(clip_b)}), config)), config)
-    yield "fit", model, None
-    for method in methods:
-        cfg = copy.deepcopy(config)
-        cfg["solve"]["method"] = method
-        solved = solve(_art(model), cfg)
-        yield method, solved, refit(_art(solved), cfg)
+def fit_model(clip_a: Motion, clip_b: Motion, config: dict) -> dict:
+    """init + fit in memory (the stage functions of `lsopa blend`): the model artifact's groups."""
+    clips = (_art({"clip": clip_group(clip_a)}), _art({"clip": clip_group(clip_b)}))
+    return fit(_art(init(*clips, config)), config)
+
+
+def transition_for(model: dict, config: dict, method: str) -> tuple[dict, dict]:
+    """solve + refit in memory with one method: (transition groups, refit groups)."""
+    cfg = copy.deepcopy(config)
+    cfg["solve"]["method"] = method
+    solved = solve(_art(model), cfg)
+    return solved, refit(_art(solved), cfg)
 
 
 def evaluate_case(case: Case, config: dict, methods, context_s: float | None = None,
@@ -110,13 +112,13 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
     model_methods = [m for m in methods if m in MODEL_METHODS]
     if model_methods:
         t0 = time.perf_counter()
-        for method, solved, refitted in model_transitions(a, b, cfg, model_methods):
-            if method == "fit":
-                fit_s = time.perf_counter() - t0
-                result.model_latents = solved["model"]["X"]
-                result.n_a = int(solved["model"]["starts"][1])
-                t0 = time.perf_counter()
-                continue
+        model = fit_model(a, b, cfg)
+        fit_s = time.perf_counter() - t0
+        result.model_latents = model["model"]["X"]
+        result.n_a = int(model["model"]["starts"][1])
+        for method in model_methods:
+            t0 = time.perf_counter()
+            solved, refitted = transition_for(model, cfg, method)
             rots, pos, _ = decode_transition(
                 _art(refitted), fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
                 b_position=b.root_positions[0], b_heading=float(heading(b.rotations[0, 0])))
@@ -124,7 +126,6 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
             result.methods[method] = _result(take, rots[1:-1], pos[1:-1], fit_s + time.perf_counter() - t0,
                                              trans["latents"], trans["variance"],
                                              float(trans["residuals"].max()) if method == "lsopa" else None)
-            t0 = time.perf_counter()
     for method in methods:
         if method in MODEL_METHODS:
             continue
