@@ -56,6 +56,7 @@ DEFAULTS: dict = {
         "max_iter": 100,
     },
     "export": {
+        "seam": "velocity",
         "precision": 6,
     },
 }
@@ -71,6 +72,7 @@ STAGE_SECTIONS = {
 }
 
 METHODS = ("lsopa", "linear", "random")
+SEAMS = ("velocity", "linear")
 SCHEDULES = {"constant": ("value",), "sine": ("peak",)}
 
 
@@ -194,6 +196,8 @@ def validate(config: dict, path: str | None = None) -> None:
         _schedule(solve[key], f"solve.{key}", n_frames, path)
     if solve["C"] != "auto":
         _vector(solve["C"], "solve.C", config["init"]["q"], path)
+    if config["export"]["seam"] not in SEAMS:
+        raise InputError(f"config key 'export.seam' must be one of {', '.join(SEAMS)}", path)
     _number(config, "export.precision", path, integer=True, minimum=1)
 
 

@@ -91,7 +91,7 @@ def run_refit(transition_file, out, config, quiet=False) -> None:
 def run_export(refit_file, out, config, transition_only=False) -> dict:
     _check_output(out, refit_file)
     art = read_artifact(refit_file, "refit", "export")
-    skeleton, values, fps, counts = export(art, transition_only=transition_only)
+    skeleton, values, fps, counts = export(art, transition_only=transition_only, seam=config["export"]["seam"])
     write_bvh(out, skeleton, values, fps, precision=int(config["export"]["precision"]))
     return counts
 

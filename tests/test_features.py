@@ -106,3 +106,18 @@ def test_setup_frame_detector():
     eased[1] = pos[2] + 12.0 * np.arange(joints)[:, None] / joints   # one more odd frame
     eased[1, 0] = pos[1, 0]
     assert leading_setup_frames(eased) == 2
+
+
+def test_seam_correction_meets_both_ends_and_their_rates():
+    from lsopa_cli.stages.export import seam_correction
+    s = np.linspace(0, 1, 201)
+    decoded = np.stack([np.sin(3 * s), s**2], axis=1)
+    end_a, end_b = np.array([0.5, -1.0]), np.array([2.0, 3.0])
+    rate_a, rate_b = np.array([1.0, 0.0]), np.array([-2.0, 4.0])
+    linear = decoded + seam_correction(s, decoded, end_a, end_b)
+    np.testing.assert_allclose(linear[[0, -1]], [end_a, end_b])
+    matched = decoded + seam_correction(s, decoded, end_a, end_b, rate_a, rate_b)
+    np.testing.assert_allclose(matched[[0, -1]], [end_a, end_b])
+    ds = s[1] - s[0]
+    np.testing.assert_allclose((matched[1] - matched[0]) / ds, rate_a, atol=0.05)
+    np.testing.assert_allclose((matched[-1] - matched[-2]) / ds, rate_b, atol=0.05)

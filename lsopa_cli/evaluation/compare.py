@@ -27,7 +27,7 @@ def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=
     for method in METHODS:
         solved, refitted = transition_for(model, config, method)
         rots, pos, _ = decode_transition(_art(refitted), a.fps, a.root_positions[-1],
-                                         float(heading(a.rotations[-1, 0])))
+                                         float(heading(a.rotations[-1, 0])), seam=config["export"]["seam"])
         _, p = global_transforms(a.skeleton, rots, pos)
         rows.append((method, p * a.skeleton.unit_cm))
         paths[method] = solved["transition"]["latents"]

@@ -121,7 +121,8 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
             solved, refitted = transition_for(model, cfg, method)
             rots, pos, _ = decode_transition(
                 _art(refitted), fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
-                b_position=b.root_positions[0], b_heading=float(heading(b.rotations[0, 0])))
+                b_position=b.root_positions[0], b_heading=float(heading(b.rotations[0, 0])),
+                seam=cfg["export"]["seam"])
             trans = solved["transition"]
             result.methods[method] = _result(take, rots[1:-1], pos[1:-1], fit_s + time.perf_counter() - t0,
                                              trans["latents"], trans["variance"],

@@ -5,9 +5,11 @@ How the transition is made into frames at A's frame rate (METHOD.md section 5):
 1. The latent path [a, x'_1..x'_N', b] of the refitted model (model frames 0..N'+1) is
    interpolated in time with a cubic spline and decoded by the refitted pose map at every output
    frame between A's last frame (s = 0) and B's first (s = 1).
-2. The decoded features are corrected by (1 - s) dA + s dB, where dA, dB are what the GP mean
-   misses of A's last and B's first real frame: the GP smooths its training data, so without
-   this the first transition frame would jump away from A (and the last from B).
+2. The decoded features are corrected for what the GP mean misses of A's last and B's first real
+   frame (the GP smooths its training data: without this the first transition frame would jump
+   away from A, the last from B). `seam: linear` blends the two misses linearly; `seam:
+   velocity` (default) uses a cubic Hermite correction that also matches the real motion's
+   rate of change at both ends, so the transition leaves A and enters B at the clips' speed.
 3. The root is integrated from A's last frame (planar velocity and yaw rate, trapezoidal).
 4. B is rotated about the vertical and moved on the ground plane so that its first frame lands
    where the integrated root arrives one frame after the transition ends. (For gap filling,
@@ -35,7 +37,27 @@ def transition_frame_count(n_transition: int, model_fps: float, fps: float) -> i
     return max(int(round((n_transition + 1) * fps / model_fps)) - 1, 0)
 
 
-def decode_transition(art, fps: float, start_position, start_heading, b_position=None, b_heading=None):
+def seam_correction(s: np.ndarray, decoded: np.ndarray, end_a: np.ndarray, end_b: np.ndarray,
+                    rate_a: np.ndarray | None = None, rate_b: np.ndarray | None = None) -> np.ndarray:
+    """What to add to decoded rows [K+2, D] (at s = 0..1) so they start on end_a and end on end_b.
+
+    Without rates: the two misses, blended linearly. With rates (d/ds of the real motion at A's
+    end and B's start): a cubic Hermite correction that also matches those rates, so the
+    transition leaves A and enters B at the clips' own speed instead of the GP's.
+    """
+    miss_a, miss_b = end_a - decoded[0], end_b - decoded[-1]
+    w = s[:, None]
+    if rate_a is None:
+        return (1 - w) * miss_a + w * miss_b
+    ds = s[1] - s[0]
+    slip_a = rate_a - (decoded[1] - decoded[0]) / ds
+    slip_b = rate_b - (decoded[-1] - decoded[-2]) / ds
+    h00, h10, h01, h11 = 2 * w**3 - 3 * w**2 + 1, w**3 - 2 * w**2 + w, -2 * w**3 + 3 * w**2, w**3 - w**2
+    return h00 * miss_a + h10 * slip_a + h01 * miss_b + h11 * slip_b
+
+
+def decode_transition(art, fps: float, start_position, start_heading, b_position=None, b_heading=None,
+                      seam: str = "linear"):
     """Local rotations [K+2, J, 3, 3], root positions [K+2, 3] and headings [K+2] from A's last
     frame (index 0) to B's first (index K+1) at `fps`. With b_position/b_heading given (fixed
     placement) the root arrives exactly there."""
@@ -50,9 +72,12 @@ def decode_transition(art, fps: float, start_position, start_heading, b_position
     s = np.arange(k + 2) / (k + 1)
     latents = CubicSpline(np.arange(n_t + 2), path, axis=0)(s * (n_t + 1))
     raw = unstandardise(pose_map(refit).mean(latents), spec)
-    miss_a = init["raw"][n_a - 1] - raw[0]
-    miss_b = init["raw"][n_a] - raw[-1]
-    raw += (1 - s)[:, None] * miss_a + s[:, None] * miss_b
+    real = init["raw"]
+    rates = (None, None)
+    if seam == "velocity":
+        # One model frame is 1/(N'+1) of s.
+        rates = ((real[n_a - 1] - real[n_a - 2]) * (n_t + 1), (real[n_a + 1] - real[n_a]) * (n_t + 1))
+    raw += seam_correction(s, raw, real[n_a - 1], real[n_a], *rates)
     pos, psi = integrate_root(raw, 1.0 / fps, np.asarray(start_position, float), float(start_heading))
     if b_position is not None:
         # Fixed placement: spread what the integration misses of B's real root over the frames.
@@ -64,7 +89,7 @@ def decode_transition(art, fps: float, start_position, start_heading, b_position
     return local_rotations(raw, spec.reference, psi), pos, psi
 
 
-def export(art, transition_only: bool = False):
+def export(art, transition_only: bool = False, seam: str = "velocity"):
     """(skeleton, channel rows [F, C], fps, frame counts {a, transition, b}) for the output BVH."""
     a = motion_from_group(art["clip_a"])
     b = motion_from_group(art["clip_b"])
@@ -78,7 +103,8 @@ def export(art, transition_only: bool = False):
         b_rot, b_pos = sample(b_rot, b_pos, b.fps, times)
     b_psi0 = float(heading(b_rot[0, 0]))
 
-    rots, pos, psi = decode_transition(art, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])))
+    rots, pos, psi = decode_transition(art, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
+                                       seam=seam)
     b_rot, b_pos = replace_rigidly(b_rot, b_pos, psi[-1] - b_psi0, b_pos[0], pos[-1])
 
     trans = Motion(a.skeleton, rots[1:-1], pos[1:-1], fps)
