@@ -37,6 +37,14 @@ SCHEMAS = {
 }
 # What each stage produces, for messages that tell the user which command makes what.
 PRODUCED_BY = {schema: stage for stage, schema in SCHEMAS.items()}
+# The groups each kind of artifact must hold.
+REQUIRED_GROUPS = {
+    "lsopa.clip": ("clip",),
+    "lsopa.init": ("clip_a", "clip_b", "init"),
+    "lsopa.model": ("clip_a", "clip_b", "init", "model"),
+    "lsopa.transition": ("clip_a", "clip_b", "init", "model", "transition"),
+    "lsopa.refit": ("clip_a", "clip_b", "init", "model", "transition", "refit"),
+}
 
 
 class Artifact:
@@ -112,6 +120,9 @@ def read_artifact(path, expected: str | tuple[str, ...], command: str) -> Artifa
                 f"`lsopa {command}` needs {wanted}",
                 path,
             )
+        missing = [g for g in REQUIRED_GROUPS[schema] if g not in fh]
+        if missing:
+            raise InputError(f"damaged {schema} artifact: no '{missing[0]}' group", path)
         meta = {k: _plain(v) for k, v in fh.attrs.items()}
         groups = {name: _read_group(fh[name]) for name in fh}
     return Artifact(path, schema, meta, groups)

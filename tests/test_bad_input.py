@@ -126,3 +126,25 @@ def test_suite_names_must_be_unique_folder_names(tmp_path):
         suite.write_text(f"cases: {cases}\n")
         result = CliRunner().invoke(main, ["evaluate", "--suite", str(suite), "-o", str(tmp_path / "e")])
         assert result.exit_code == 2 and "s.yaml" in result.output, result.output
+
+
+def test_damaged_artifact(tmp_path):
+    import h5py
+    bad = tmp_path / "model.h5"
+    with h5py.File(bad, "w") as fh:
+        fh.attrs["schema"] = "lsopa.model"
+        fh.attrs["schema_version"] = 1
+    result = CliRunner().invoke(main, ["solve", str(bad), "-o", str(tmp_path / "t.h5")])
+    assert result.exit_code == 2 and "damaged" in result.output and "Traceback" not in result.output
+    plain = tmp_path / "plain.h5"
+    plain.write_text("not hdf5")
+    result = CliRunner().invoke(main, ["inspect", str(plain)])
+    assert result.exit_code == 2 and "not an HDF5 file" in result.output
+
+
+def test_wrong_fps_header_can_be_overridden(tmp_path, cmu):
+    """60_12.bvh says 120 fps; CMU lists the trial at 60."""
+    from lsopa_cli.artifacts import read_artifact
+    result = CliRunner().invoke(main, ["ingest", str(cmu / "60" / "60_12.bvh"), "--fps", "60", "-o", str(tmp_path / "c.h5")])
+    assert result.exit_code == 0, result.output
+    assert read_artifact(tmp_path / "c.h5", "ingest", "t")["clip"]["fps"] == 60.0

@@ -23,7 +23,10 @@ def _schedule(spec):
 
 
 def presets(config: dict, a, b, a_prev, b_next):
-    """(l [N'], theta [N'] radians, unit direction C [q] or None) from the solve config."""
+    """(l [N'], theta [N'] radians, unit direction C [q] or None) from the solve config.
+
+    A C that cannot be used is an error for lsopa only: the baselines merely report their
+    residuals against it (and report none without it)."""
     cfg = config["solve"]
     n = int(cfg["frames"])
     try:
@@ -37,7 +40,8 @@ def presets(config: dict, a, b, a_prev, b_next):
         try:
             c = resolve_direction(C, a, b, a_prev=a_prev, b_next=b_next)
         except ValueError as err:
-            raise InputError(f"config key 'solve.C': {err}") from None
+            if cfg["method"] == "lsopa":
+                raise InputError(f"config key 'solve.C': {err}") from None
     return l, theta, c
 
 
