@@ -18,7 +18,7 @@ def _make(tmp_path, config, *extra):
     cmd = ["make", "--no-print-directory", "-C", str(REPO), "-j2", "batch", f"BUILD={tmp_path}/build",
            f"OUT={tmp_path}/out", f"CONFIG={config}", f"LSOPA={LSOPA}", "PAIRS=data_samples/pairs.txt",
            # The venv stamp is the set-up's business, not this test's.
-           f"VENV_STAMP=", *extra]
+           "VENV_STAMP=", *extra]
     done = subprocess.run(cmd, capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     return [line.split()[1] for line in done.stdout.splitlines() if line.startswith(str(LSOPA))]

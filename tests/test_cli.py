@@ -6,7 +6,9 @@ import bvhio
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from scipy.spatial.transform import Rotation
 
+from lsopa_cli.artifacts import read_artifact
 from lsopa_cli.cli import main
 from lsopa_cli.formats.bvh import read_bvh
 from lsopa_cli.skeleton import joint_positions
@@ -49,7 +51,6 @@ def test_stages_by_hand_give_the_same_bytes_as_blend(blended, tmp_path):
     assert (d / "out.bvh").read_bytes() == (blended / "out.bvh").read_bytes()
     # The artifacts themselves are reproducible too (same inputs and config -> same model).
     for name in ("model.h5", "refit.h5"):
-        from lsopa_cli.artifacts import read_artifact
         mine = read_artifact(d / name, ("fit", "refit"), "test")
         theirs = read_artifact(blended / "art" / name, ("fit", "refit"), "test")
         np.testing.assert_array_equal(mine["model"]["X"], theirs["model"]["X"])
@@ -67,7 +68,6 @@ def test_export_reads_back_in_bvhio_with_our_joint_positions(blended):
         for j, joint in enumerate(joints):
             key = joint.Keyframes[f]
             q = key.Rotation
-            from scipy.spatial.transform import Rotation
             r = Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix()
             local_pos = np.array(key.Position) if ours.skeleton.parents[j] < 0 else ours.skeleton.offsets[j]
             p = ours.skeleton.parents[j]
@@ -94,7 +94,6 @@ def test_methods_and_frames_options(blended, tmp_path):
     for method in ("linear", "random"):
         result = run("solve", model, "-o", tmp_path / f"{method}.h5", "--method", method, "--frames", 8)
         assert result.exit_code == 0, result.output
-    from lsopa_cli.artifacts import read_artifact
     lin = read_artifact(tmp_path / "linear.h5", "solve", "t")["transition"]["latents"]
     rnd = read_artifact(tmp_path / "random.h5", "solve", "t")["transition"]["latents"]
     assert lin.shape == rnd.shape == (8, 3)
@@ -137,7 +136,6 @@ def test_leading_tpose_is_dropped_with_a_warning_or_kept(tmp_path):
     clip.write_text("\n".join(lines) + "\n")
     result = run("ingest", clip, "-o", tmp_path / "c.h5")
     assert result.exit_code == 0 and "T-pose" in result.output
-    from lsopa_cli.artifacts import read_artifact
     assert read_artifact(tmp_path / "c.h5", "ingest", "t")["clip"]["rotations"].shape[0] == n
     assert run("ingest", clip, "-o", tmp_path / "k.h5", "--keep-tpose").exit_code == 0
     assert read_artifact(tmp_path / "k.h5", "ingest", "t")["clip"]["rotations"].shape[0] == n + 1

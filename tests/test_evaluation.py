@@ -100,7 +100,7 @@ def test_evaluate_command_on_the_sample_walk(tmp_path):
     m = json.loads((out / "metrics.json").read_text())
     assert set(m["methods"]) == {"lsopa", "linear", "random", "slerp", "hermite"}
     assert m["case"]["transition_frames"] == 63 and m["case"]["context_a"] == 45
-    for name, v in m["methods"].items():
+    for v in m["methods"].values():
         assert len(v["er_cm"]) == 63
         assert v["mean_er_cm"] == pytest.approx(np.mean(v["er_cm"]), abs=1e-5)
     assert m["methods"]["lsopa"]["constraint_residual_max"] <= 1e-6
