@@ -58,7 +58,8 @@ def run_init(clip_a, clip_b, out, config) -> None:
     _check_output(out, clip_a, clip_b)
     a = read_artifact(clip_a, "ingest", "init")
     b = read_artifact(clip_b, "ingest", "init")
-    write_artifact(out, "init", init(a, b, config), stage_config(config, "init"), _inputs(clip_a, clip_b))
+    groups = init(a, b, config, warn=lambda msg: _say(f"warning: {msg}"))
+    write_artifact(out, "init", groups, stage_config(config, "init"), _inputs(clip_a, clip_b))
 
 
 def run_fit(init_file, out, config, quiet=False) -> None:

@@ -20,7 +20,7 @@ def window_times(n_frames: int, fps: float, context: int, model_fps: float, at_e
     return steps
 
 
-def init(clip_a, clip_b, config: dict) -> dict:
+def init(clip_a, clip_b, config: dict, warn=None) -> dict:
     """The init artifact's groups from the two clip artifacts."""
     cfg = config["init"]
     a, b = motion_from_group(clip_a["clip"]), motion_from_group(clip_b["clip"])
@@ -31,6 +31,11 @@ def init(clip_a, clip_b, config: dict) -> dict:
             "lsopa blends clips of one skeleton topology (no retargeting)",
             clip_b["clip"].get("source_path", clip_b.path),
         )
+    renamed = [(x, y) for x, y in zip(a.skeleton.names, b.skeleton.names) if x != y]
+    if renamed and warn is not None:
+        warn(f"A and B name their joints differently ({len(renamed)} of {a.skeleton.n_joints}, e.g. "
+             f"'{renamed[0][0]}' / '{renamed[0][1]}'); the hierarchies match, so joints are paired by "
+             "their place in it")
     model_fps = float(cfg["model_fps"])
     windows = []
     for name, art, motion, context, at_end in (("A", clip_a, a, cfg["context_a"], True),
