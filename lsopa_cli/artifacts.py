@@ -17,8 +17,6 @@ Nothing run-specific (time, host) is written, so the same inputs and config give
 from __future__ import annotations
 
 import json
-import os
-from pathlib import Path
 
 import h5py
 import numpy as np
@@ -26,6 +24,7 @@ import numpy as np
 from . import __version__
 from .config import canonical_json, config_sha256
 from .errors import InputError
+from .fileio import atomic_path
 
 SCHEMA_VERSION = 1
 SCHEMAS = {
@@ -66,22 +65,15 @@ class Artifact:
 
 def write_artifact(path, stage: str, groups: dict, stage_config: dict, inputs: list[tuple[str, str]]):
     """Write groups atomically (temporary file, then rename) with the provenance attributes."""
-    path = str(path)
-    tmp = f"{path}.tmp-{os.getpid()}"
-    try:
-        with h5py.File(tmp, "w", track_order=False) as fh:
-            fh.attrs["schema"] = SCHEMAS[stage]
-            fh.attrs["schema_version"] = SCHEMA_VERSION
-            fh.attrs["tool_version"] = __version__
-            fh.attrs["stage_config"] = canonical_json(stage_config)
-            fh.attrs["config_sha256"] = config_sha256(stage_config)
-            fh.attrs["inputs"] = json.dumps([{"path": p, "sha256": s} for p, s in inputs])
-            for name in sorted(groups):
-                _write_group(fh.create_group(name), groups[name])
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp, h5py.File(tmp, "w", track_order=False) as fh:
+        fh.attrs["schema"] = SCHEMAS[stage]
+        fh.attrs["schema_version"] = SCHEMA_VERSION
+        fh.attrs["tool_version"] = __version__
+        fh.attrs["stage_config"] = canonical_json(stage_config)
+        fh.attrs["config_sha256"] = config_sha256(stage_config)
+        fh.attrs["inputs"] = json.dumps([{"path": p, "sha256": s} for p, s in inputs])
+        for name in sorted(groups):
+            _write_group(fh.create_group(name), groups[name])
 
 
 def _write_group(group: h5py.Group, content: dict) -> None:

@@ -19,27 +19,19 @@ def sha256_file(path: str | os.PathLike) -> str:
 
 
 @contextlib.contextmanager
-def atomic_write(path: str | os.PathLike, mode: str = "w"):
-    """Open a temp file next to ``path``; on success fsync it and rename it over ``path``.
+def atomic_path(path: str | os.PathLike):
+    """A temp file path next to ``path``; on success it is renamed over ``path``.
 
-    The temp file lives in the target's directory so ``os.replace`` is an atomic rename on the same
-    file system. On any exception the temp file is removed and ``path`` is left as it was, so a
-    crash or an error never leaves a half-written output behind. Text mode writes ``\\n`` line
-    endings on every platform (deterministic bytes).
+    For writers that want a path rather than a file object (h5py). The temp file lives in the
+    target's directory so ``os.replace`` is an atomic rename on the same file system. On any
+    exception the temp file is removed and ``path`` is left as it was, so a crash or an error
+    never leaves a half-written output behind.
     """
-    if mode not in ("w", "wb"):
-        raise ValueError(f"atomic_write mode must be 'w' or 'wb', got {mode!r}")
     target = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    os.close(fd)
     try:
-        if mode == "w":
-            f = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
-        else:
-            f = os.fdopen(fd, "wb")
-        with f:
-            yield f
-            f.flush()
-            os.fsync(f.fileno())
+        yield tmp
         # mkstemp creates 0600; give the output the permissions an ordinary open() would.
         umask = os.umask(0)
         os.umask(umask)
@@ -49,3 +41,18 @@ def atomic_write(path: str | os.PathLike, mode: str = "w"):
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+@contextlib.contextmanager
+def atomic_write(path: str | os.PathLike, mode: str = "w"):
+    """Open a temp file next to ``path``; on success fsync it and rename it over ``path``
+    (see atomic_path). Text mode writes ``\\n`` line endings on every platform (deterministic
+    bytes)."""
+    if mode not in ("w", "wb"):
+        raise ValueError(f"atomic_write mode must be 'w' or 'wb', got {mode!r}")
+    with atomic_path(path) as tmp:
+        opener = dict(encoding="utf-8", newline="\n") if mode == "w" else {}
+        with open(tmp, mode, **opener) as f:
+            yield f
+            f.flush()
+            os.fsync(f.fileno())

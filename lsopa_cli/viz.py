@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def _pyplot():
+def pyplot():
     try:
         import matplotlib
     except ImportError:  # pragma: no cover - depends on the environment
@@ -30,7 +30,7 @@ def filmstrip(rows: list[tuple[str, np.ndarray]], parents, path, frames: int = 8
               view_deg: float = 60.0, title: str | None = None, colors: list | None = None) -> None:
     """One row of `frames` stick figures per (label, positions [F, J, 3]) entry, frames spread
     evenly over each clip; every panel has the same scale, centred on its own root."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(len(rows), frames, figsize=(1.5 * frames, 2.0 * len(rows) + 0.4), squeeze=False)
     all_pos = np.concatenate([project(p - p[:, :1] * [1, 0, 1], view_deg) for _, p in rows], axis=0)
     half_w = np.abs(all_pos[..., 0]).max() * 1.05
@@ -63,7 +63,7 @@ def trajectory(positions: np.ndarray, parents, path, every: int = 8, marks=(), v
                title: str | None = None) -> None:
     """The whole motion in one picture, in world space: a stick figure every `every` frames,
     coloured by time; frames listed in `marks` (e.g. the seams) drawn in black."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(12, 4))
     p2 = project(positions, view_deg)
     cmap = plt.get_cmap("viridis")

@@ -5,14 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..viz import _pyplot, filmstrip
+from ..viz import pyplot, filmstrip
 
 COLORS = {"truth": "k", "lsopa": "C3", "linear": "C0", "random": "C2", "slerp": "C1", "hermite": "C4"}
 LABELS = {"lsopa": "LSOPA", "linear": "LI", "random": "RI", "slerp": "SLERP", "hermite": "Hermite"}
 
 
 def error_figure(metrics: dict, path, title: str) -> None:
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 3.6))
     for name, m in metrics["methods"].items():
         er = np.asarray(m["er_cm"])
@@ -33,7 +33,7 @@ def latent_figure(model_latents: np.ndarray, n_a: int, paths: dict, path, title:
                   variances: dict | None = None) -> None:
     """Latents of A (blue dots) and B (orange), and each method's path from A's last to B's
     first latent, in the (x1, x2) and (x1, x3) planes."""
-    plt = _pyplot()
+    plt = pyplot()
     q = model_latents.shape[1]
     planes = [(0, 1), (0, 2)] if q >= 3 else [(0, min(1, q - 1))]
     fig, axes = plt.subplots(1, len(planes), figsize=(5.2 * len(planes), 4.4), squeeze=False)

@@ -43,6 +43,7 @@ class CaseResult:
     case: dict
     truth_cm: np.ndarray           # [K + 2, J, 3] A's last frame, the cut frames, B's first
     parents: np.ndarray
+    ground_cm: float               # the feet's lowest height over the take (set-up frames aside)
     methods: dict[str, MethodResult] = field(default_factory=dict)
     model_latents: np.ndarray | None = None   # [N, q] fitted latents of A's and B's windows
     n_a: int = 0
@@ -86,8 +87,8 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
     wanted = int(round(context_s * model_fps)) if context_s is not None else int(config["init"]["context_a"])
     # A's context never reaches into an added T-pose at the take's start (gap frames keep the
     # file's numbering).
-    setup = leading_setup_frames(global_transforms(take.skeleton, take.rotations, take.root_positions)[1]
-                                 * take.skeleton.unit_cm)
+    take_cm = global_transforms(take.skeleton, take.rotations, take.root_positions)[1] * take.skeleton.unit_cm
+    setup = leading_setup_frames(take_cm)
     ctx_a = min(wanted, int(np.floor((a_last - setup) / fps * model_fps + 1e-9)) + 1)
     ctx_b = min(wanted, int(np.floor((take.n_frames - 1 - b_first) / fps * model_fps + 1e-9)) + 1)
     if min(ctx_a, ctx_b) < 3:
@@ -99,15 +100,14 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
     span = int(np.ceil(max(ctx_a, ctx_b) / model_fps * fps)) + 2
     a = slice_motion(take, max(setup, a_last - span), a_last + 1)
     b = slice_motion(take, b_first, min(take.n_frames, b_first + span))
-    unit = take.skeleton.unit_cm
-    _, truth = global_transforms(take.skeleton, take.rotations[a_last: b_first + 1],
-                                 take.root_positions[a_last: b_first + 1])
+    feet = metrics.foot_joints(take.skeleton.names)
     result = CaseResult(
         case={"name": case.name, "take": case.take, "gap_start": case.gap_start,
               "gap_length": case.gap_length, "fps": fps, "model_fps": model_fps,
               "context_a": ctx_a, "context_b": ctx_b, "transition_frames": k,
               "a_last_frame": a_last, "setup_frames": setup},
-        truth_cm=truth * unit, parents=take.skeleton.parents)
+        truth_cm=take_cm[a_last: b_first + 1], parents=take.skeleton.parents,
+        ground_cm=float(take_cm[setup:, feet, 1].min()) if feet else 0.0)
 
     model_methods = [m for m in methods if m in MODEL_METHODS]
     if model_methods:
@@ -150,9 +150,7 @@ def case_metrics(result: CaseResult, take: Motion) -> dict:
     truth = result.truth_cm
     inner = truth[1:-1]
     feet = metrics.foot_joints(take.skeleton.names)
-    setup = result.case["setup_frames"]
-    _, all_pos = global_transforms(take.skeleton, take.rotations[setup:], take.root_positions[setup:])
-    ground = float((all_pos[:, feet, 1] * take.skeleton.unit_cm).min()) if feet else 0.0
+    ground = result.ground_cm
     a_last = result.case["a_last_frame"]
     truth_rot = take.rotations[a_last + 1: a_last + 1 + len(inner)]
     out = {"case": result.case, "methods": {}}

@@ -264,7 +264,8 @@ class GPDMFit:
     objective_trace[k] is L after k L-BFGS-B iterations (so [0] is the start, len = n_iter + 1);
     objective is L evaluated afresh at the returned parameters. stop_reason is "converged"
     (projected gradient <= gtol), "ftol" (relative decrease of L <= ftol), "max_iter",
-    "max_fun", "abnormal" (line search failed: usually round-off at a minimum) or scipy's text.
+    "max_fun", "abnormal" (line search failed: usually round-off at a minimum), "skipped"
+    (max_iter = 0: the start is returned as it is) or scipy's text.
     """
 
     X: np.ndarray
@@ -349,6 +350,11 @@ def fit_gpdm(
         if bad:
             raise ValueError(f"initial {name}[{bad[0]}] = {v[bad[0]]:g} lies outside its bounds")
         lb += gb
+
+    if max_iter == 0:  # L-BFGS-B would still take one step; keep the start as it is
+        value = obj.value(X0, alpha0, beta0, w0)
+        return GPDMFit(X=X0.copy(), alpha=alpha0, beta=beta0, w=w0, objective_trace=[value],
+                       stop_reason="skipped", n_iter=0, objective=value)
 
     trace: list[float] = []
 

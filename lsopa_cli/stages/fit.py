@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models.gpdm import GPDMFit, GPDMMap, GPDMObjective, fit_gpdm
+from ..models.gpdm import GPDMMap, fit_gpdm
 
 
 def gpdm_options(config: dict, n_features: int, q: int) -> dict:
@@ -24,14 +24,8 @@ def gpdm_options(config: dict, n_features: int, q: int) -> dict:
 def run_fit(Y, X0, starts, alpha0, beta0, w0, options: dict, max_iter: int, progress=None) -> dict:
     """Fit and return the model group: centres Y itself and keeps the mean for the pose map."""
     mean = Y.mean(axis=0)
-    if max_iter == 0:  # keep the start as it is (e.g. refit.max_iter: 0)
-        value = GPDMObjective(Y - mean, starts, options["lam"], options["kappa"]).value(
-            np.asarray(X0, float), np.asarray(alpha0, float), np.asarray(beta0, float), np.asarray(w0, float))
-        result = GPDMFit(np.asarray(X0, float), np.asarray(alpha0, float), np.asarray(beta0, float),
-                         np.asarray(w0, float), [value], "skipped", 0, value)
-    else:
-        result = fit_gpdm(Y - mean, X0, starts, alpha0, beta0, w0, max_iter=max_iter,
-                          progress=progress, **options)
+    result = fit_gpdm(Y - mean, X0, starts, alpha0, beta0, w0, max_iter=max_iter,
+                      progress=progress, **options)
     return {
         "X": result.X,
         "alpha": result.alpha,
