@@ -40,12 +40,20 @@ fit:
     alpha: [1.0e-3, 1.0e+3]
     beta: [1.0e-3, 1.0e+3]
     w: [1.0e-3, 1.0e+3]
+  # What the fit optimises.
+  #   fixed: the latents X and the scales w, with the kernels held at the presets alpha and beta
+  #          above (the paper's fixed kernel presets). This has an optimum and L-BFGS-B reaches
+  #          it: on every case of the CMU suite the fit stops on the gtol test.
+  #   map:   the paper-faithful plain MAP over X, w, alpha and beta together. It has no interior
+  #          optimum on real CMU windows: alpha4 and beta2 run to the upper bound and the
+  #          objective keeps creeping down, so the fit ends on max_iter at an iterate that depends
+  #          on the cap and on the bounds (and rounding can move it). Kept for the comparison.
+  kernels: fixed
   # L-BFGS-B iteration cap, and the convergence test: stop when the projected gradient's largest
-  # component is below gtol. On real CMU windows the fit usually ends at the cap: after ~300
-  # iterations the objective changes by well under 1% while the gradient stays large along
-  # flat, ill-conditioned latent directions. The artifact records which stop happened.
-  max_iter: 300
-  gtol: 1.0e-4
+  # component is below gtol. With kernels: fixed the test is met long before the cap (which only
+  # guards against a runaway); the artifact records which stop happened.
+  max_iter: 3000
+  gtol: 1.0e-3
 
 solve:
   # N': transition frames at model_fps (15 at 30 fps = 0.5 s). --frames overrides it.
@@ -69,7 +77,8 @@ solve:
 
 refit:
   # L-BFGS-B iteration cap of the paper's step 4 (GPDM refit on [A; transition; B]); 0 skips it.
-  max_iter: 100
+  # The refit uses the fit's kernels setting and gtol and, like it, stops on gtol before the cap.
+  max_iter: 3000
 
 export:
   # How the decoded transition is made to meet A's last and B's first real frame (the GP mean

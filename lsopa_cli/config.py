@@ -41,8 +41,9 @@ DEFAULTS: dict = {
             "beta": [1e-3, 1e3],
             "w": [1e-3, 1e3],
         },
-        "max_iter": 300,
-        "gtol": 1e-4,
+        "kernels": "fixed",
+        "max_iter": 3000,
+        "gtol": 1e-3,
     },
     "solve": {
         "frames": 15,
@@ -53,7 +54,7 @@ DEFAULTS: dict = {
         "seed": 0,
     },
     "refit": {
-        "max_iter": 100,
+        "max_iter": 3000,
     },
     "export": {
         "seam": "velocity",
@@ -72,6 +73,7 @@ STAGE_SECTIONS = {
 }
 
 METHODS = ("lsopa", "linear", "random")
+KERNEL_MODES = ("fixed", "map")
 SEAMS = ("velocity", "linear")
 SCHEDULES = {"constant": ("value",), "sine": ("peak",)}
 
@@ -183,6 +185,16 @@ def validate(config: dict, path: str | None = None) -> None:
         lo_hi = _vector(fit["bounds"][group], f"fit.bounds.{group}", 2, path, positive=True)
         if lo_hi[0] >= lo_hi[1]:
             raise InputError(f"config key 'fit.bounds.{group}' must be [low, high] with low < high", path)
+    if fit["kernels"] not in KERNEL_MODES:
+        raise InputError(f"config key 'fit.kernels' must be one of {', '.join(KERNEL_MODES)}", path)
+    for group, n in (("alpha", 4), ("beta", 2)):
+        lo, hi = fit["bounds"][group]
+        if fit["kernels"] == "map" and not all(lo <= v <= hi for v in fit[group]):
+            raise InputError(f"config key 'fit.{group}' must lie within fit.bounds.{group} {lo:g}..{hi:g}, "
+                             f"got {fit[group]!r}", path)
+    lo, hi = fit["bounds"]["w"]
+    if not lo <= fit["w"] <= hi:
+        raise InputError(f"config key 'fit.w' must lie within fit.bounds.w {lo:g}..{hi:g}, got {fit['w']!r}", path)
     _number(config, "fit.max_iter", path, integer=True)
     _number(config, "fit.gtol", path)
     _number(config, "refit.max_iter", path, integer=True, positive=False, minimum=0)

@@ -326,6 +326,7 @@ def fit_gpdm(
     progress: Callable[[int, float], None] | None = None,
     ftol: float = 2.220446049250313e-09,
     max_fun: int | None = None,
+    fixed_kernels: bool = False,
 ) -> GPDMFit:
     """MAP fit of the GPDM: minimise L over (X, ln alpha, ln beta, ln w) jointly with L-BFGS-B.
 
@@ -336,6 +337,12 @@ def fit_gpdm(
     real data and L keeps falling. gtol = L-BFGS-B's projected-gradient tolerance, ftol its
     relative-decrease tolerance (scipy's default). progress(k, L_k) is called for k = 0 (start)
     and after every iteration. Deterministic.
+
+    fixed_kernels=True holds alpha and beta at alpha0 and beta0 (their bounds are ignored) and
+    optimises only X and w. Plain MAP over the hyperparameters has no interior optimum on real
+    mocap windows (alpha4 and beta2 run to the upper bound and L keeps falling); with the kernels
+    fixed, ln|K_X| (whose linear part grows with |X|^2) and the w prior bound the problem, and
+    L-BFGS-B stops on its projected-gradient test.
     """
     obj = GPDMObjective(Y, starts, lam, kappa)
     X0 = np.asarray(X0, dtype=np.float64)
@@ -343,8 +350,12 @@ def fit_gpdm(
     N, q = X0.shape
     lb = [(None, None)] * (N * q)
     for name, n, v in (("alpha", 4, alpha0), ("beta", 2, beta0), ("w", obj.D, w0)):
-        gb = _log_bounds(bounds, name, n)
         lv = np.log(v)
+        if fixed_kernels and name != "w":
+            # L-BFGS-B treats a variable whose bounds coincide as fixed (zero projected gradient).
+            lb += [(float(x), float(x)) for x in lv]
+            continue
+        gb = _log_bounds(bounds, name, n)
         bad = [i for i, (lo, hi) in enumerate(gb) if (lo is not None and lv[i] < lo - 1e-12)
                or (hi is not None and lv[i] > hi + 1e-12)]
         if bad:

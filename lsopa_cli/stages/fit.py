@@ -18,6 +18,7 @@ def gpdm_options(config: dict, n_features: int, q: int) -> dict:
         "gtol": float(cfg["gtol"]),
         # Stop on the projected gradient (or the cap) only, not on a small relative decrease.
         "ftol": 0.0,
+        "fixed_kernels": cfg["kernels"] == "fixed",
     }
 
 
