@@ -51,3 +51,127 @@ def foot_skating(positions: np.ndarray, feet: list[int], ground: float, contact_
     contact = low[1:] & low[:-1]
     slide = np.linalg.norm(np.diff(p[..., [0, 2]], axis=0), axis=2)
     return float(slide[contact].mean()) if contact.any() else 0.0
+
+
+# --- Plausibility figures (global joint positions in cm, [F, J, 3], +Y up) -------------------------
+# These need no ground truth, so they also apply to long transitions where nothing was cut out.
+
+
+def penetration_cm(positions: np.ndarray, feet: list[int], ground: float) -> float:
+    """How far (cm, >= 0) the deepest foot joint of any frame goes below the ground height
+    `ground`; 0 when no foot joint is ever below it (or `feet` is empty)."""
+    if not feet or len(positions) == 0:
+        return 0.0
+    return float(max(0.0, ground - positions[:, feet, 1].min()))
+
+
+def speed_ratio(span: np.ndarray, reference: np.ndarray, fps: float) -> float:
+    """Largest joint speed in `span` over the largest in `reference` (both [F, J, 3], F >= 2).
+
+    A joint's speed between consecutive frames is ``|p[f+1] - p[f]| * fps`` (cm/s); the maximum is
+    taken over all frames and joints of each sequence. 1 = the span never moves faster than the
+    reference's fastest joint; > 1 = it does. The reference maximum is floored at 1e-12 (as in
+    :func:`smoothness_ratio`), so a still reference gives a huge ratio rather than a division by 0.
+    """
+    def top(p):
+        if len(p) < 2:
+            return 0.0
+        return float(np.linalg.norm(np.diff(p, axis=0), axis=-1).max()) * fps
+    return top(span) / max(top(reference), 1e-12)
+
+
+def npss(truth: np.ndarray, estimate: np.ndarray) -> float:
+    """Normalised power-spectrum similarity (NPSS) of an estimated gap against the true one.
+
+    The measure of Gopalakrishnan et al. (2019), "A Neural Temporal Model for Human Motion
+    Prediction", as used for motion in-betweening on LaFAN1 by Harvey et al. (2020). Here it is
+    taken on joint positions: ``truth`` and ``estimate`` are [K, J, 3] (or already [K, D]) and every
+    joint coordinate d is one feature, a signal over the K frames. Definition:
+
+    1. power spectrum of each feature over time: ``P[k, d] = |rfft(x[:, d])[k]|**2`` for the
+       ``K // 2 + 1`` non-negative frequencies k (the k = 0 term, the feature's mean, included;
+       nothing is subtracted or windowed);
+    2. normalised to a distribution over frequency: ``p[k, d] = P[k, d] / sum_k P[k, d]`` (a
+       feature whose power is all zero gets all its mass at k = 0, the limit of a vanishing
+       constant);
+    3. earth mover's distance per feature between the two 1-D distributions, with unit spacing
+       between neighbouring frequency bins: ``emd[d] = sum_k |C_est[k, d] - C_truth[k, d]|`` with
+       ``C = cumsum_k p``;
+    4. the average of ``emd[d]`` weighted by each feature's share of the truth's total power,
+       ``w[d] = sum_k P_truth[k, d] / sum_{k, d} P_truth[k, d]`` (equal weights if the truth has no
+       power at all).
+
+    0 = every feature has the same spectral shape as the truth's (amplitudes do not matter: the
+    spectra are normalised). A pure tone in bin a against one in bin b scores |a - b|. Not
+    symmetric in general: the weights come from the truth.
+    """
+    truth = np.asarray(truth, dtype=float)
+    estimate = np.asarray(estimate, dtype=float)
+    if truth.shape != estimate.shape:
+        raise ValueError(f"npss: shapes differ, {truth.shape} vs {estimate.shape}")
+    t = truth.reshape(len(truth), -1)
+    e = estimate.reshape(len(estimate), -1)
+
+    def spectrum(x):
+        power = np.abs(np.fft.rfft(x, axis=0)) ** 2           # [K//2+1, D]
+        total = power.sum(axis=0)                              # [D]
+        dist = np.zeros_like(power)
+        dist[0] = 1.0                                          # all mass at k = 0 where total == 0
+        nz = total > 0
+        dist[:, nz] = power[:, nz] / total[nz]
+        return dist, total
+
+    p_t, power_t = spectrum(t)
+    p_e, _ = spectrum(e)
+    emd = np.abs(np.cumsum(p_e, axis=0) - np.cumsum(p_t, axis=0)).sum(axis=0)   # [D]
+    all_power = power_t.sum()
+    weights = power_t / all_power if all_power > 0 else np.full(len(power_t), 1.0 / len(power_t))
+    return float((weights * emd).sum())
+
+
+def foot_contacts(positions: np.ndarray, feet: list[int], ground: float, height_cm: float = 3.0) -> np.ndarray:
+    """[F, len(feet)] bool: each foot joint within `height_cm` of the ground height in each frame
+    (strictly below ``ground + height_cm``, the rule of :func:`foot_skating`)."""
+    return positions[:, feet, 1] < ground + height_cm
+
+
+def foot_skate_contact(positions: np.ndarray, feet: list[int], ground: float, fps: float,
+                       height_cm: float = 3.0, per_second: bool = False) -> float:
+    """Mean horizontal foot speed while in ground contact: cm per frame (cm/s if `per_second`).
+
+    Same semantics as :func:`foot_skating` with ``contact_cm=height_cm``: a foot joint is in
+    contact over a frame step when it is within `height_cm` of `ground` at both ends of the step
+    (:func:`foot_contacts`); the horizontal (XZ) displacement over such steps is averaged over all
+    of them and all foot joints. 0 when no foot is ever in contact. `fps` is only used to turn
+    the figure into cm/s (``per_second=True``), which compares clips of different frame rates.
+    """
+    if not fps > 0:
+        raise ValueError(f"fps must be positive, got {fps}")
+    per_frame = foot_skating(positions, feet, ground, contact_cm=height_cm)
+    return per_frame * fps if per_second else per_frame
+
+
+def lowest_foot_median(positions: np.ndarray, feet: list[int]) -> float:
+    """Median over frames of the lowest foot joint's height (cm) in each frame: the level the
+    feet actually stand on, robust to a few frames that sink or jump. NaN if `feet` is empty."""
+    if not feet or len(positions) == 0:
+        return float("nan")
+    return float(np.median(positions[:, feet, 1].min(axis=1)))
+
+
+def root_planar_speed_max(root_positions_cm: np.ndarray, fps: float) -> float:
+    """Largest horizontal (XZ) root speed (cm/s) between consecutive frames of [F, 3]
+    positions; 0 for fewer than two frames."""
+    if len(root_positions_cm) < 2:
+        return 0.0
+    step = np.diff(np.asarray(root_positions_cm, dtype=float)[:, [0, 2]], axis=0)
+    return float(np.linalg.norm(step, axis=1).max()) * fps
+
+
+def total_turning_deg(headings: np.ndarray) -> float:
+    """Total turning (degrees) of a heading sequence [F] in radians (e.g.
+    :func:`lsopa_cli.motion_ops.heading`): the sum of |differences| of the unwrapped angles, so
+    turning left then back right both count, and a step across +-180 degrees counts as the short
+    way round."""
+    h = np.unwrap(np.asarray(headings, dtype=float))
+    return float(np.degrees(np.abs(np.diff(h)).sum())) if len(h) > 1 else 0.0

@@ -1,0 +1,127 @@
+"""Animated previews and strips: frame counts from the subsampling rule, sizes, clean errors."""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("matplotlib")
+from PIL import Image  # noqa: E402  (pillow comes with matplotlib)
+
+from lsopa_cli import preview  # noqa: E402
+from lsopa_cli.errors import InputError  # noqa: E402
+from lsopa_cli.evaluation import metrics  # noqa: E402
+from lsopa_cli.formats.bvh import read_bvh  # noqa: E402
+from lsopa_cli.skeleton import joint_positions  # noqa: E402
+
+WALK = Path(__file__).resolve().parents[1] / "data_samples" / "walk.bvh"
+
+
+def _header(path: Path) -> tuple[int, float]:
+    """Frame count and frame rate straight from the BVH text (not through the reader)."""
+    text = path.read_text()
+    frames = int(re.search(r"Frames:\s*(\d+)", text).group(1))
+    frame_time = float(re.search(r"Frame Time:\s*(\S+)", text).group(1))
+    return frames, round(1.0 / frame_time, 6)       # "0.008333..." stands for 120 fps
+
+
+def _walk_cm():
+    m = read_bvh(WALK)
+    return m, joint_positions(m) * m.skeleton.unit_cm
+
+
+def test_gif_frame_count_follows_the_subsampling_rule(tmp_path):
+    n_frames, fps = _header(WALK)                     # 480 frames at 120 fps
+    max_fps, max_frames = 30.0, 40
+    # stride: at most max_fps playback and at most max_frames pictures
+    stride = max(math.ceil(fps / max_fps), math.ceil(n_frames / max_frames))
+    expected = len(range(0, n_frames, stride))
+    out = tmp_path / "walk.gif"
+    info = preview.preview_bvh(WALK, out, transition=(200, 320), max_frames=max_frames, max_fps=max_fps)
+    assert info.stride == stride == 12 and len(info.frames) == expected == 40
+    assert info.fps == pytest.approx(fps / stride)
+    with Image.open(out) as gif:
+        assert gif.n_frames == expected
+        # plays in real time: one picture per stride / fps seconds (GIF delays are in 10 ms)
+        assert abs(gif.info["duration"] - 1000 * stride / fps) <= 10
+        assert gif.size[0] % 2 == 0 and gif.size[1] % 2 == 0
+    assert [p.name for p in tmp_path.iterdir()] == ["walk.gif"]      # no temp file left behind
+
+
+def test_subsample_stride():
+    assert preview.subsample_stride(480, 120) == 4                    # 120 fps -> 30 fps
+    assert preview.subsample_stride(480, 30) == 2                     # 480 frames -> 240
+    assert preview.subsample_stride(50, 24) == 1
+    assert preview.subsample_stride(1000, 25, max_fps=30, max_frames=100) == 10
+    with pytest.raises(InputError):
+        preview.subsample_stride(10, 0)
+
+
+def test_render_preview_slice_with_transition_and_contacts(tmp_path):
+    m, pos = _walk_cm()
+    sk = m.skeleton
+    clip = pos[100:190]                                               # 90 frames
+    feet = metrics.foot_joints(sk.names)
+    ground = float(pos[:, feet, 1].min())
+    contacts = metrics.foot_contacts(clip, feet, ground, 3.0)
+    out = tmp_path / "slice.gif"
+    info = preview.render_preview(sk.names, sk.parents, clip, m.fps, out, transition=(30, 60),
+                                  contacts=contacts, contact_joints=feet, max_frames=100)
+    assert info.stride == 4 and info.frames == list(range(0, 90, 4))
+    with Image.open(out) as gif:
+        assert gif.n_frames == math.ceil(90 / 4)
+        # the transition frames are drawn in red, the others not: count reddish pixels
+        def red(i):
+            gif.seek(i)
+            rgb = np.asarray(gif.convert("RGB")).astype(int)
+            return int(((rgb[..., 0] > 180) & (rgb[..., 1] < 90) & (rgb[..., 2] < 90)).sum())
+        in_transition = info.frames.index(32)                         # source frame 32
+        before = info.frames.index(0)
+        assert red(in_transition) > red(before) + 200
+
+
+def test_strip_size_and_frames(tmp_path):
+    m, pos = _walk_cm()
+    sk = m.skeleton
+    for n in (4, 8):
+        out = tmp_path / f"strip{n}.png"
+        frames = preview.preview_strip(sk.names, sk.parents, pos, out, n=n, fps=m.fps,
+                                       transition=(200, 320), col_px=150, height_px=400)
+        assert frames == [int(f) for f in np.linspace(0, len(pos) - 1, n).round()]
+        with Image.open(out) as png:
+            assert png.format == "PNG"
+            assert png.size == (150 * n, 400)                         # width : height = n * 150 : 400
+    with Image.open(tmp_path / "strip8.png") as a, Image.open(tmp_path / "strip4.png") as b:
+        assert a.size[0] / a.size[1] == pytest.approx(2 * b.size[0] / b.size[1])
+    # preview_bvh picks the strip for a .png
+    out = tmp_path / "walk.png"
+    assert preview.preview_bvh(WALK, out, n=5) == preview.strip_frames(len(pos), 5)
+    with Image.open(out) as png:
+        assert png.size == (180 * 5, 420)
+
+
+def test_clean_errors(tmp_path):
+    m, pos = _walk_cm()
+    sk = m.skeleton
+    with pytest.raises(InputError, match="unsupported output type"):
+        preview.render_preview(sk.names, sk.parents, pos[:10], m.fps, tmp_path / "x.avi")
+    with pytest.raises(InputError, match="transition"):
+        preview.render_preview(sk.names, sk.parents, pos[:10], m.fps, tmp_path / "x.gif", transition=(5, 11))
+    with pytest.raises(InputError, match="does not exist"):
+        preview.render_preview(sk.names, sk.parents, pos[:10], m.fps, tmp_path / "no" / "x.gif")
+    with pytest.raises(InputError, match=r"\.png"):
+        preview.preview_strip(sk.names, sk.parents, pos, tmp_path / "x.jpg")
+    with pytest.raises(ValueError, match="contact_joints"):
+        preview.render_preview(sk.names, sk.parents, pos[:10], m.fps, tmp_path / "x.gif",
+                               contacts=np.zeros((10, 2), bool))
+    if preview.shutil.which("ffmpeg") is None:
+        with pytest.raises(InputError, match="ffmpeg"):
+            preview.render_preview(sk.names, sk.parents, pos[:10], m.fps, tmp_path / "x.mp4")
+    else:
+        info = preview.render_preview(sk.names, sk.parents, pos[:10], m.fps, tmp_path / "x.mp4")
+        assert info.path.stat().st_size > 0
+    assert not list(tmp_path.glob(".*"))                               # no temp files left
