@@ -54,9 +54,11 @@ def worker(repeats: int) -> None:
 
 def run_mode(single: bool, repeats: int) -> dict[int, list[float]]:
     env = {k: v for k, v in os.environ.items() if k not in THREAD_VARS}
-    # Set both modes explicitly: importing lsopa_cli defaults the BLAS to one thread, so "default"
-    # must say what BLAS would otherwise use (one thread per core).
+    # Set both modes explicitly: importing lsopa_cli pins the BLAS to one thread unless
+    # LSOPA_BLAS_THREADS says otherwise, so "default" must say what BLAS would otherwise use
+    # (one thread per core).
     env.update({k: "1" if single else str(os.cpu_count() or 1) for k in THREAD_VARS})
+    env["LSOPA_BLAS_THREADS"] = env[THREAD_VARS[0]]
     res = subprocess.run(
         [sys.executable, os.path.abspath(__file__), "--worker", "--repeats", str(repeats)],
         env=env, capture_output=True, text=True, check=True,

@@ -4,8 +4,12 @@ import os
 
 __version__ = "0.1.0"
 
-# The model's matrices are small (a few hundred rows): multi-threaded BLAS only adds stalls there,
-# and oversubscribes the machine when make -j runs several stages at once. Applies when lsopa is
-# imported before numpy (the `lsopa` command); a user's own setting wins.
+# One BLAS thread, always, so that a result never depends on the machine's thread settings: a
+# threaded BLAS sums in another order, the rounding differs, and an optimiser's path (hence the
+# output's bytes) moves with it. The matrices are small (a few hundred rows), so threads only
+# add stalls there and oversubscribe `make -j`. Applies when lsopa is imported before numpy (the
+# `lsopa` command). LSOPA_BLAS_THREADS=N lifts the pin (benchmarks); the same-bytes promise then
+# holds only for one N.
+_threads = os.environ.get("LSOPA_BLAS_THREADS", "1")
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+    os.environ[_var] = _threads

@@ -16,6 +16,7 @@ from .artifacts import describe
 from .batch import make_rules
 from .config import canonical_json, load_config, stage_config, with_frames, STAGE_SECTIONS
 from .errors import InputError
+from .transition.methods import NAMES as METHOD_NAMES
 from . import pipeline
 
 EXIT_BAD_INPUT = 2
@@ -106,8 +107,8 @@ def fit_cmd(init_file, output, config_path, quiet):
 @main.command("solve")
 @click.argument("model_file", type=click.Path(dir_okay=False))
 @output_option
-@click.option("--method", type=click.Choice(["lsopa", "linear", "random"]), default=None,
-              help="lsopa (the paper), linear (LI) or random (RI). Default: solve.method.")
+@click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
+              help="Transition method (see README, 'Methods'). Default: solve.method.")
 @click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
 @config_option
 @_clean_errors
@@ -145,8 +146,8 @@ def export_cmd(refit_file, output, transition_only, config_path):
 @output_option
 @config_option
 @click.option("--frames", type=int, default=None, help="N': transition frames at the model rate (default 15).")
-@click.option("--method", type=click.Choice(["lsopa", "linear", "random"]), default=None,
-              help="Transition method (default: solve.method, lsopa).")
+@click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
+              help="Transition method (see README, 'Methods'). Default: solve.method.")
 @click.option("--keep-artifacts", type=click.Path(file_okay=False), default=None,
               help="Keep the stage artifacts (a.h5, b.h5, init.h5, model.h5, transition.h5, refit.h5) here.")
 @click.option("--asf-a", type=click.Path(dir_okay=False), default=None, help="ASF of an .amc clip A.")
@@ -211,7 +212,7 @@ def batch_rules_cmd(pairs, config_path, build, out, lsopa_cmd):
               help="Frames to cut, at the model rate (e.g. 300:15) or in seconds (10s:0.5s).")
 @click.option("--context", type=float, default=None,
               help="Seconds of context each side (default: init.context_a frames at model_fps).")
-@click.option("--methods", default=None, help="Comma-separated: lsopa,linear,random,slerp,hermite (default all).")
+@click.option("--methods", default=None, help=f"Comma-separated, of {','.join(METHOD_NAMES)} (default all).")
 @click.option("--suite", type=click.Path(dir_okay=False), default=None, help="Run every case of a suite YAML.")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures of a single case.")
 @click.option("-o", "--output", required=True, type=click.Path(file_okay=False), help="Output folder.")
@@ -265,11 +266,15 @@ def _progress_bar(done: int, total: int, name: str) -> None:
 @click.option("--asf-a", type=click.Path(dir_okay=False), default=None, help="ASF of an .amc clip A.")
 @click.option("--asf-b", type=click.Path(dir_okay=False), default=None, help="ASF of an .amc clip B.")
 @click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
+@click.option("--methods", default="lsopa,linear,random", show_default=True,
+              help=f"Comma-separated, of {','.join(METHOD_NAMES)}.")
 @config_option
 @_clean_errors
-def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, frames, config_path):
-    """Filmstrip and latent figures of LSOPA, LI and RI transitions from CLIP_A to CLIP_B."""
+def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, frames, methods, config_path):
+    """Filmstrip and latent figures of transitions from CLIP_A to CLIP_B, one row per method."""
+    from .evaluation.cases import parse_methods
     from .evaluation.compare import compare_blend
 
-    for path in compare_blend(clip_a, clip_b, _config(config_path, frames), output, asf_a, asf_b):
+    for path in compare_blend(clip_a, clip_b, _config(config_path, frames), output, asf_a, asf_b,
+                              methods=parse_methods(methods)):
         click.echo(f"wrote {path}", err=True)

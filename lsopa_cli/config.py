@@ -17,6 +17,7 @@ from pathlib import Path
 import yaml
 
 from .errors import InputError
+from .transition.methods import NAMES as METHODS
 
 E = math.e
 
@@ -72,7 +73,6 @@ STAGE_SECTIONS = {
     "export": ("export",),
 }
 
-METHODS = ("lsopa", "linear", "random")
 KERNEL_MODES = ("fixed", "map")
 SEAMS = ("velocity", "linear")
 SCHEDULES = {"constant": ("value",), "sine": ("peak",)}

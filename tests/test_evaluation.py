@@ -11,7 +11,9 @@ from scipy.spatial.transform import Rotation
 
 from lsopa_cli.cli import main
 from lsopa_cli.errors import InputError
-from lsopa_cli.evaluation import interpolation, metrics
+from lsopa_cli.evaluation import metrics
+from lsopa_cli.transition.methods.hermite import hermite
+from lsopa_cli.transition.methods.slerp import slerp
 from lsopa_cli.evaluation.cases import parse_gap, parse_methods
 from lsopa_cli.evaluation.report import summarise
 
@@ -30,8 +32,8 @@ def _spinning(n, omega, axis=(0.3, 1.0, 0.2), joints=3):
 def test_hermite_and_slerp_are_exact_on_constant_velocity():
     rots, roots = _spinning(20, 0.05)
     k = 10                                    # frames 5..14 cut; A ends at 4, B starts at 15
-    for fill in (interpolation.hermite(rots[3:5], roots[3:5], rots[15:17], roots[15:17], k),
-                 interpolation.slerp(rots[4], roots[4], rots[15], roots[15], k)):
+    for fill in (hermite(rots[3:5], roots[3:5], rots[15:17], roots[15:17], k),
+                 slerp(rots[4], roots[4], rots[15], roots[15], k)):
         np.testing.assert_allclose(fill[0], rots[5:15], atol=1e-9)
         np.testing.assert_allclose(fill[1], roots[5:15], atol=1e-9)
 
@@ -44,8 +46,8 @@ def test_hermite_keeps_the_end_velocities_where_slerp_stops():
     b = np.repeat(Rotation.from_rotvec([0, 0, omega * 6]).as_matrix()[None, None], 2, axis=0)
     roots = np.zeros((2, 3))
     k = 7
-    h, _ = interpolation.hermite(a[-2:], roots, b, roots, k)
-    s, _ = interpolation.slerp(a[-1], roots[0], b[0], roots[0], k)
+    h, _ = hermite(a[-2:], roots, b, roots, k)
+    s, _ = slerp(a[-1], roots[0], b[0], roots[0], k)
     first_step = lambda r: Rotation.from_matrix(a[-1, 0].T @ r[0, 0]).magnitude()   # noqa: E731
     assert abs(first_step(h) - omega) < 0.2 * omega
     assert abs(first_step(s) - omega * 4 / 8) < 1e-9          # (6 - 2) omega spread over 8 steps
@@ -98,7 +100,7 @@ def test_evaluate_command_on_the_sample_walk(tmp_path):
                                        "--context", "1.5", "-o", str(out)])
     assert result.exit_code == 0, result.output
     m = json.loads((out / "metrics.json").read_text())
-    assert set(m["methods"]) == {"lsopa", "linear", "random", "slerp", "hermite"}
+    assert set(m["methods"]) == {"lsopa", "linear", "random", "slerp", "hermite", "continuation"}
     assert m["case"]["transition_frames"] == 63 and m["case"]["context_a"] == 45
     for v in m["methods"].values():
         assert len(v["er_cm"]) == 63

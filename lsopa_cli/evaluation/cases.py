@@ -15,9 +15,7 @@ from pathlib import Path
 
 from ..config import read_yaml
 from ..errors import InputError
-
-METHODS = ("lsopa", "linear", "random", "slerp", "hermite")
-MODEL_METHODS = ("lsopa", "linear", "random")
+from ..transition.methods import NAMES as METHODS
 
 
 @dataclass

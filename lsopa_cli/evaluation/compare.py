@@ -1,22 +1,25 @@
-"""`lsopa plot`: LSOPA, LI and RI transitions between two unrelated clips, side by side (the
-paper's Figure 4 and its latent-space Figures 1 and 3). There is no ground truth here: this is
-for looking."""
+"""`lsopa plot`: transitions between two unrelated clips, one filmstrip row per method (by default
+LSOPA, LI and RI: the paper's Figure 4), and the latent paths of the latent methods (its
+Figures 1 and 3). There is no ground truth here: this is for looking."""
 
 from __future__ import annotations
 
 from pathlib import Path
+
+import numpy as np
 
 from ..motion_ops import heading
 from ..skeleton import global_transforms
 from ..stages.export import decode_transition
 from ..stages.ingest import ingest, motion_from_group
 from .figures import filmstrip_figure, latent_figure
+from ..transition import methods as registry
+from ..transition.gap import blend_gap, transition_frame_count
 from .runner import _art, fit_model, transition_for
 
-METHODS = ("lsopa", "linear", "random")
 
-
-def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=None) -> list[Path]:
+def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=None,
+                  methods=("lsopa", "linear", "random")) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     ga, _ = ingest(str(clip_a), config, asf=asf_a, warn=warn)
@@ -24,14 +27,24 @@ def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=
     a, b = motion_from_group(ga["clip"]), motion_from_group(gb["clip"])
     model = fit_model(a, b, config)
     paths, variances, rows = {}, {}, []
-    for method in METHODS:
-        solved, refitted = transition_for(model, config, method)
-        rots, pos, _ = decode_transition(_art(refitted), a.fps, a.root_positions[-1],
-                                         float(heading(a.rotations[-1, 0])), seam=config["export"]["seam"])
+    k = transition_frame_count(int(config["solve"]["frames"]), float(config["init"]["model_fps"]), a.fps)
+    gap = blend_gap(a, b, k)
+    ends = (gap.a_rotations[-1:], gap.a_root[-1:]), (gap.b_rotations[:1], gap.b_root[:1])
+    for method in methods:
+        if registry.get(method).uses_model:
+            solved, refitted = transition_for(model, config, method)
+            rots, pos, _ = decode_transition(_art(refitted), a.fps, a.root_positions[-1],
+                                             float(heading(a.rotations[-1, 0])), b_position=gap.b_root[0],
+                                             b_heading=float(heading(gap.b_rotations[0, 0])),
+                                             seam=config["export"]["seam"])
+            paths[method] = solved["transition"]["latents"]
+            variances[method] = solved["transition"]["variance"]
+        else:
+            rots, pos = registry.get(method).fill(gap)
+            rots = np.concatenate([ends[0][0], rots, ends[1][0]])
+            pos = np.concatenate([ends[0][1], pos, ends[1][1]])
         _, p = global_transforms(a.skeleton, rots, pos)
         rows.append((method, p * a.skeleton.unit_cm))
-        paths[method] = solved["transition"]["latents"]
-        variances[method] = solved["transition"]["variance"]
     title = f"{Path(clip_a).name} -> {Path(clip_b).name}: A's last frame, transition, B's first frame"
     filmstrip_figure(rows, a.skeleton.parents, out / "filmstrip.png", title)
     m = model["model"]

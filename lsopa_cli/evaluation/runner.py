@@ -1,9 +1,10 @@
 """Run the gap-filling test: cut a gap out of a take, fill it with every method, measure.
 
-The model-based methods (lsopa, linear = LI, random = RI) go through the same stage functions as
+The latent methods (lsopa, linear = LI, random = RI) go through the same stage functions as
 `lsopa blend`, in memory, with the same config; B's placement is fixed (it is ground truth), so
-the rebuilt root is made to land on B's first frame (METHOD.md section 5). The fit is shared by
-the three (it does not depend on the method); each gets its own solve and refit.
+the rebuilt root is made to land on B's first frame. The fit is shared by them (it does not
+depend on the method); each gets its own solve and refit. The pose methods fill the same gap
+with B where the take has it.
 """
 
 from __future__ import annotations
@@ -18,14 +19,16 @@ from ..artifacts import Artifact
 from ..errors import InputError
 from ..motion_ops import heading, leading_setup_frames
 from ..skeleton import Motion, global_transforms
-from ..stages.export import decode_transition, transition_frame_count
+from ..stages.export import decode_transition
 from ..stages.fit import fit
 from ..stages.ingest import clip_group, read_clip, slice_motion
 from ..stages.init import init
 from ..stages.refit import refit
 from ..stages.solve import solve
-from . import interpolation, metrics
-from .cases import MODEL_METHODS, Case
+from ..transition import methods as registry
+from ..transition.gap import Gap, transition_frame_count
+from . import metrics
+from .cases import Case
 
 
 @dataclass
@@ -109,7 +112,7 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
         truth_cm=take_cm[a_last: b_first + 1], parents=take.skeleton.parents,
         ground_cm=float(take_cm[setup:, feet, 1].min()) if feet else 0.0)
 
-    model_methods = [m for m in methods if m in MODEL_METHODS]
+    model_methods = [m for m in methods if registry.get(m).uses_model]
     if model_methods:
         t0 = time.perf_counter()
         model = fit_model(a, b, cfg)
@@ -127,14 +130,12 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
             result.methods[method] = _result(take, rots[1:-1], pos[1:-1], fit_s + time.perf_counter() - t0,
                                              trans["latents"], trans["variance"],
                                              float(trans["residuals"].max()) if method == "lsopa" else None)
+    gap = Gap(take.skeleton, a.rotations, a.root_positions, b.rotations, b.root_positions, k, fps)
     for method in methods:
-        if method in MODEL_METHODS:
+        if method in model_methods:
             continue
         t0 = time.perf_counter()
-        if method == "slerp":
-            rots, pos = interpolation.slerp(a.rotations[-1], a.root_positions[-1], b.rotations[0], b.root_positions[0], k)
-        else:
-            rots, pos = interpolation.hermite(a.rotations[-2:], a.root_positions[-2:], b.rotations[:2], b.root_positions[:2], k)
+        rots, pos = registry.get(method).fill(gap)
         result.methods[method] = _result(take, rots, pos, time.perf_counter() - t0)
 
     result.metrics = case_metrics(result, take)

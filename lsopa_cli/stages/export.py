@@ -11,10 +11,12 @@ How the transition is made into frames at A's frame rate (METHOD.md section 5):
    velocity` (default) uses a cubic Hermite correction that also matches the real motion's
    rate of change at both ends, so the transition leaves A and enters B at the clips' speed.
 3. The root is integrated from A's last frame (planar velocity and yaw rate, trapezoidal).
-4. B is rotated about the vertical and moved on the ground plane so that its first frame lands
-   where the integrated root arrives one frame after the transition ends. (For gap filling,
-   where B's position is ground truth, `decode_transition` instead spreads the integration
-   residual over the transition so the root lands on B.)
+4. B is placed by the root rule of transition.gap (planar velocity carried from A's exit and
+   blended to B's entry, turning that fades out), and what the integrated root misses of B's
+   first frame is spread over the transition, so the root lands on B.
+
+A pose method's transition (kind = poses) is already frames at A's rate: export writes them
+between A and the same placement of B.
 """
 
 from __future__ import annotations
@@ -25,16 +27,11 @@ from scipy.interpolate import CubicSpline
 from ..errors import InputError
 from ..features import FeatureSpec, integrate_root, local_rotations, unstandardise
 from ..formats.bvh import channels_from_motion
-from ..motion_ops import heading, replace_rigidly, sample
+from ..motion_ops import heading
 from ..skeleton import Motion
+from ..transition.gap import blend_gap, transition_frame_count
 from .fit import pose_map
 from .ingest import motion_from_group
-
-
-def transition_frame_count(n_transition: int, model_fps: float, fps: float) -> int:
-    """Output frames strictly between A's last and B's first frame: the N'+1 model steps between
-    them last (N'+1)/model_fps seconds."""
-    return max(int(round((n_transition + 1) * fps / model_fps)) - 1, 0)
 
 
 def seam_correction(s: np.ndarray, decoded: np.ndarray, end_a: np.ndarray, end_b: np.ndarray,
@@ -97,21 +94,25 @@ def export(art, transition_only: bool = False, seam: str = "velocity"):
     a_values = a.channel_values if a.channel_values is not None else channels_from_motion(
         a.skeleton, a.rotations, a.root_positions)
 
-    b_rot, b_pos = b.rotations, b.root_positions * (b.skeleton.unit_cm / a.skeleton.unit_cm)
-    if abs(b.fps - fps) > 1e-9:
-        times = np.arange(0.0, (b.n_frames - 1) / b.fps + 1e-9, 1.0 / fps)
-        b_rot, b_pos = sample(b_rot, b_pos, b.fps, times)
-    b_psi0 = float(heading(b_rot[0, 0]))
+    trans = art["transition"]
+    if trans.get("kind", "latents") == "poses":
+        rots, pos = trans["rotations"], trans["root_positions"]
+        gap = blend_gap(a, b, len(rots))
+    else:
+        n_t = int(art["refit"]["n_transition"])
+        gap = blend_gap(a, b, transition_frame_count(n_t, float(art["init"]["model_fps"]), fps))
+        rots, pos, _ = decode_transition(art, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
+                                         b_position=gap.b_root[0], b_heading=float(heading(gap.b_rotations[0, 0])),
+                                         seam=seam)
+        rots, pos = rots[1:-1], pos[1:-1]
+    b_rot, b_pos = gap.b_rotations, gap.b_root
 
-    rots, pos, psi = decode_transition(art, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
-                                       seam=seam)
-    b_rot, b_pos = replace_rigidly(b_rot, b_pos, psi[-1] - b_psi0, b_pos[0], pos[-1])
-
-    trans = Motion(a.skeleton, rots[1:-1], pos[1:-1], fps)
-    t_values = channels_from_motion(a.skeleton, trans.rotations, trans.root_positions, previous=a_values[-1])
-    counts = {"a": a.n_frames, "transition": trans.n_frames, "b": len(b_rot)}
+    trans_motion = Motion(a.skeleton, rots, pos, fps)
+    t_values = channels_from_motion(a.skeleton, trans_motion.rotations, trans_motion.root_positions,
+                                    previous=a_values[-1])
+    counts = {"a": a.n_frames, "transition": trans_motion.n_frames, "b": len(b_rot)}
     if transition_only:
-        return a.skeleton, t_values, fps, {"a": 0, "transition": trans.n_frames, "b": 0}
+        return a.skeleton, t_values, fps, {"a": 0, "transition": trans_motion.n_frames, "b": 0}
     previous = t_values[-1] if len(t_values) else a_values[-1]
     b_values = channels_from_motion(a.skeleton, b_rot, b_pos, previous=previous)
     return a.skeleton, np.concatenate([a_values, t_values, b_values]), fps, counts

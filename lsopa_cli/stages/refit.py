@@ -1,4 +1,8 @@
-"""Stage 5, refit (the paper's step 4): GPDM on [Y1; Y'; Y2] as one sequence from [X1; X'; X2]."""
+"""Stage 5, refit (the paper's step 4): GPDM on [Y1; Y'; Y2] as one sequence from [X1; X'; X2].
+
+A pose method's transition has no latents: there is nothing to refit, and the refit group says
+so (skipped = 1); export then uses the transition's poses as they are.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +13,9 @@ from .fit import gpdm_options, run_fit
 
 def refit(transition_art, config: dict, progress=None) -> dict:
     model, trans = transition_art["model"], transition_art["transition"]
+    if trans["kind"] == "poses":
+        return {**transition_art.groups,
+                "refit": {"skipped": 1, "reason": f"method {trans['method']} makes poses, not latents"}}
     n_a = int(model["starts"][1])
     Y, X = model["Y"], model["X"]
     Y_new = np.concatenate([Y[:n_a], trans["features"], Y[n_a:]])
@@ -19,4 +26,5 @@ def refit(transition_art, config: dict, progress=None) -> dict:
                           int(config["refit"]["max_iter"]), progress)
     refit_model["n_a"] = n_a
     refit_model["n_transition"] = int(len(trans["latents"]))
+    refit_model["skipped"] = 0
     return {**transition_art.groups, "refit": refit_model}

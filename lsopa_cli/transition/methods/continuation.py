@@ -1,0 +1,107 @@
+"""continuation: velocity-matched Hermite, bent toward the way A and B themselves move.
+
+Repeated and cyclic motion (walks, jogs, jumping jacks) carries on through a gap in a way a
+cubic cannot follow. This method looks for that in the clips themselves:
+
+1. Forward: the frame j in A's last SEARCH_S seconds (and at least K+1 frames before A's end)
+   whose pose and velocity best match A's last frame. A's frames j+1..j+K, re-anchored on A's
+   last frame (each joint's rotation as a change from frame j applied to A's last rotation, the
+   root's travel turned by the heading difference), are how A would carry on.
+2. Backward: the same from B's first frame into B's first SEARCH_S seconds, in reverse time.
+3. The two continuations are cross-faded with a smoothstep weight; each starts exactly on its
+   own clip's end frame, so the cross-fade meets A and B.
+4. A gate decides how much of it to trust. d_A and d_B are the match distances: the RMS over
+   joints of the position mismatch in the heading frame (cm) plus MATCH_VELOCITY_S seconds of
+   the RMS velocity mismatch (cm/s). Only a clip that really repeats near its seam has a close
+   match. The result is the Hermite curve (end velocities over two frames) slerped toward the
+   cross-faded continuation by g = exp(-(max(d_A, d_B) / SIGMA_CM)^2): where neither clip
+   repeats, g is ~0 and this is the Hermite curve.
+
+SIGMA_CM was chosen on the CMU gap-filling suite (the README says so next to its numbers).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...motion_ops import heading, yaw_matrix
+from ...skeleton import global_transforms
+from ..rotations import slerp_towards
+from .base import PoseMethod
+from .hermite import hermite
+
+SEARCH_S = 2.0            # how far into each clip a matching frame is looked for
+MATCH_VELOCITY_S = 1 / 30  # weight of the velocity mismatch against the position mismatch
+SIGMA_CM = 7.0            # gate width on the worse of the two match distances
+MIN_CANDIDATES = 10       # fewer candidate frames than this: no continuation, plain Hermite
+
+
+def _pose_features(skeleton, rotations, root, fps):
+    """Joint positions relative to the root in its heading frame [F, J, 3] (cm), and their
+    velocities (cm/s)."""
+    p = global_transforms(skeleton, rotations, root)[1] * skeleton.unit_cm
+    turn = np.swapaxes(yaw_matrix(heading(rotations[:, 0])), -1, -2)
+    rel = np.einsum("fab,fjb->fja", turn, p - p[:, :1])
+    vel = np.gradient(rel, axis=0) * fps if len(rel) > 1 else np.zeros_like(rel)
+    return rel, vel
+
+
+def _best_match(rel, vel, target: int, candidates: np.ndarray):
+    """(frame, distance in cm) of the candidate closest to the target frame."""
+    d_pos = np.sqrt(((rel[candidates] - rel[target]) ** 2).sum(-1).mean(-1))
+    d_vel = np.sqrt(((vel[candidates] - vel[target]) ** 2).sum(-1).mean(-1))
+    d = d_pos + MATCH_VELOCITY_S * d_vel
+    best = int(np.argmin(d))
+    return int(candidates[best]), float(d[best])
+
+
+def _carry_on(rotations, root, t: int, j: int, k: int):
+    """Frames j+1..j+k re-anchored on frame t: rotations [k, J, 3, 3], root [k, 3]."""
+    idx = np.arange(j + 1, j + k + 1)
+    rots = rotations[t][None] @ (np.swapaxes(rotations[j], -1, -2)[None] @ rotations[idx])
+    turn = yaw_matrix(heading(rotations[t, 0]) - heading(rotations[j, 0]))
+    pos = root[t] + (root[idx] - root[j]) @ turn.T
+    pos[:, 1] = root[idx, 1] + (root[t, 1] - root[j, 1])
+    return rots, pos
+
+
+def continuations(gap):
+    """(forward, backward) continuations [(rots, root)] and their match distances (cm), or None
+    when a clip is too short to search."""
+    k, fps, sk = gap.n_frames, gap.fps, gap.skeleton
+    n_search = int(round(SEARCH_S * fps)) + 1
+    a_rot, a_root = gap.a_rotations[-n_search:], gap.a_root[-n_search:]
+    b_rot, b_root = gap.b_rotations[:n_search][::-1], gap.b_root[:n_search][::-1]   # B reversed
+    found = []
+    for rot, root in ((a_rot, a_root), (b_rot, b_root)):
+        last = len(rot) - 1
+        candidates = np.arange(0, last - k - 1)
+        if len(candidates) < MIN_CANDIDATES:
+            return None
+        rel, vel = _pose_features(sk, rot, root, fps)
+        j, dist = _best_match(rel, vel, last, candidates)
+        found.append((_carry_on(rot, root, last, j, k), dist))
+    (fwd, d_a), ((b_rots, b_pos), d_b) = found
+    return fwd, (b_rots[::-1], b_pos[::-1]), d_a, d_b
+
+
+def fill(gap):
+    k = gap.n_frames
+    rots, root = hermite(gap.a_rotations[-3:], gap.a_root[-3:], gap.b_rotations[:3], gap.b_root[:3], k, span=2)
+    found = continuations(gap)
+    if found is None:
+        return rots, root
+    (f_rot, f_pos), (g_rot, g_pos), d_a, d_b = found
+    w = _fade(k)
+    c_rot = slerp_towards(f_rot, g_rot, w)
+    c_pos = (1 - w)[:, None] * f_pos + w[:, None] * g_pos
+    g = float(np.exp(-(max(d_a, d_b) / SIGMA_CM) ** 2))
+    return slerp_towards(rots, c_rot, np.full(k, g)), (1 - g) * root + g * c_pos
+
+
+def _fade(k: int) -> np.ndarray:
+    s = np.arange(1, k + 1) / (k + 1)
+    return s * s * (3 - 2 * s)
+
+
+METHOD = PoseMethod("continuation", "Hermite bent toward a phase-aligned continuation of A and B", fill)

@@ -1,0 +1,50 @@
+"""hermite: velocity-matched cubic Hermite curves, the strongest model-free baseline.
+
+Joint j's rotation is R_A exp(v(s)), v a cubic Hermite curve in the tangent space at R_A (A's
+last frame) from 0 to log(R_A^T R_B), whose end tangents are the angular velocities at A's end
+and at B's start (measured over `span` frames, per frame) times K+1, because s runs over K+1
+frames. The root position likewise with finite-difference velocities. Never looks into the gap.
+At B's end the body-frame angular velocity is used in the tangent space at R_A: exact at A's
+end, an approximation at B's that is close for the short gaps this is meant for.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..rotations import exp, log, rel
+from .base import PoseMethod
+from .slerp import fractions
+
+
+def cubic(s, p0, p1, m0, m1):
+    """The cubic Hermite curve at s [K] from p0 to p1 with end tangents m0, m1 (any shape)."""
+    h00 = 2 * s**3 - 3 * s**2 + 1
+    h10 = s**3 - 2 * s**2 + s
+    h01 = -2 * s**3 + 3 * s**2
+    h11 = s**3 - s**2
+    shape = (-1,) + (1,) * np.ndim(p0)
+    return (h00.reshape(shape) * p0 + h10.reshape(shape) * m0 + h01.reshape(shape) * p1
+            + h11.reshape(shape) * m1)
+
+
+def hermite(a_rots, a_roots, b_rots, b_roots, k: int, span: int = 1):
+    """a_rots [>= span+1, J, 3, 3] (A up to its last frame), b_rots [>= span+1, J, 3, 3] (B from
+    its first), roots [., 3] likewise -> rotations [K, J, 3, 3], root positions [K, 3]."""
+    s = fractions(k)
+    r_a = a_rots[-1]
+    end = log(rel(r_a, b_rots[0]))                                 # [J, 3]
+    w_a = log(rel(a_rots[-1 - span], a_rots[-1])) / span
+    w_b = log(rel(b_rots[0], b_rots[span])) / span
+    v = cubic(s, np.zeros_like(end), end, w_a * (k + 1), w_b * (k + 1))
+    rots = r_a[None] @ exp(v)
+    roots = cubic(s, a_roots[-1], b_roots[0], (a_roots[-1] - a_roots[-1 - span]) / span * (k + 1),
+                  (b_roots[span] - b_roots[0]) / span * (k + 1))
+    return rots, roots
+
+
+def fill(gap):
+    return hermite(gap.a_rotations[-2:], gap.a_root[-2:], gap.b_rotations[:2], gap.b_root[:2], gap.n_frames)
+
+
+METHOD = PoseMethod("hermite", "velocity-matched cubic Hermite (no model)", fill)

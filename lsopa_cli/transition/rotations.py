@@ -1,0 +1,26 @@
+"""Rotation-matrix helpers shared by the pose-space methods: log, exp, relative rotation."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+
+def log(r: np.ndarray) -> np.ndarray:
+    """Rotation vectors [..., 3] of rotation matrices [..., 3, 3]."""
+    return Rotation.from_matrix(r.reshape(-1, 3, 3)).as_rotvec().reshape(r.shape[:-2] + (3,))
+
+
+def exp(v: np.ndarray) -> np.ndarray:
+    """Rotation matrices [..., 3, 3] of rotation vectors [..., 3]."""
+    return Rotation.from_rotvec(v.reshape(-1, 3)).as_matrix().reshape(v.shape[:-1] + (3, 3))
+
+
+def rel(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a^T b for stacks of rotation matrices."""
+    return np.swapaxes(a, -1, -2) @ b
+
+
+def slerp_towards(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Per-frame slerp from a to b [K, J, 3, 3] by weights w [K]."""
+    return a @ exp(log(rel(a, b)) * w[:, None, None])
