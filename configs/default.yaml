@@ -4,9 +4,10 @@
 # Each stage reads only its own section(s) (refit also reads `fit`), and records them in its artifact.
 
 ingest:
-  # The cgspeed CMU BVH conversions add a T-pose as frame 1 (the DAZ ones then ease in over about
-  # three frames). Leading frames whose joints jump over 5 cm and 10x the clip's median step are
-  # detected and dropped with a warning; true keeps them.
+  # The cgspeed CMU BVH conversions add a T-pose as frame 1; the DAZ ones then ease in over four
+  # frames and overshoot over three more (8 set-up frames in all, checked against the ASF/AMC
+  # capture of the same takes). These are detected from the joints' frame-to-frame steps against
+  # the clip's own typical step and dropped with a warning; true keeps them.
   keep_tpose: false
 
 init:

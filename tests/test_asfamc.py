@@ -250,7 +250,7 @@ def test_11_01_matches_daz_bvh(cmu):
     Joint positions differ by the skeletons' proportions (6-15 cm), so what must agree is the
     motion: each mapped DAZ joint's global orientation equals the ASF bone's global orientation
     times a constant rest-frame offset. Measured: worst joint median 0.9 deg, p95 4.1 deg (the
-    DAZ file eases in from its T-pose over BVH frames 2-4). Without C·M·C^-1, with inverted M or
+    DAZ file eases in from its T-pose over BVH frames 2-5 and overshoots over 6-8). Without C·M·C^-1, with inverted M or
     with intrinsic instead of extrinsic angles the worst median is 40-55 deg.
     """
     m = load_asfamc(cmu / "11" / "11_01.amc")

@@ -10,7 +10,7 @@ from lsopa_cli.pipeline import blend
 from lsopa_cli.skeleton import joint_positions
 
 PAIRS = [("02/02_01.amc", "02/02_05.amc"), ("05/05_01.amc", "05/05_02.amc"), ("11/11_01.bvh", "10/10_01.bvh")]
-SETUP_FRAMES = {"11/11_01.bvh": 4, "10/10_01.bvh": 4}   # T-pose + ease-in of the DAZ conversions
+SETUP_FRAMES = {"11/11_01.bvh": 8, "10/10_01.bvh": 8}   # T-pose + ease-in of the DAZ conversions
 
 
 def _steps(positions):
