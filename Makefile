@@ -36,6 +36,7 @@ test: $(VENV)/.installed
 
 bench: $(VENV)/.installed
 	$(BIN)/python bench/bench_gpdm.py
+	$(BIN)/python bench/bench_fit.py
 	$(BIN)/python bench/bench_blend.py
 
 samples: $(VENV)/.installed

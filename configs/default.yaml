@@ -59,8 +59,15 @@ fit:
 solve:
   # N': transition frames at model_fps (15 at 30 fps = 0.5 s). --frames overrides it.
   frames: 15
-  # lsopa (the paper), linear (its LI baseline) or random (its RI baseline, seeded).
-  method: lsopa
+  # The transition method (every one is listed by `lsopa blend --help`):
+  #   continuation  (default) velocity-matched Hermite bent toward a phase-aligned continuation
+  #                 of A and B where the clips repeat near their seams; the best on the CMU
+  #                 gap-filling suite at both gap lengths (README, Results)
+  #   hermite       velocity-matched cubic Hermite of joint rotations and root (no model)
+  #   slerp         joint rotations slerped, root linear (no model)
+  #   lsopa         the paper's method: the constrained GPDM latent path (l, theta, C below)
+  #   linear        the paper's LI baseline; random: its RI baseline (seeded)
+  method: continuation
   # l(i), i = 1..N': how far latent i bows out of the straight line a -> b, in units of the
   # step |b - a|/(N'+1) (constraint 20). A list of N' numbers, or a schedule:
   #   {schedule: sine, peak: p}      p sin(pi i/(N'+1))  (no bow at the ends, most in the middle)

@@ -48,7 +48,7 @@ DEFAULTS: dict = {
     },
     "solve": {
         "frames": 15,
-        "method": "lsopa",
+        "method": "continuation",
         "l": {"schedule": "sine", "peak": 2.0},
         "theta": {"schedule": "constant", "value": 45.0},
         "C": "auto",

@@ -11,6 +11,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from .artifacts import read_artifact, write_artifact
 from .config import stage_config
 from .errors import InputError
@@ -73,10 +75,34 @@ def run_fit(init_file, out, config, quiet=False) -> None:
     write_artifact(out, "fit", groups, stage_config(config, "fit"), _inputs(init_file))
 
 
+# GP predictive variance (1 = nothing known there) above which a decoded pose is mostly the mean
+# pose of the two windows rather than either clip's motion.
+VARIANCE_WARNING = 0.5
+
+
 def run_solve(model_file, out, config) -> None:
     _check_output(out, model_file)
     art = read_artifact(model_file, "fit", "solve")
-    write_artifact(out, "solve", solve(art, config), stage_config(config, "solve"), _inputs(model_file))
+    groups = solve(art, config)
+    variance = groups["transition"].get("variance")
+    if variance is not None and variance.max() > VARIANCE_WARNING:
+        far = np.flatnonzero(variance > VARIANCE_WARNING) + 1
+        _say(f"warning: the latent path leaves the data at transition frame(s) {_ranges(far)} of "
+             f"{len(variance)} (GP variance up to {variance.max():.2f}; 1 = no data): those poses fall "
+             f"back toward the mean pose; a pose method (e.g. --method continuation) avoids this")
+    write_artifact(out, "solve", groups, stage_config(config, "solve"), _inputs(model_file))
+
+
+def _ranges(frames) -> str:
+    """[1, 2, 3, 7] -> '1-3, 7'."""
+    parts, start = [], None
+    for i, f in enumerate(frames):
+        if start is None:
+            start = f
+        if i + 1 == len(frames) or frames[i + 1] != f + 1:
+            parts.append(f"{start}" if start == f else f"{start}-{f}")
+            start = None
+    return ", ".join(parts)
 
 
 def run_refit(transition_file, out, config, quiet=False) -> None:

@@ -85,7 +85,9 @@ def test_transition_only_and_inspect(blended, tmp_path):
     assert read_bvh(tmp_path / "t.bvh").n_frames == 63
     result = run("inspect", blended / "art" / "transition.h5")
     assert result.exit_code == 0
-    assert "lsopa.transition" in result.output and "latents: float64 [15, 3]" in result.output
+    # The default method (continuation) makes poses at A's rate: 63 frames of the samples' 24 joints.
+    assert "lsopa.transition" in result.output and "rotations: float64 [63, 24, 3, 3]" in result.output
+    assert "kind = poses" in result.output
     assert "sha256" in result.output
 
 

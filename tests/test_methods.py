@@ -26,12 +26,13 @@ def run(*args):
 
 
 def assert_b_is_a_rigid_copy(out, b, start):
-    """B's frames in the output: the same local joint rotations, the same root heights, and the
-    root's ground track turned by one yaw and moved."""
+    """B's frames in the output: the same local joint rotations, the root heights moved by one
+    constant (B stands on A's ground), and the root's ground track turned by one yaw and moved."""
     got_rot, got_pos = out.rotations[start:], out.root_positions[start:]
     assert len(got_rot) == b.n_frames
     np.testing.assert_allclose(got_rot[:, 1:], b.rotations[:, 1:], atol=1e-5)
-    np.testing.assert_allclose(got_pos[:, 1], b.root_positions[:, 1], atol=1e-4)
+    lift = got_pos[:, 1] - b.root_positions[:, 1]
+    np.testing.assert_allclose(lift, lift[0], atol=1e-4)
     yaw = heading(got_rot[:, 0]) - heading(b.rotations[:, 0])
     yaw = np.angle(np.exp(1j * (yaw - yaw[0])))
     assert np.abs(yaw).max() < 1e-4

@@ -1,10 +1,11 @@
-"""CI regression: LSOPA on a fixed subset of real gaps, against the stored reference figures."""
+"""CI regression: every method on a fixed subset of real gaps, against the stored reference figures."""
 
 import json
 
 import pytest
 
-from lsopa_cli.evaluation.regression import REFERENCE, TOLERANCE, reference_figures, run_ci_suite
+from lsopa_cli.config import load_config
+from lsopa_cli.evaluation.regression import REFERENCE, TOLERANCE, TOLERANCE_CM, reference_figures, run_ci_suite
 
 
 @pytest.fixture(scope="module")
@@ -17,13 +18,25 @@ def _without_times(details):
             for case, d in details.items()}
 
 
-def test_lsopa_error_has_not_regressed(runs):
+def test_no_method_has_regressed_on_any_case(runs):
     reference = json.loads(REFERENCE.read_text())
     now = reference_figures(runs[0])
-    assert now["methods"]["lsopa"] <= (1 + TOLERANCE) * reference["methods"]["lsopa"], (
-        f"LSOPA mean Er {now['methods']['lsopa']:.3f} cm is over 10% above the reference "
-        f"{reference['methods']['lsopa']:.3f} (make update-reference if this is intended)")
     assert set(now["cases"]) == set(reference["cases"])
+    worse = []
+    for case, figures in reference["cases"].items():
+        assert set(now["cases"][case]) == set(figures), f"{case}: methods changed"
+        for method, before in figures.items():
+            after = now["cases"][case][method]
+            if after > (1 + TOLERANCE) * before + TOLERANCE_CM:
+                worse.append(f"{case} {method}: {after:.3f} cm (reference {before:.3f})")
+    assert not worse, "mean Er rose over the tolerance (make update-reference if intended): " + "; ".join(worse)
+
+
+def test_the_reference_covers_the_default_method(runs):
+    reference = json.loads(REFERENCE.read_text())
+    default = load_config(None)["solve"]["method"]
+    assert reference["default_method"] == default
+    assert all(default in figures for figures in reference["cases"].values())
 
 
 def test_constraints_hold_at_every_lsopa_solution(runs):

@@ -7,3 +7,4 @@ cases:
   - {name: 13_29-Twist-ArmCircle-15, take: 13/13_29.amc, gap: "296:15"}
   - {name: 05_02-mid-15, take: 05/05_02.amc, gap: "132:15"}
   - {name: 131_01-mid-15, take: 131/131_01.bvh, gap: "116:15"}
+  - {name: 05_01-mid-30, take: 05/05_01.amc, gap: "59:30"}

@@ -1,8 +1,9 @@
 """The CI regression run: a small fixed subset of the suite against stored reference figures.
 
 `python -m lsopa_cli.evaluation.regression --update` (`make update-reference`) rewrites
-tests/reference/ci_suite.json and prints what changed; tests/test_regression.py fails when LSOPA's
-mean Er on the subset rises more than 10% above it.
+tests/reference/ci_suite.json and prints what changed; tests/test_regression.py fails when any
+method's mean Er on any case of the subset rises more than TOLERANCE above its stored figure, or
+when the default method is not the one the reference was made with.
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ from .report import run_suite
 REPO = Path(__file__).resolve().parents[2]
 SUITE = REPO / "configs" / "suites" / "ci.yaml"
 REFERENCE = REPO / "tests" / "reference" / "ci_suite.json"
-TOLERANCE = 0.10   # LSOPA's mean Er may rise at most 10% above the reference
+TOLERANCE = 0.10      # a method's mean Er on a case may rise at most 10% above the reference
+TOLERANCE_CM = 0.05   # ... plus this much, so near-zero errors do not fail on rounding
 
 
 def run_ci_suite() -> dict:
@@ -34,7 +36,8 @@ def run_ci_suite() -> dict:
 
 def reference_figures(run: dict) -> dict:
     s = run["summary"]
-    return {"methods": {m: v["mean_er_cm"] for m, v in s["methods"].items()},
+    return {"default_method": load_config(None)["solve"]["method"],
+            "methods": {m: v["mean_er_cm"] for m, v in s["methods"].items()},
             "cases": {c["name"]: {m: v["mean_er_cm"] for m, v in c["methods"].items()} for c in s["cases"]}}
 
 

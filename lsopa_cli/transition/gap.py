@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..motion_ops import heading, replace_rigidly, sample, yaw_matrix
-from ..skeleton import Motion, Skeleton
+from ..skeleton import Motion, Skeleton, global_transforms
 
 TURN_FADE_S = 0.5     # how long an end's yaw rate is carried into the transition
 VELOCITY_S = 0.1      # window over which the exit and entry velocities are measured
@@ -87,11 +87,27 @@ def b_in_a_units(a: Motion, b: Motion):
     return rot, pos
 
 
+def foot_joints(names: list[str]) -> list[int]:
+    """The joints whose height is the figure's contact with the ground (feet and toes)."""
+    return [j for j, n in enumerate(names) if "foot" in n.lower() or "toe" in n.lower()]
+
+
+def ground_height(skeleton: Skeleton, rotations, root) -> float:
+    """The lowest foot (or, with no foot joint, any joint) height over a clip, file units."""
+    feet = foot_joints(skeleton.names) or list(range(skeleton.n_joints))
+    return float(global_transforms(skeleton, rotations, root)[1][:, feet, 1].min())
+
+
 def blend_gap(a: Motion, b: Motion, n_frames: int) -> Gap:
-    """The gap of a blend: all of A, all of B at A's rate, placed by the root rule."""
+    """The gap of a blend: all of A, all of B at A's rate, placed by the root rule, and standing
+    on A's ground as played on A's skeleton (B's own root height would float or sink a figure
+    whose legs are longer or shorter than A's)."""
     if n_frames < 1:
         raise InputError(f"the transition makes no frame at {a.fps:g} fps; raise solve.frames")
     b_rot, b_pos = b_in_a_units(a, b)
+    b_pos = b_pos.copy()
+    b_pos[:, 1] += (ground_height(a.skeleton, a.rotations, a.root_positions)
+                    - ground_height(a.skeleton, b_rot, b_pos))
     b_rot, b_pos, _, _ = place_b(a, b_rot, b_pos, n_frames)
     return Gap(a.skeleton, a.rotations, a.root_positions, b_rot, b_pos, n_frames, a.fps)
 

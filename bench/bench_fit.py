@@ -1,0 +1,54 @@
+"""Benchmark (not a test): GPDM fit and refit time, the converged default against the earlier
+capped plain MAP (configs/paper.yaml's fit), on the real pairs of bench_blend.py.
+
+Run with `make bench`. For each pair: init once, then fit (and the LSOPA refit) under both
+settings; prints wall time, iterations and stop reason.
+"""
+
+from __future__ import annotations
+
+import copy
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from lsopa_cli.config import load_config  # noqa: E402  (pins BLAS to one thread first)
+from lsopa_cli.evaluation.runner import fit_model, transition_for  # noqa: E402
+from lsopa_cli.stages.ingest import motion_from_group, ingest  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+CMU = ROOT.parent / "shared" / "data" / "cmu"
+PAIRS = [("02_01 -> 02_05", CMU / "02/02_01.amc", CMU / "02/02_05.amc"),
+         ("05_01 -> 05_02", CMU / "05/05_01.amc", CMU / "05/05_02.amc"),
+         ("11_01.bvh -> 10_01.bvh", CMU / "11/11_01.bvh", CMU / "10/10_01.bvh")]
+
+
+def main() -> None:
+    default = load_config(None)
+    before = load_config(ROOT / "configs" / "paper.yaml")
+    print("GPDM fit + LSOPA refit (one process, 1 BLAS thread)")
+    print(f"{'pair':24s} {'setting':28s} {'fit s':>6s} {'iters':>6s} {'stop':>10s} {'refit s':>8s} {'iters':>6s} {'stop':>10s}")
+    quiet = lambda msg: None  # noqa: E731
+    for name, a_path, b_path in PAIRS:
+        if not (a_path.exists() and b_path.exists()):
+            print(f"{name:24s} skipped (no CMU data)")
+            continue
+        a = motion_from_group(ingest(str(a_path), default, warn=quiet)[0]["clip"])
+        b = motion_from_group(ingest(str(b_path), default, warn=quiet)[0]["clip"])
+        for label, cfg in (("converged (fit.kernels fixed)", default), ("before: capped plain MAP", before)):
+            cfg = copy.deepcopy(cfg)
+            t0 = time.perf_counter()
+            model = fit_model(a, b, cfg)
+            t_fit = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            _, refitted = transition_for(model, cfg, "lsopa")
+            t_refit = time.perf_counter() - t0
+            m, r = model["model"], refitted["refit"]
+            print(f"{name:24s} {label:28s} {t_fit:6.2f} {m['n_iter']:6d} {m['stop_reason']:>10s} "
+                  f"{t_refit:8.2f} {r['n_iter']:6d} {r['stop_reason']:>10s}")
+
+
+if __name__ == "__main__":
+    main()
