@@ -167,8 +167,9 @@ def blend_cmd(clip_a, clip_b, output, config_path, frames, method, keep_artifact
 
 
 def _report(output, counts) -> None:
-    click.echo(f"wrote {output}: {counts['a']} frames of A + {counts['transition']} transition "
-               f"+ {counts['b']} of B", err=True)
+    a, t = counts["a"], counts["transition"]
+    click.echo(f"wrote {output}: {a} frames of A + {t} transition + {counts['b']} of B "
+               f"(transition frames {a}:{a + t})", err=True)
 
 
 @main.command("inspect")
@@ -278,3 +279,30 @@ def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, frames, methods, config_path)
     for path in compare_blend(clip_a, clip_b, _config(config_path, frames), output, asf_a, asf_b,
                               methods=parse_methods(methods)):
         click.echo(f"wrote {path}", err=True)
+
+
+@main.command("preview")
+@click.argument("bvh", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+              help="OUT.gif, OUT.mp4 (needs ffmpeg) or OUT.png (a strip of frames).")
+@click.option("--transition", default=None, metavar="START:END",
+              help="Output frames to colour as the transition (0-based, END exclusive), as "
+                   "`lsopa blend` reports them.")
+@click.option("--frames", "strip_frames", type=int, default=8, show_default=True,
+              help="Frames in a .png strip.")
+@_clean_errors
+def preview_cmd(bvh, output, transition, strip_frames):
+    """A stick figure of BVH from the side and from above, ground drawn, contacts marked."""
+    from .preview import preview_bvh
+
+    span = None
+    if transition is not None:
+        parts = transition.split(":")
+        try:
+            span = tuple(int(p) for p in parts)
+            if len(span) != 2 or span[0] < 0 or span[1] <= span[0]:
+                raise ValueError
+        except ValueError:
+            raise InputError(f"--transition must be START:END with 0 <= START < END, got {transition!r}") from None
+    preview_bvh(bvh, output, transition=span, n=strip_frames)
+    click.echo(f"wrote {output}", err=True)

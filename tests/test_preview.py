@@ -125,3 +125,26 @@ def test_clean_errors(tmp_path):
         info = preview.render_preview(sk.names, sk.parents, pos[:10], m.fps, tmp_path / "x.mp4")
         assert info.path.stat().st_size > 0
     assert not list(tmp_path.glob(".*"))                               # no temp files left
+
+
+def test_preview_command_on_a_blend_of_the_samples(tmp_path):
+    """`lsopa preview` on what `lsopa blend` wrote: a GIF with one frame per drawn frame."""
+    pytest.importorskip("matplotlib")
+    from click.testing import CliRunner
+
+    from lsopa_cli.cli import main
+
+    walk = Path(__file__).resolve().parents[1] / "data_samples"
+    out = tmp_path / "out.bvh"
+    done = CliRunner().invoke(main, ["blend", str(walk / "walk.bvh"), str(walk / "swing.bvh"), "-o", str(out), "--quiet"])
+    assert done.exit_code == 0, done.output
+    span = done.output.split("transition frames ")[1].split(")")[0]
+    done = CliRunner().invoke(main, ["preview", str(out), "-o", str(tmp_path / "out.gif"), "--transition", span])
+    assert done.exit_code == 0, done.output
+    n_frames = read_bvh(out).n_frames
+    # At most 30 drawn frames a second of a 120 fps file and at most 240 in all (the defaults).
+    stride = max(math.ceil(120 / 30), math.ceil(n_frames / 240))
+    with Image.open(tmp_path / "out.gif") as gif:
+        assert gif.n_frames == len(range(0, n_frames, stride))
+    bad = CliRunner().invoke(main, ["preview", str(out), "-o", str(tmp_path / "x.gif"), "--transition", "9:3"])
+    assert bad.exit_code == 2 and "--transition" in bad.output
