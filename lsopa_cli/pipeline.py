@@ -109,8 +109,10 @@ def run_refit(transition_file, out, config, quiet=False) -> None:
     _check_output(out, transition_file)
     art = read_artifact(transition_file, "solve", "refit")
     groups = refit(art, config, progress=None if quiet else progress_printer("refit"))
-    if not quiet:
-        m = groups["refit"]
+    m = groups["refit"]
+    if not quiet and m["skipped"]:
+        _say(f"refit: skipped ({m['reason']})")
+    elif not quiet:
         _say(f"refit: stopped after {m['n_iter']} iterations ({m['stop_reason']}), objective {m['objective']:.6g}")
     write_artifact(out, "refit", groups, stage_config(config, "refit"), _inputs(transition_file))
 

@@ -46,8 +46,10 @@ def assert_b_is_a_rigid_copy(out, b, start):
 @pytest.mark.parametrize("method", methods.NAMES)
 def test_every_method_blends_with_a_untouched_and_b_rigid(method, tmp_path):
     result = run("blend", WALK, SWING, "-o", tmp_path / "out.bvh", "--method", method,
-                 "--keep-artifacts", tmp_path / "art", "--quiet")
+                 "--keep-artifacts", tmp_path / "art")
     assert result.exit_code == 0, result.output
+    # The progress lines name the refit's outcome, skipped for a pose method.
+    assert ("refit: skipped" in result.output) != methods.get(method).uses_model
     out, a, b = read_bvh(tmp_path / "out.bvh"), read_bvh(WALK), read_bvh(SWING)
     assert out.n_frames == a.n_frames + 63 + b.n_frames
     np.testing.assert_allclose(out.channel_values[: a.n_frames], a.channel_values, atol=1e-6)
