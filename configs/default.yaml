@@ -94,5 +94,10 @@ export:
   # at both ends (this tool's addition: on the CMU gap-filling suite it cuts LSOPA's mean error
   # by a fifth); linear = only the positions, blended linearly.
   seam: velocity
+  # Finish every method's transition on the feet: a foot planted at A's end stays put until it
+  # must lift, a foot planted at B's start lands where B has it, contacts inside the transition
+  # are held still (two-bone leg IK, the foot keeping its orientation, smooth release), and no
+  # foot point goes under A's ground. false writes the method's frames as they are.
+  feet: true
   # Decimal places of the BVH channel values written.
   precision: 6

@@ -59,6 +59,7 @@ DEFAULTS: dict = {
     },
     "export": {
         "seam": "velocity",
+        "feet": True,
         "precision": 6,
     },
 }
@@ -210,6 +211,8 @@ def validate(config: dict, path: str | None = None) -> None:
         _vector(solve["C"], "solve.C", config["init"]["q"], path)
     if config["export"]["seam"] not in SEAMS:
         raise InputError(f"config key 'export.seam' must be one of {', '.join(SEAMS)}", path)
+    if not isinstance(config["export"]["feet"], bool):
+        raise InputError("config key 'export.feet' must be true or false", path)
     _number(config, "export.precision", path, integer=True, minimum=1)
 
 

@@ -120,7 +120,8 @@ def run_refit(transition_file, out, config, quiet=False) -> None:
 def run_export(refit_file, out, config, transition_only=False) -> dict:
     _check_output(out, refit_file)
     art = read_artifact(refit_file, "refit", "export")
-    skeleton, values, fps, counts = export(art, transition_only=transition_only, seam=config["export"]["seam"])
+    skeleton, values, fps, counts = export(art, transition_only=transition_only, seam=config["export"]["seam"],
+                                           feet=config["export"]["feet"])
     write_bvh(out, skeleton, values, fps, precision=int(config["export"]["precision"]))
     return counts
 

@@ -60,3 +60,24 @@ def test_b_on_another_skeleton_height_stands_on_a_s_ground():
     # The lift is removed entirely: B lands where it would without it.
     plain = blend_gap(a, b, 63)
     np.testing.assert_allclose(gap.b_root, plain.b_root, atol=1e-9)
+
+
+def test_faded_curve_meets_both_ends_with_their_speeds_and_does_not_overshoot():
+    from scipy.spatial.transform import Rotation
+
+    from lsopa_cli.transition.methods.hermite import faded
+
+    fps, k, tau = 120.0, 479, 0.25            # a 4 s gap
+    rate = 2.0                                 # rad/s about +Y at both ends, rest pose between
+    def turning(angles):
+        return Rotation.from_rotvec(np.outer(angles, [0, 1, 0])).as_matrix()[:, None]
+    a = turning(np.array([-2, -1, 0]) * rate / fps)
+    b = turning(0.3 + np.array([0, 1, 2]) * rate / fps)
+    roots = np.zeros((3, 3))
+    rots, _ = faded(a, roots, b, roots, k, fps, tau, span=1)
+    angle = Rotation.from_matrix(rots[:, 0]).as_rotvec()[:, 1]
+    # First and last steps carry the ends' own speed (to the curve's second order).
+    assert abs((angle[0] - 0.0) * fps - rate) < 0.05 * rate
+    assert abs((0.3 - angle[-1]) * fps - rate) < 0.05 * rate
+    # It strays at most rate * tau beyond the straight span [0, 0.3], whatever the gap's length.
+    assert angle.max() <= 0.3 + rate * tau + 1e-9 and angle.min() >= -rate * tau - 1e-9

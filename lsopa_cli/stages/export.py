@@ -25,6 +25,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..errors import InputError
+from ..finishing import finish_transition
 from ..features import FeatureSpec, integrate_root, local_rotations, unstandardise
 from ..formats.bvh import channels_from_motion
 from ..motion_ops import heading
@@ -86,7 +87,7 @@ def decode_transition(art, fps: float, start_position, start_heading, b_position
     return local_rotations(raw, spec.reference, psi), pos, psi
 
 
-def export(art, transition_only: bool = False, seam: str = "velocity"):
+def export(art, transition_only: bool = False, seam: str = "velocity", feet: bool = True):
     """(skeleton, channel rows [F, C], fps, frame counts {a, transition, b}) for the output BVH."""
     a = motion_from_group(art["clip_a"])
     b = motion_from_group(art["clip_b"])
@@ -105,6 +106,8 @@ def export(art, transition_only: bool = False, seam: str = "velocity"):
                                          b_position=gap.b_root[0], b_heading=float(heading(gap.b_rotations[0, 0])),
                                          seam=seam)
         rots, pos = rots[1:-1], pos[1:-1]
+    if feet:
+        rots = finish_transition(gap, rots, pos)
     b_rot, b_pos = gap.b_rotations, gap.b_root
 
     trans_motion = Motion(a.skeleton, rots, pos, fps)

@@ -18,6 +18,10 @@ cubic cannot follow. This method looks for that in the clips themselves:
    repeats, g is ~0 and this is the Hermite curve.
 
 SIGMA_CM was chosen on the CMU gap-filling suite (the README says so next to its numbers).
+
+Gaps longer than LONG_GAP_S (longer than any the suite measures) use the faded curve of
+hermite.faded instead of the cubic: the end velocities fade out over FADE_S, so a 2-4 s
+transition does not swing through a pose in neither clip.
 """
 
 from __future__ import annotations
@@ -28,12 +32,14 @@ from ...motion_ops import heading, yaw_matrix
 from ...skeleton import global_transforms
 from ..rotations import slerp_towards
 from .base import PoseMethod
-from .hermite import hermite
+from .hermite import faded, hermite
 
 SEARCH_S = 2.0            # how far into each clip a matching frame is looked for
 MATCH_VELOCITY_S = 1 / 30  # weight of the velocity mismatch against the position mismatch
 SIGMA_CM = 7.0            # gate width on the worse of the two match distances
 MIN_CANDIDATES = 10       # fewer candidate frames than this: no continuation, plain Hermite
+LONG_GAP_S = 1.5          # above this the base curve's end velocities fade (see hermite.faded)
+FADE_S = 0.25
 
 
 def _pose_features(skeleton, rotations, root, fps):
@@ -87,7 +93,11 @@ def continuations(gap):
 
 def fill(gap):
     k = gap.n_frames
-    rots, root = hermite(gap.a_rotations[-3:], gap.a_root[-3:], gap.b_rotations[:3], gap.b_root[:3], k, span=2)
+    ends = gap.a_rotations[-3:], gap.a_root[-3:], gap.b_rotations[:3], gap.b_root[:3], k
+    if (k + 1) / gap.fps > LONG_GAP_S:
+        rots, root = faded(*ends, gap.fps, FADE_S, span=2)
+    else:
+        rots, root = hermite(*ends, span=2)
     found = continuations(gap)
     if found is None:
         return rots, root

@@ -48,3 +48,33 @@ def fill(gap):
 
 
 METHOD = PoseMethod("hermite", "velocity-matched cubic Hermite (no model)", fill)
+
+
+def faded(a_rots, a_roots, b_rots, b_roots, k: int, fps: float, fade_s: float, span: int = 1):
+    """Like hermite, but each end's velocity fades out over fade_s seconds instead of being
+    carried across the whole gap, so a long gap does not overshoot (a cubic's excursion grows
+    with the gap's length times the end speed).
+
+    With H the smoothstep over the gap's time T, f_A(t) = v_A tau (1 - e^(-t/tau)) and
+    f_B(t) = -v_B tau (1 - e^(-(T-t)/tau)):  p(t) = p_A + (p_B - p_A) H + (1 - H) f_A + H f_B.
+    It starts on p_A with velocity v_A and ends on p_B with velocity v_B (H' = 0 at both ends,
+    f_A(0) = f_B(T) = 0), and strays at most |v| tau from the smoothstep between them."""
+    s = fractions(k)
+    t, T, tau = s * (k + 1) / fps, (k + 1) / fps, fade_s
+    h = s * s * (3 - 2 * s)
+
+    def curve(p0, p1, v0, v1):       # v per second
+        fa = (1 - np.exp(-t / tau)) * tau
+        fb = -(1 - np.exp(-(T - t) / tau)) * tau
+        shape = (-1,) + (1,) * np.ndim(p0)
+        h_, fa_, fb_ = (x.reshape(shape) for x in (h, fa, fb))
+        return p0 + (p1 - p0) * h_ + (1 - h_) * fa_ * v0 + h_ * fb_ * v1
+
+    r_a = a_rots[-1]
+    end = log(rel(r_a, b_rots[0]))
+    w_a = log(rel(a_rots[-1 - span], a_rots[-1])) / span * fps
+    w_b = log(rel(b_rots[0], b_rots[span])) / span * fps
+    rots = r_a[None] @ exp(curve(np.zeros_like(end), end, w_a, w_b))
+    roots = curve(a_roots[-1], b_roots[0], (a_roots[-1] - a_roots[-1 - span]) / span * fps,
+                  (b_roots[span] - b_roots[0]) / span * fps)
+    return rots, roots

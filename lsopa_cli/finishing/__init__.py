@@ -1,0 +1,39 @@
+"""Finishing applied to every transition method's output: foot contacts, leg IK and foot locking.
+
+* :mod:`.contacts` finds the legs of any skeleton by its hierarchy and detects foot plants;
+* :mod:`.ik` is an analytic two-bone (thigh + shin) IK working on local rotation matrices;
+* :mod:`.footlock` keeps planted feet still across a transition, lands B's planted feet where B
+  needs them and keeps every foot above the ground.
+
+All functions are pure numpy/scipy on the arrays of :mod:`lsopa_cli.skeleton` (+Y up).
+"""
+
+import numpy as np
+
+from .contacts import Leg, detect_contacts, detect_point_contacts, foot_points, ground_level, legs
+from .footlock import lock_feet
+from .ik import set_global_rotation, solve_leg, two_bone_ik
+
+__all__ = [
+    "Leg", "legs", "foot_points", "ground_level", "detect_contacts", "detect_point_contacts",
+    "two_bone_ik", "solve_leg", "set_global_rotation", "lock_feet", "finish_transition",
+]
+
+
+CONTEXT_S = 1.0   # how much of A's end and B's start the contact detection sees
+
+
+def finish_transition(gap, rotations: np.ndarray, root: np.ndarray) -> np.ndarray:
+    """The K transition frames' local rotations [K, J, 3, 3] with the feet finished: planted feet
+    held, B's planted feet landed, no foot point under A's ground. `gap` is the
+    lsopa_cli.transition.gap.Gap the frames fill (A's frames and B's are not changed)."""
+    from ..transition.gap import ground_height
+
+    n = int(round(CONTEXT_S * gap.fps))
+    a_rot, a_root = gap.a_rotations[-n:], gap.a_root[-n:]
+    b_rot, b_root = gap.b_rotations[:n], gap.b_root[:n]
+    span_rot = np.concatenate([a_rot, rotations, b_rot])
+    span_root = np.concatenate([a_root, root, b_root])
+    ground_cm = ground_height(gap.skeleton, gap.a_rotations, gap.a_root) * gap.skeleton.unit_cm
+    t0, t1 = len(a_rot), len(a_rot) + len(rotations)
+    return lock_feet(gap.skeleton, span_rot, span_root, gap.fps, t0, t1, ground_cm)[t0:t1]

@@ -1,0 +1,375 @@
+"""Foot locking across a transition: planted feet stay planted, B's plants land where B needs
+them, and no foot goes under the ground.
+
+The input is one span of frames: some of A's last frames ``[0, t0)``, the transition
+``[t0, t1)`` and some of B's first frames ``[t1, F)``. Only the transition frames change. Per leg,
+a set of locks is built, each holding one foot point (the ankle, or the ball of the foot when it
+is the one in contact) at a position:
+
+* A's lock: a foot in contact on A's last frame stays exactly where A left it, from t0 for as long
+  as the decoded foot stays low (its height alone: a decoded foot that slides is what this step
+  is for, so its speed cannot be what ends the lock) and the leg can reach;
+* B's lock: a foot in contact on B's first frame is held at B's position for the frames before t1
+  where the decoded foot is low and the leg can reach, so it lands where B needs it;
+* inner locks: contacts detected on the decoded transition itself (low and slow), each held at
+  its point's mean position along the ground, at its lowest (planted) height.
+
+A lock holds the point's place on the ground and keeps it from sinking below the lock's height,
+but lets it rise with the decoded foot: a foot lifts off, and lands, when the decoded one does.
+
+Between locks the correction fades: the foot follows its free (decoded) motion plus the offset
+it had at the lock's edge, weighted by a smoothstep over a few frames (a *ramp*), long enough
+that the fading adds at most ``max_blend_speed_cm_s`` to the foot's own speed, so a lock never
+takes hold or lets go with a pop. In a gap too short for two ramps the offset of one lock turns
+into the next one's. A lock is shortened where its ramp would not fit before B's (or after A's)
+frames, or where two locks' offsets are too far apart for the gap between them. When A's and B's
+locks of one foot meet (the decoded foot never lifts), they become one lock that slides from A's
+to B's position in step with the decoded foot's own horizontal path.
+
+Then each ankle target is raised where any foot point would be under the ground, the legs are
+solved with :func:`lsopa_cli.finishing.ik.solve_leg`, and each foot keeps its decoded global
+rotation (so holding one point holds the whole foot, and the foot's own roll stays the decoded
+one).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..skeleton import Skeleton, global_transforms
+from .contacts import (
+    HEIGHT_OFF_CM, HEIGHT_ON_CM, MIN_CONTACT_S, _hysteresis, _runs, detect_point_contacts,
+    foot_points, legs as find_legs, planted_clearance,
+)
+from .ik import SLACK, solve_leg
+
+BLEND_S = 0.08                  # shortest ramp into or out of a lock, seconds
+MAX_BLEND_SPEED_CM_S = 100.0    # what a ramp may add to the foot's speed
+REACH_MARGIN = 1e-4             # a lock needs the ankle within (1 - this) of the straight leg
+
+
+def _smoothstep(x):
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+@dataclass
+class Lock:
+    """One foot point held at `position` on span frames [start, end) (full weight)."""
+    leg: int
+    point: int                 # 0 ankle, 1 toe point
+    start: int
+    end: int
+    position: np.ndarray       # [end - start, 3] cm (constant, except A-to-B slides)
+    kind: str                  # "a", "b", "ab" or "inner"
+    n_in: int = 0              # ramp frames before start
+    n_out: int = 0             # ramp frames after end
+    info: dict = field(default_factory=dict)
+
+    def position_at(self, k: int) -> np.ndarray:
+        """The lock position used on frame k (ramp frames use the nearest locked frame's)."""
+        if self.end <= self.start:
+            return self.position[0]
+        return self.position[int(np.clip(k - self.start, 0, self.end - self.start - 1))]
+
+
+def _ramp_weights(n: int, rising: bool) -> np.ndarray:
+    """n weights strictly between 0 and 1 (the frames at 0 and 1 are outside the ramp)."""
+    x = np.arange(1, n + 1) / (n + 1)
+    return _smoothstep(x if rising else 1.0 - x)
+
+
+def _max_weight_step(n: int) -> float:
+    """Largest frame-to-frame change of a ramp of n frames (from 0 before it to 1 after it)."""
+    w = _smoothstep(np.arange(n + 2) / (n + 1))
+    return float(np.max(np.diff(w)))
+
+
+def _ramp_length(offset_cm: float, n_min: int, limit: int, bound: float) -> int | None:
+    """Frames to fade an offset of `offset_cm` in or out within `limit` frames, adding at most
+    `bound` cm per frame: `n_min` when that is enough (or all there is), longer when the offset
+    needs it, None when it cannot fit. No offset needs no ramp."""
+    if offset_cm <= 1e-9:
+        return 0
+    n = max(1, min(n_min, limit))
+    while n <= limit:
+        if _max_weight_step(n) * offset_cm <= bound + 1e-12:
+            return n
+        n += 1
+    return None
+
+
+def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, fps: float,
+              t0: int, t1: int, ground_cm: float, *, leg_list=None, clearance: np.ndarray | None = None,
+              blend_s: float = BLEND_S, max_blend_speed_cm_s: float = MAX_BLEND_SPEED_CM_S,
+              contact_kwargs: dict | None = None, slack: float = SLACK,
+              return_info: bool = False):
+    """New local rotations [F, J, 3, 3] of the span with the feet locked (root positions are
+    never changed, so they are not returned).
+
+    rotations [F, J, 3, 3] and root_positions [F, 3] (file units) are the whole span: A's frames
+    [0, t0), the transition [t0, t1), B's frames [t1, F); A's and B's frames are returned bit for
+    bit. `ground_cm` is the floor (e.g. :func:`lsopa_cli.finishing.contacts.ground_level` of the
+    clips): no ankle or toe point of the transition goes under it, or under the lower of that
+    point's heights on A's last and B's first frame when those are already lower (a transition
+    that lifted such a foot would jump at the seam).
+
+    Contacts are detected on A's part alone, on B's part alone and, for inner locks, on the whole
+    span (so the decoded frames are judged with their context); `contact_kwargs` passes threshold
+    overrides to :func:`lsopa_cli.finishing.contacts.detect_point_contacts`, `clearance`
+    [n_legs, 2] the points' planted heights (estimated from A's and B's frames when None).
+
+    With `return_info`, returns (rotations, info) with the legs, the locks and the contacts.
+    A skeleton without legs, or an empty transition, comes back unchanged.
+    """
+    rotations = np.asarray(rotations, dtype=float)
+    root_positions = np.asarray(root_positions, dtype=float)
+    out = rotations.copy()
+    n_frames = rotations.shape[0]
+    t0, t1 = int(max(0, t0)), int(min(n_frames, t1))
+    leg_list = find_legs(skeleton) if leg_list is None else list(leg_list)
+    info = {"legs": leg_list, "locks": [], "contacts_a": None, "contacts_b": None, "contacts_t": None}
+    if not leg_list or t1 <= t0:
+        return (out, info) if return_info else out
+    kw = dict(contact_kwargs or {})
+    unit = skeleton.unit_cm
+
+    g_rot, g_pos = global_transforms(skeleton, rotations, root_positions)
+    pts = foot_points(skeleton, g_rot, g_pos, leg_list) * unit          # [F, L, 2, 3] cm
+    hips = g_pos[:, [leg.hip for leg in leg_list]] * unit               # [F, L, 3]
+    has_toe = np.array([leg.toe is not None or leg.ankle in skeleton.end_sites for leg in leg_list])
+
+    real = np.zeros(n_frames, dtype=bool)
+    real[:t0] = True
+    real[t1:] = True
+    if clearance is None:
+        clearance = planted_clearance(pts[real] if real.any() else pts, ground_cm)
+    clearance = np.asarray(clearance, dtype=float)
+    contacts_a = detect_point_contacts(pts[:t0], ground_cm, fps, clearance=clearance, **kw) if t0 > 0 else None
+    contacts_b = detect_point_contacts(pts[t1:], ground_cm, fps, clearance=clearance, **kw) if t1 < n_frames else None
+    contacts_t = detect_point_contacts(pts, ground_cm, fps, clearance=clearance, **kw)
+    for c in (contacts_a, contacts_b, contacts_t):
+        if c is not None:
+            c[:, ~has_toe, 1] = False
+    h = pts[..., 1] - ground_cm - clearance[None]
+    on, off = kw.get("height_on_cm", HEIGHT_ON_CM), kw.get("height_off_cm", HEIGHT_OFF_CM)
+    always = np.ones_like(h, dtype=bool)
+    low = _hysteresis(h < on, h < off, always, always)                   # height only
+    info.update(contacts_a=contacts_a, contacts_b=contacts_b, contacts_t=contacts_t[t0:t1])
+
+    bound = max_blend_speed_cm_s / fps
+    n_min = max(2, int(round(blend_s * fps)))
+    min_lock = max(1, int(round(kw.get("min_contact_s", MIN_CONTACT_S) * fps)))
+
+    floor = np.full((len(leg_list), 2), float(ground_cm))
+    for k in ([t0 - 1] if t0 > 0 else []) + ([t1] if t1 < n_frames else []):
+        floor = np.minimum(floor, pts[k, :, :, 1])
+
+    for li, leg in enumerate(leg_list):
+        reach = (np.linalg.norm(skeleton.offsets[leg.knee]) + np.linalg.norm(skeleton.offsets[leg.ankle])) \
+            * unit * (1.0 - max(REACH_MARGIN, slack))
+        rel = pts[:, li] - pts[:, li, :1]                                # [F, 2, 3] point - ankle
+
+        def reachable(point, position, frames):
+            target = position - rel[frames, point]
+            return np.linalg.norm(target - hips[frames, li], axis=-1) <= reach
+
+        def offset(lock, k):
+            """Ankle correction (cm) that puts the lock's point on its lock position on frame k,
+            except that a decoded foot higher than the lock keeps its height: a lock stops the
+            foot sliding or sinking, not lifting (so a foot lifts when the decoded one does, and
+            lands when it does). On a real frame next to A's or B's lock this is 0."""
+            d = lock.position_at(k) - pts[k, li, lock.point]
+            d[1] = max(d[1], 0.0)
+            return d
+
+        locks: list[Lock] = []
+        lock_a = lock_b = None
+        if contacts_a is not None and contacts_a[-1, li].any():
+            p = 1 if contacts_a[-1, li, 1] else 0
+            pos = pts[t0 - 1, li, p]
+            e = t0
+            while e < t1 and low[e, li, p] and reachable(p, pos, np.array([e]))[0]:
+                e += 1
+            lock_a = Lock(li, p, t0, e, np.repeat(pos[None], max(e - t0, 1), axis=0), "a")
+        if contacts_b is not None and contacts_b[0, li].any():
+            p = 1 if contacts_b[0, li, 1] else 0
+            pos = pts[t1, li, p]
+            s = t1
+            while s > t0 and low[s - 1, li, p] and reachable(p, pos, np.array([s - 1]))[0]:
+                s -= 1
+            lock_b = Lock(li, p, s, t1, np.repeat(pos[None], max(t1 - s, 1), axis=0), "b")
+
+        if lock_a is not None and lock_b is not None and lock_a.end >= lock_b.start:
+            # The decoded foot never lifts between A's plant and B's: one lock that slides from
+            # A's position to B's (of A's point, which on B's first frame is where B has it). It
+            # advances in step with the decoded foot's own horizontal path, so it moves when
+            # and where the decoded foot moves (a shuffle stays a shuffle) and never faster:
+            # the path from A's last to B's first frame is at least as long as the slide.
+            p = lock_a.point
+            pa, pb = pts[t0 - 1, li, p], pts[t1, li, p]
+            steps = np.linalg.norm(np.diff(pts[t0 - 1:t1 + 1, li, p][:, [0, 2]], axis=0), axis=1)
+            travelled = np.cumsum(steps)[:-1]                            # frames t0 .. t1-1
+            if steps.sum() > 1e-9:
+                alpha = travelled / steps.sum()
+            else:
+                alpha = _smoothstep(np.arange(1, t1 - t0 + 1) / (t1 - t0 + 1))
+            pos = pa[None] + alpha[:, None] * (pb - pa)[None]
+            dist = float(np.linalg.norm(pb - pa))
+            lock = Lock(li, p, t0, t1, pos, "ab", info={"slide_cm": dist})
+            locks.append(lock)
+        else:
+            if lock_a is not None:
+                locks.append(lock_a)
+            if lock_b is not None:
+                locks.append(lock_b)
+            # Inner locks: contacts of the decoded frames not already held by A's or B's lock.
+            taken = np.zeros(n_frames, dtype=bool)
+            for lk in locks:
+                taken[lk.start:lk.end] = True
+            leg_contact = contacts_t[:, li].any(axis=1)
+            for s, e in _runs(leg_contact):
+                s, e = max(int(s), t0), min(int(e), t1)
+                if e - s < min_lock or taken[s:e].any():
+                    continue
+                p = 1 if has_toe[li] and contacts_t[s:e, li, 1].sum() >= contacts_t[s:e, li, 0].sum() else 0
+                # Held where it is on average along the ground, at the height it is planted at
+                # (its lowest: a contact's first and last frames are still coming down or
+                # already lifting).
+                pos = pts[s:e, li, p].mean(axis=0)
+                pos[1] = pts[s:e, li, p, 1].min()
+                ok = reachable(p, pos, np.arange(s, e))
+                best = max(((int(a), int(b)) for a, b in _runs(ok)), key=lambda r: r[1] - r[0], default=None)
+                if best is None or best[1] - best[0] < min_lock:
+                    continue
+                a, b = s + best[0], s + best[1]
+                locks.append(Lock(li, p, a, b, np.repeat(pos[None], b - a, axis=0), "inner"))
+            locks.sort(key=lambda lk: lk.start)
+            locks = _fit_ends(locks, offset, t0, t1, n_min, bound, min_lock)
+
+        # Combine. Inside a lock the correction holds the point on its position. In every gap
+        # (between two locks, or between a lock and the transition's start or end, where the
+        # real frame needs no correction) the corrections at the gap's two edges are faded: the
+        # free foot keeps its own motion (lifting, swinging) plus an offset that goes to zero,
+        # or, in a gap too short for both ramps, turns from one edge's offset into the other's.
+        correction = np.zeros((n_frames, 3))
+        for lk in locks:
+            for k in range(lk.start, lk.end):
+                correction[k] = offset(lk, k)
+        zero = np.zeros(3)
+        bounds = [(t0, zero, None)] + [(lk.end, offset(lk, lk.end - 1), lk) for lk in locks]
+        nexts = [(lk.start, offset(lk, lk.start), lk) for lk in locks] + [(t1, zero, None)]
+        for (g0, d_left, lk_left), (g1, d_right, lk_right) in zip(bounds, nexts):
+            n_out, n_in = _fill_gap(correction, g0, g1, d_left, d_right, n_min, bound)
+            if lk_left is not None:
+                lk_left.n_out = n_out
+            if lk_right is not None:
+                lk_right.n_in = n_in
+        correction[:t0] = 0.0
+        correction[t1:] = 0.0
+        target = pts[:, li, 0] + correction
+
+        # The ground: raise the ankle target until no foot point is under the floor (the foot
+        # keeps its decoded orientation, so each point's height relative to the ankle is known).
+        needed = np.max(floor[li][None] - rel[:, :, 1], axis=1)           # [F] lowest ankle height
+        target[:, 1] = np.maximum(target[:, 1], needed)
+        change = np.linalg.norm(target - pts[:, li, 0], axis=1) > 1e-9
+        change[:t0] = False
+        change[t1:] = False
+        if change.any():
+            out = solve_leg(skeleton, out, root_positions, leg, target / unit, change, slack=slack)
+        info["locks"].extend(locks)
+    return (out, info) if return_info else out
+
+
+def _fill_gap(correction: np.ndarray, g0: int, g1: int, d_left: np.ndarray, d_right: np.ndarray,
+              n_min: int, bound: float) -> tuple[int, int]:
+    """Fill correction[g0:g1] between the offset `d_left` (on frame g0 - 1) and `d_right` (on
+    frame g1): a ramp out of the one and a ramp into the other with nothing in between when both
+    fit, else one crossfade over the whole gap. Returns the (out, in) ramp lengths."""
+    gap = g1 - g0
+    if gap <= 0:
+        return 0, 0
+    n_out = _ramp_length(float(np.linalg.norm(d_left)), n_min, gap, bound)
+    n_in = _ramp_length(float(np.linalg.norm(d_right)), n_min, gap, bound)
+    if n_out is not None and n_in is not None and n_out + n_in <= gap:
+        if n_out:
+            correction[g0:g0 + n_out] = _ramp_weights(n_out, False)[:, None] * d_left[None]
+        if n_in:
+            correction[g1 - n_in:g1] = _ramp_weights(n_in, True)[:, None] * d_right[None]
+        return n_out, n_in
+    x = _smoothstep(np.arange(1, gap + 1) / (gap + 1))
+    correction[g0:g1] = d_left[None] + x[:, None] * (d_right - d_left)[None]
+    return gap, gap
+
+
+def _fit_ends(locks: list[Lock], offset, t0: int, t1: int, n_min: int, bound: float,
+              min_lock: int) -> list[Lock]:
+    """Shorten the first and last lock until their ramps fit inside the transition.
+
+    Next to A's frames (before the first lock) and B's (after the last) the correction must be
+    back to zero, since the real frame there is not corrected. A lock is shortened until its
+    ramp fits: the offset to fade is then smaller (the decoded foot has slid less). A's lock
+    keeps its start at t0 and B's its end at t1, which need no ramp (the real frame next to them
+    is already at the lock); shortened to nothing they have no offset left and the foot moves as
+    decoded. An inner lock that cannot keep `min_lock` frames is dropped. Gaps between two locks
+    are not shortened for: their ramps share the gap (see _fill_gap).
+    """
+    locks = list(locks)
+    while locks and locks[0].kind not in ("a", "ab"):
+        lk = locks[0]
+        last = lk.end if lk.kind == "b" else lk.end - min_lock
+        s = lk.start
+        while s <= last and _ramp_length(float(np.linalg.norm(offset(lk, s))), n_min, s - t0, bound) is None:
+            s += 1
+        if s > last:
+            locks.pop(0)
+            continue
+        lk.position = lk.position[min(s - lk.start, len(lk.position) - 1):]
+        lk.start = s
+        break
+    while locks and locks[-1].kind not in ("b", "ab"):
+        lk = locks[-1]
+        first = lk.start if lk.kind == "a" else lk.start + min_lock
+        e = lk.end
+        while e >= first and _ramp_length(float(np.linalg.norm(offset(lk, e - 1))), n_min, t1 - e, bound) is None:
+            e -= 1
+        if e < first:
+            locks.pop()
+            continue
+        lk.position = lk.position[:max(e - lk.start, 1)]
+        lk.end = e
+        break
+    # Gaps between two locks: shorten the lock with the larger offset at the gap, a frame at a
+    # time, until the gap's ramps or crossfade keep within the bound (or neither can shorten).
+    for left, right in zip(locks[:-1], locks[1:]):
+        while True:
+            d_left, d_right = offset(left, left.end - 1), offset(right, right.start)
+            if _gap_ok(right.start - left.end, d_left, d_right, n_min, bound):
+                break
+            can_left = (left.kind == "a" and left.end > t0) or \
+                (left.kind == "inner" and left.end - left.start > min_lock)
+            can_right = (right.kind == "b" and right.start < t1) or \
+                (right.kind == "inner" and right.end - right.start > min_lock)
+            if not (can_left or can_right):
+                break
+            if can_left and (not can_right or np.linalg.norm(d_left) >= np.linalg.norm(d_right)):
+                left.end -= 1
+                left.position = left.position[:max(left.end - left.start, 1)]
+            else:
+                right.start += 1
+                right.position = right.position[1:] if len(right.position) > 1 else right.position
+    return locks
+
+
+def _gap_ok(gap: int, d_left: np.ndarray, d_right: np.ndarray, n_min: int, bound: float) -> bool:
+    """Can _fill_gap bridge these offsets over `gap` frames within the speed bound?"""
+    if gap <= 0:
+        return bool(np.linalg.norm(d_right - d_left) <= bound)
+    n_out = _ramp_length(float(np.linalg.norm(d_left)), n_min, gap, bound)
+    n_in = _ramp_length(float(np.linalg.norm(d_right)), n_min, gap, bound)
+    if n_out is not None and n_in is not None and n_out + n_in <= gap:
+        return True
+    return _max_weight_step(gap) * float(np.linalg.norm(d_right - d_left)) <= bound + 1e-12
