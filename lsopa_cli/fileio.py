@@ -19,8 +19,9 @@ def sha256_file(path: str | os.PathLike) -> str:
 
 
 @contextlib.contextmanager
-def atomic_path(path: str | os.PathLike):
-    """A temp file path next to ``path``; on success it is renamed over ``path``.
+def atomic_path(path: str | os.PathLike, suffix: str = ".tmp"):
+    """A temp file path next to ``path`` (ending in ``suffix``, for writers that choose the
+    format by it); on success it is renamed over ``path``.
 
     For writers that want a path rather than a file object (h5py). The temp file lives in the
     target's directory so ``os.replace`` is an atomic rename on the same file system. On any
@@ -28,7 +29,7 @@ def atomic_path(path: str | os.PathLike):
     never leaves a half-written output behind.
     """
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=target.parent or ".")
     os.close(fd)
     try:
         yield tmp

@@ -26,15 +26,14 @@ from __future__ import annotations
 
 import contextlib
 import math
-import os
 import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .errors import InputError
+from .fileio import atomic_path
 
 DEFAULT_MAX_FPS = 30.0
 DEFAULT_MAX_FRAMES = 240
@@ -184,22 +183,12 @@ def _frame_title(f: int, n_frames: int, fps: float | None, transition) -> str:
 
 @contextlib.contextmanager
 def _atomic_output(path: Path):
-    """A temp path with the target's suffix (writers pick the format by it) in the target's
-    directory, renamed over the target on success and removed on failure."""
+    """A temp path with the target's suffix (writers pick the format by it), renamed over the
+    target on success and removed on failure."""
     if not path.parent.is_dir():
         raise InputError("output directory does not exist", str(path.parent))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path, suffix=path.suffix) as tmp:
         yield tmp
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
 
 
 def _writer(path: Path, fps: float):
