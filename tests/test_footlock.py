@@ -80,13 +80,28 @@ def _step_checks(sk, rot, root, out, t0, t1):
     return before, after
 
 
+def _step_scene_checks(sk, rot, root, out, t0, t1):
+    """The step scene: the left foot (leg 0) follows its decoded step with no pop. The right foot
+    (leg 1), dragged 20 cm by the decoded motion and never lifted, steps instead: planted on A's
+    spot while the left foot is up (still 16 cm up on frame 54), a swing once it comes down,
+    planted on B's spot, and a smooth swing."""
+    before, after = _points(sk, rot, root), _points(sk, out, root)
+    _no_pop(before[:, :1], after[:, :1], BOUND)
+    right = after[:, 1, 0]                                   # the right ankle
+    assert np.linalg.norm(right[t0:55] - before[t0 - 1, 1, 0], axis=1).max() < 0.1
+    assert np.linalg.norm(right[t1 - 1] - before[t1, 1, 0]) < 0.1
+    assert right[55:t1, 1].max() - right[t0 - 1, 1] > 2.5   # it lifts
+    assert np.abs(np.diff(right[t0 - 1:t1 + 1], n=2, axis=0)).max() < 2.0   # no jerk
+    return before, after
+
+
 def test_step_a_plant_held_b_plant_landed_no_pop():
     sk, rot, root, t0, t1 = _scene_step()
     rot_in, root_in = rot.copy(), root.copy()
     out = lock_feet(sk, rot, root, FPS, t0, t1, 0.0)
     assert np.array_equal(rot, rot_in) and np.array_equal(root, root_in)     # inputs untouched
     assert np.array_equal(out[:t0], rot[:t0]) and np.array_equal(out[t1:], rot[t1:])
-    before, after = _step_checks(sk, rot, root, out, t0, t1)
+    before, after = _step_scene_checks(sk, rot, root, out, t0, t1)
     left_toe_a = before[t0 - 1, 0, 1]          # where A leaves the left foot
     left_toe_b = before[t1, 0, 1]              # where B needs it
     # Before the step starts (frames 30-34) the decoded foot skates up to 2.5 cm; locked, it
@@ -106,7 +121,7 @@ def test_step_a_plant_held_b_plant_landed_no_pop():
 def test_lock_release_is_smooth_where_a_pop_would_be_large():
     sk, rot, root, t0, t1 = _scene_step()
     out, info = lock_feet(sk, rot, root, FPS, t0, t1, 0.0, return_info=True)
-    before, after = _step_checks(sk, rot, root, out, t0, t1)
+    before, after = _step_scene_checks(sk, rot, root, out, t0, t1)
     a_lock = [lk for lk in info["locks"] if lk.leg == 0 and lk.kind == "a"]
     assert len(a_lock) == 1 and a_lock[0].end > t0
     e = a_lock[0].end

@@ -8,7 +8,7 @@ import pytest
 from lsopa_cli.formats.bvh import read_bvh
 from lsopa_cli.motion_ops import heading, yaw_matrix
 from lsopa_cli.skeleton import Motion
-from lsopa_cli.transition.gap import TURN_FADE_S, blend_gap, ground_height, place_b
+from lsopa_cli.transition.gap import CARRY_FADE_S, TURN_FADE_S, blend_gap, ground_height, place_b
 
 SAMPLES = Path(__file__).resolve().parents[1] / "data_samples"
 
@@ -67,17 +67,32 @@ def test_faded_curve_meets_both_ends_with_their_speeds_and_does_not_overshoot():
 
     from lsopa_cli.transition.methods.hermite import faded
 
-    fps, k, tau = 120.0, 479, 0.25            # a 4 s gap
+    fps, k = 120.0, 479                        # a 4 s gap
     rate = 2.0                                 # rad/s about +Y at both ends, rest pose between
     def turning(angles):
         return Rotation.from_rotvec(np.outer(angles, [0, 1, 0])).as_matrix()[:, None]
     a = turning(np.array([-2, -1, 0]) * rate / fps)
     b = turning(0.3 + np.array([0, 1, 2]) * rate / fps)
     roots = np.zeros((3, 3))
-    rots, _ = faded(a, roots, b, roots, k, fps, tau, span=1)
+    rots, _ = faded(a, roots, b, roots, k, fps, span=1)
     angle = Rotation.from_matrix(rots[:, 0]).as_rotvec()[:, 1]
     # First and last steps carry the ends' own speed (to the curve's second order).
     assert abs((angle[0] - 0.0) * fps - rate) < 0.05 * rate
     assert abs((0.3 - angle[-1]) * fps - rate) < 0.05 * rate
-    # It strays at most rate * tau beyond the straight span [0, 0.3], whatever the gap's length.
-    assert angle.max() <= 0.3 + rate * tau + 1e-9 and angle.min() >= -rate * tau - 1e-9
+    # It strays at most rate * CARRY_FADE_S beyond the straight span [0, 0.3], whatever the
+    # gap's length (a cubic over 4 s would stray rate * T / 4 = 2 rad here, and more for longer).
+    reach = rate * CARRY_FADE_S
+    assert angle.max() <= 0.3 + reach + 1e-9 and angle.min() >= -reach - 1e-9
+
+
+def test_a_walk_into_a_long_transition_slows_to_a_stand():
+    """4 s between a 1.4 m/s walk and a standing clip: the root goes on for about the carried
+    time (CARRY_FADE_S), not the whole 4 s."""
+    fps = 120.0
+    a_rot, a_pos = straight_walk(240, fps, speed=140.0)
+    b_rot, b_pos = straight_walk(240, fps, speed=0.0)
+    _, _, path, _ = place_b(Motion(None, a_rot, a_pos, fps), b_rot, b_pos, 479)
+    travel = np.linalg.norm(path[-1, [0, 2]] - path[0, [0, 2]])
+    assert travel <= 140.0 * CARRY_FADE_S * 1.001
+    speeds = np.linalg.norm(np.diff(path[:, [0, 2]], axis=0), axis=1) * fps
+    assert speeds[240:].max() < 5.0                    # standing for the second half

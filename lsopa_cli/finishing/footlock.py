@@ -23,10 +23,12 @@ that the fading adds at most ``max_blend_speed_cm_s`` to the foot's own speed, s
 takes hold or lets go with a pop. In a gap too short for two ramps the offset of one lock turns
 into the next one's. A lock is shortened where its ramp would not fit before B's (or after A's)
 frames, or where two locks' offsets are too far apart for the gap between them. When A's and B's
-locks of one foot meet (the decoded foot never lifts), they become one lock that slides from A's
-to B's position in step with the decoded foot's own horizontal path.
+locks of one foot meet (the decoded foot never lifts), they become one lock from A's position to
+B's: a step (lift, swing, land, the legs taking turns) when the two plants are more than STEP_CM
+apart, else a slide in step with the decoded foot's own horizontal path.
 
-Then each ankle target is raised where any foot point would be under the ground, the legs are
+Then each ankle target is raised where any foot point would be under the ground (or, between two
+locks whose spots are over STEP_CM apart, not clear of it by a step's lift), the legs are
 solved with :func:`lsopa_cli.finishing.ik.solve_leg`, and each foot keeps its decoded global
 rotation (so holding one point holds the whole foot, and the foot's own roll stays the decoded
 one).
@@ -48,6 +50,53 @@ from .ik import SLACK, solve_leg
 BLEND_S = 0.08                  # shortest ramp into or out of a lock, seconds
 MAX_BLEND_SPEED_CM_S = 100.0    # what a ramp may add to the foot's speed
 REACH_MARGIN = 1e-4             # a lock needs the ankle within (1 - this) of the straight leg
+STEP_CM = 5.0                   # a foot whose A and B plants lie further apart takes a step
+STEP_LIFT = (6.0, 12.0, 0.3)    # a step's lift: 0.3 x its length, within 6..12 cm
+
+
+def _step_windows(contacts_a, contacts_b, low, pts, t0: int, t1: int) -> dict:
+    """{leg: (start, end)}: the frames in which each leg that must step swings.
+
+    A leg must step when it is planted on A's last and on B's first frame, its decoded foot never
+    lifts in between (the two locks join), and the plants lie over STEP_CM apart. It swings while
+    every other leg's decoded foot is down (the longest such run of the transition, or all of it
+    when there is none), and legs that both must step share that run in turns, in leg order, so
+    one foot is always on the ground."""
+    if contacts_a is None or contacts_b is None or t1 <= t0:
+        return {}
+    steppers = []
+    for li in range(low.shape[1]):
+        if not (contacts_a[-1, li].any() and contacts_b[0, li].any()):
+            continue
+        p = 1 if contacts_a[-1, li, 1] else 0
+        apart = np.linalg.norm((pts[t1, li, p] - pts[t0 - 1, li, p])[[0, 2]])
+        if low[t0:t1, li, p].all() and apart > STEP_CM:
+            steppers.append(li)
+    if not steppers:
+        return {}
+    others = [li for li in range(low.shape[1]) if li not in steppers]
+    down = low[t0:t1][:, others].any(axis=-1).all(axis=-1) if others else np.ones(t1 - t0, dtype=bool)
+    run = max(((int(a), int(b)) for a, b in _runs(down)), key=lambda r: r[1] - r[0], default=None)
+    start, end = (t0 + run[0], t0 + run[1]) if run is not None and run[1] - run[0] >= 2 else (t0, t1)
+    share = (end - start) / len(steppers)
+    return {li: (start + k * share, start + (k + 1) * share) for k, li in enumerate(steppers)}
+
+
+def _lift(length_cm: float) -> float:
+    """How high a step of this length lifts the foot (STEP_LIFT)."""
+    lo, hi, scale = STEP_LIFT
+    return float(np.clip(scale * length_cm, lo, hi))
+
+
+def _step(pa: np.ndarray, pb: np.ndarray, t0: int, t1: int, start: float, end: float) -> np.ndarray:
+    """[t1 - t0, 3] positions of a foot point stepping from pa to pb over frames t0..t1-1:
+    planted on pa until frame `start`, swinging until `end`, then planted on pb. The swing moves
+    along the ground with a smoothstep and lifts by STEP_LIFT on a half sine."""
+    lift = _lift(float(np.linalg.norm((pb - pa)[[0, 2]])))
+    u = np.clip((np.arange(t0, t1) + 1.0 - start) / max(end - start, 1.0), 0.0, 1.0)   # 1 on end - 1
+    pos = pa[None] + _smoothstep(u)[:, None] * (pb - pa)[None]
+    pos[:, 1] += lift * np.sin(np.pi * u)
+    return pos
 
 
 def _smoothstep(x):
@@ -167,6 +216,8 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
     for k in ([t0 - 1] if t0 > 0 else []) + ([t1] if t1 < n_frames else []):
         floor = np.minimum(floor, pts[k, :, :, 1])
 
+    windows = _step_windows(contacts_a, contacts_b, low, pts, t0, t1)
+
     for li, leg in enumerate(leg_list):
         reach = (np.linalg.norm(skeleton.offsets[leg.knee]) + np.linalg.norm(skeleton.offsets[leg.ankle])) \
             * unit * (1.0 - max(REACH_MARGIN, slack))
@@ -203,21 +254,25 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
             lock_b = Lock(li, p, s, t1, np.repeat(pos[None], max(t1 - s, 1), axis=0), "b")
 
         if lock_a is not None and lock_b is not None and lock_a.end >= lock_b.start:
-            # The decoded foot never lifts between A's plant and B's: one lock that slides from
-            # A's position to B's (of A's point, which on B's first frame is where B has it). It
-            # advances in step with the decoded foot's own horizontal path, so it moves when
-            # and where the decoded foot moves (a shuffle stays a shuffle) and never faster:
-            # the path from A's last to B's first frame is at least as long as the slide.
+            # The decoded foot never lifts between A's plant and B's: one lock from A's position
+            # to B's (of A's point, which on B's first frame is where B has it). Plants more
+            # than STEP_CM apart are joined by a step (_step): the foot stays, lifts, swings and
+            # lands while the other feet are down (_step_windows).
+            # Closer plants are joined by a slide that advances in step with the decoded foot's
+            # own horizontal path (a shuffle stays a shuffle) and never faster.
             p = lock_a.point
             pa, pb = pts[t0 - 1, li, p], pts[t1, li, p]
-            steps = np.linalg.norm(np.diff(pts[t0 - 1:t1 + 1, li, p][:, [0, 2]], axis=0), axis=1)
-            travelled = np.cumsum(steps)[:-1]                            # frames t0 .. t1-1
-            if steps.sum() > 1e-9:
-                alpha = travelled / steps.sum()
+            dist = float(np.linalg.norm((pb - pa)[[0, 2]]))
+            if li in windows:
+                pos = _step(pa, pb, t0, t1, *windows[li])
             else:
-                alpha = _smoothstep(np.arange(1, t1 - t0 + 1) / (t1 - t0 + 1))
-            pos = pa[None] + alpha[:, None] * (pb - pa)[None]
-            dist = float(np.linalg.norm(pb - pa))
+                steps = np.linalg.norm(np.diff(pts[t0 - 1:t1 + 1, li, p][:, [0, 2]], axis=0), axis=1)
+                travelled = np.cumsum(steps)[:-1]                        # frames t0 .. t1-1
+                if steps.sum() > 1e-9:
+                    alpha = travelled / steps.sum()
+                else:
+                    alpha = _smoothstep(np.arange(1, t1 - t0 + 1) / (t1 - t0 + 1))
+                pos = pa[None] + alpha[:, None] * (pb - pa)[None]
             lock = Lock(li, p, t0, t1, pos, "ab", info={"slide_cm": dist})
             locks.append(lock)
         else:
@@ -273,7 +328,15 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
 
         # The ground: raise the ankle target until no foot point is under the floor (the foot
         # keeps its decoded orientation, so each point's height relative to the ankle is known).
-        needed = np.max(floor[li][None] - rel[:, :, 1], axis=1)           # [F] lowest ankle height
+        # Between two locks whose spots lie over STEP_CM apart the foot is stepping: it clears
+        # the ground by a lift on a half sine, so it swings instead of skimming the floor.
+        clear = np.zeros(n_frames)
+        for left, right in zip(locks, locks[1:]):
+            apart = np.linalg.norm((right.position_at(right.start) - left.position_at(left.end - 1))[[0, 2]])
+            if apart > STEP_CM and right.start - left.end >= 2:
+                u = (np.arange(left.end, right.start) + 1.0 - left.end) / (right.start - left.end + 1)
+                clear[left.end:right.start] = _lift(apart) * np.sin(np.pi * u)
+        needed = np.max(floor[li][None] + clear[:, None] - rel[:, :, 1], axis=1)   # [F] lowest ankle height
         target[:, 1] = np.maximum(target[:, 1], needed)
         change = np.linalg.norm(target - pts[:, li, 0], axis=1) > 1e-9
         change[:t0] = False

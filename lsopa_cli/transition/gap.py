@@ -3,10 +3,13 @@
 Every method fills a Gap. In gap filling (``lsopa evaluate``) B's placement is the truth; in a
 blend B is free, so ``place_b`` decides where it goes with a root rule that stays sane for any
 transition length: the planar root velocity (in the body's heading frame) is carried from A's
-exit and blended smoothly to B's entry, and the yaw rate likewise, but each end's yaw rate fades
-out over ``TURN_FADE_S`` seconds, so the body turns at most what the two ends' own turning
-carries over that time and never spins through a long transition. Speeds stay within the clips'
-own; nothing is extrapolated.
+exit and blended smoothly to B's entry, and the yaw rate likewise. Neither is carried forever.
+In a gap longer than ``LONG_GAP_S`` (longer than any the gap-filling suite measures) each end's
+planar velocity fades with time constant ``CARRY_FADE_S`` (``carry``), the same profile the pose
+methods use there for the joints, so a walk into a 4 s transition slows to a stand with its legs
+instead of gliding 3 m on a frozen stride. Each end's yaw rate fades from the start over
+``TURN_FADE_S`` in every gap, so the body turns at most what the two ends' own turning carries
+over that time and never spins. Speeds stay within the clips' own; nothing is extrapolated.
 """
 
 from __future__ import annotations
@@ -20,7 +23,23 @@ from ..motion_ops import heading, replace_rigidly, sample, yaw_matrix
 from ..skeleton import Motion, Skeleton, global_transforms
 
 TURN_FADE_S = 0.5     # how long an end's yaw rate is carried into the transition
+LONG_GAP_S = 1.5      # above this, end velocities fade instead of being carried across the gap
+CARRY_FADE_S = 0.25   # ... with this time constant
 VELOCITY_S = 0.1      # window over which the exit and entry velocities are measured
+
+
+def carry(t, gap_s: float):
+    """How much of an end's velocity is still carried t seconds away from that end, in a gap of
+    gap_s seconds: all of it in a gap up to LONG_GAP_S, exp(-t / CARRY_FADE_S) in a longer one."""
+    t = np.asarray(t, dtype=float)
+    return np.ones_like(t) if gap_s <= LONG_GAP_S else np.exp(-t / CARRY_FADE_S)
+
+
+def carried(t, gap_s: float):
+    """The integral of carry from 0 to t: seconds of motion at the end's velocity (t, or at most
+    CARRY_FADE_S in a long gap)."""
+    t = np.asarray(t, dtype=float)
+    return t if gap_s <= LONG_GAP_S else CARRY_FADE_S * (1.0 - np.exp(-t / CARRY_FADE_S))
 
 
 @dataclass
@@ -69,7 +88,9 @@ def place_b(a: Motion, b_rotations, b_root, n_frames: int):
     yaw_rate = (1 - blend) * w_a * np.exp(-(i - 1) / fade) + blend * w_b * np.exp(-(steps - i) / fade)
     psi0 = float(heading(a.rotations[-1, 0]))
     psi = psi0 + np.concatenate([[0.0], np.cumsum(yaw_rate)])
-    local = (1 - blend)[:, None] * v_a + blend[:, None] * v_b
+    # Step i covers (i-1)/fps .. i/fps after A's last frame and (steps-i)/fps .. before B's first.
+    far_a, far_b = carry((i - 1) / fps, steps / fps), carry((steps - i) / fps, steps / fps)
+    local = ((1 - blend) * far_a)[:, None] * v_a + (blend * far_b)[:, None] * v_b
     world = np.einsum("fab,fb->fa", yaw_matrix(psi[1:]), local)
     path = a.root_positions[-1] + np.concatenate([np.zeros((1, 3)), np.cumsum(world, axis=0)])
     height_b = b_root[0, 1]

@@ -19,9 +19,10 @@ cubic cannot follow. This method looks for that in the clips themselves:
 
 SIGMA_CM was chosen on the CMU gap-filling suite (the README says so next to its numbers).
 
-Gaps longer than LONG_GAP_S (longer than any the suite measures) use the faded curve of
-hermite.faded instead of the cubic: the end velocities fade out over FADE_S, so a 2-4 s
-transition does not swing through a pose in neither clip.
+Gaps longer than transition.gap.LONG_GAP_S (longer than any the suite measures) use the faded
+curve of hermite.faded instead of the cubic: the joints' end velocities fade as the blend's root
+rule fades the root's, so a 2-4 s transition neither swings through a pose in neither clip nor
+glides.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ import numpy as np
 
 from ...motion_ops import heading, yaw_matrix
 from ...skeleton import global_transforms
+from ..gap import LONG_GAP_S
 from ..rotations import slerp_towards
 from .base import PoseMethod
 from .hermite import faded, hermite
@@ -38,8 +40,6 @@ SEARCH_S = 2.0            # how far into each clip a matching frame is looked fo
 MATCH_VELOCITY_S = 1 / 30  # weight of the velocity mismatch against the position mismatch
 SIGMA_CM = 7.0            # gate width on the worse of the two match distances
 MIN_CANDIDATES = 10       # fewer candidate frames than this: no continuation, plain Hermite
-LONG_GAP_S = 1.5          # above this the base curve's end velocities fade (see hermite.faded)
-FADE_S = 0.25
 
 
 def _pose_features(skeleton, rotations, root, fps):
@@ -95,7 +95,7 @@ def fill(gap):
     k = gap.n_frames
     ends = gap.a_rotations[-3:], gap.a_root[-3:], gap.b_rotations[:3], gap.b_root[:3], k
     if (k + 1) / gap.fps > LONG_GAP_S:
-        rots, root = faded(*ends, gap.fps, FADE_S, span=2)
+        rots, root = faded(*ends, gap.fps, span=2)
     else:
         rots, root = hermite(*ends, span=2)
     found = continuations(gap)

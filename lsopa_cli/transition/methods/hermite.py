@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..gap import carried
 from ..rotations import exp, log, rel
 from .base import PoseMethod
 from .slerp import fractions
@@ -50,24 +51,25 @@ def fill(gap):
 METHOD = PoseMethod("hermite", "velocity-matched cubic Hermite (no model)", fill)
 
 
-def faded(a_rots, a_roots, b_rots, b_roots, k: int, fps: float, fade_s: float, span: int = 1):
-    """Like hermite, but each end's velocity fades out over fade_s seconds instead of being
-    carried across the whole gap, so a long gap does not overshoot (a cubic's excursion grows
-    with the gap's length times the end speed).
+def faded(a_rots, a_roots, b_rots, b_roots, k: int, fps: float, span: int = 1):
+    """Like hermite, but for a long gap: each end's velocity fades as the blend's root rule fades
+    the root's (transition.gap.carry) instead of being carried across the whole gap, so the
+    joints do not swing through a pose in neither clip (a cubic's excursion grows with the gap's
+    length times the end speed) and the pose comes to rest as the root does.
 
-    With H the smoothstep over the gap's time T, f_A(t) = v_A tau (1 - e^(-t/tau)) and
-    f_B(t) = -v_B tau (1 - e^(-(T-t)/tau)):  p(t) = p_A + (p_B - p_A) H + (1 - H) f_A + H f_B.
+    With H the smoothstep over the gap's time T, C = transition.gap.carried (the integral of the
+    carry profile), f_A(t) = v_A C(t) and f_B(t) = -v_B C(T - t):
+        p(t) = p_A + (p_B - p_A) H + (1 - H) f_A + H f_B.
     It starts on p_A with velocity v_A and ends on p_B with velocity v_B (H' = 0 at both ends,
-    f_A(0) = f_B(T) = 0), and strays at most |v| tau from the smoothstep between them."""
+    f_A(0) = f_B(T) = 0, C' = 1 at 0), and in a long gap strays at most |v| CARRY_FADE_S from
+    the smoothstep between them."""
     s = fractions(k)
-    t, T, tau = s * (k + 1) / fps, (k + 1) / fps, fade_s
+    t, T = s * (k + 1) / fps, (k + 1) / fps
     h = s * s * (3 - 2 * s)
 
     def curve(p0, p1, v0, v1):       # v per second
-        fa = (1 - np.exp(-t / tau)) * tau
-        fb = -(1 - np.exp(-(T - t) / tau)) * tau
         shape = (-1,) + (1,) * np.ndim(p0)
-        h_, fa_, fb_ = (x.reshape(shape) for x in (h, fa, fb))
+        h_, fa_, fb_ = (x.reshape(shape) for x in (h, carried(t, T), -carried(T - t, T)))
         return p0 + (p1 - p0) * h_ + (1 - h_) * fa_ * v0 + h_ * fb_ * v1
 
     r_a = a_rots[-1]
