@@ -74,6 +74,11 @@ def global_transforms(skeleton: Skeleton, rotations: np.ndarray, root_positions:
     return g_rot, g_pos
 
 
+def foot_joints(names: list[str]) -> list[int]:
+    """The joints whose height is the figure's contact with the ground (feet and toes, by name)."""
+    return [j for j, n in enumerate(names) if "foot" in n.lower() or "toe" in n.lower()]
+
+
 def joint_positions(motion: Motion) -> np.ndarray:
     """Global joint positions [F, J, 3] in file units."""
     return global_transforms(motion.skeleton, motion.rotations, motion.root_positions)[1]

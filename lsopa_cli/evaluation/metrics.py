@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..skeleton import foot_joints  # noqa: F401  (part of this module's vocabulary)
+
 
 def er_per_frame(truth: np.ndarray, estimate: np.ndarray) -> np.ndarray:
     """[K] mean joint distance per frame of global positions [K, J, 3]."""
@@ -35,10 +37,6 @@ def smoothness_ratio(truth_span: np.ndarray, est_span: np.ndarray) -> float:
     """Mean acceleration of the estimate over the truth's, both including A's last and B's first
     frame (so a jump at a seam counts): 1 = as smooth as the real motion, > 1 = jerkier."""
     return mean_acceleration(est_span) / max(mean_acceleration(truth_span), 1e-12)
-
-
-def foot_joints(names: list[str]) -> list[int]:
-    return [j for j, n in enumerate(names) if "foot" in n.lower() or "toe" in n.lower()]
 
 
 def foot_skating(positions: np.ndarray, feet: list[int], ground: float, contact_cm: float = 3.0) -> float:

@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..skeleton import Skeleton, global_transforms
+from ..transition.gap import smoothstep
 from .contacts import (
     HEIGHT_OFF_CM, HEIGHT_ON_CM, MIN_CONTACT_S, _hysteresis, _runs, detect_point_contacts,
     foot_points, legs as find_legs, planted_clearance,
@@ -94,14 +95,9 @@ def _step(pa: np.ndarray, pb: np.ndarray, t0: int, t1: int, start: float, end: f
     along the ground with a smoothstep and lifts by STEP_LIFT on a half sine."""
     lift = _lift(float(np.linalg.norm((pb - pa)[[0, 2]])))
     u = np.clip((np.arange(t0, t1) + 1.0 - start) / max(end - start, 1.0), 0.0, 1.0)   # 1 on end - 1
-    pos = pa[None] + _smoothstep(u)[:, None] * (pb - pa)[None]
+    pos = pa[None] + smoothstep(u)[:, None] * (pb - pa)[None]
     pos[:, 1] += lift * np.sin(np.pi * u)
     return pos
-
-
-def _smoothstep(x):
-    x = np.clip(x, 0.0, 1.0)
-    return x * x * (3.0 - 2.0 * x)
 
 
 @dataclass
@@ -127,12 +123,12 @@ class Lock:
 def _ramp_weights(n: int, rising: bool) -> np.ndarray:
     """n weights strictly between 0 and 1 (the frames at 0 and 1 are outside the ramp)."""
     x = np.arange(1, n + 1) / (n + 1)
-    return _smoothstep(x if rising else 1.0 - x)
+    return smoothstep(x if rising else 1.0 - x)
 
 
 def _max_weight_step(n: int) -> float:
     """Largest frame-to-frame change of a ramp of n frames (from 0 before it to 1 after it)."""
-    w = _smoothstep(np.arange(n + 2) / (n + 1))
+    w = smoothstep(np.arange(n + 2) / (n + 1))
     return float(np.max(np.diff(w)))
 
 
@@ -271,7 +267,7 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
                 if steps.sum() > 1e-9:
                     alpha = travelled / steps.sum()
                 else:
-                    alpha = _smoothstep(np.arange(1, t1 - t0 + 1) / (t1 - t0 + 1))
+                    alpha = smoothstep(np.arange(1, t1 - t0 + 1) / (t1 - t0 + 1))
                 pos = pa[None] + alpha[:, None] * (pb - pa)[None]
             lock = Lock(li, p, t0, t1, pos, "ab", info={"slide_cm": dist})
             locks.append(lock)
@@ -363,7 +359,7 @@ def _fill_gap(correction: np.ndarray, g0: int, g1: int, d_left: np.ndarray, d_ri
         if n_in:
             correction[g1 - n_in:g1] = _ramp_weights(n_in, True)[:, None] * d_right[None]
         return n_out, n_in
-    x = _smoothstep(np.arange(1, gap + 1) / (gap + 1))
+    x = smoothstep(np.arange(1, gap + 1) / (gap + 1))
     correction[g0:g1] = d_left[None] + x[:, None] * (d_right - d_left)[None]
     return gap, gap
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..motion_ops import heading, replace_rigidly, sample, yaw_matrix
-from ..skeleton import Motion, Skeleton, global_transforms
+from ..skeleton import Motion, Skeleton, foot_joints, global_transforms
 
 TURN_FADE_S = 0.5     # how long an end's yaw rate is carried into the transition
 LONG_GAP_S = 1.5      # above this, end velocities fade instead of being carried across the gap
@@ -56,7 +56,9 @@ class Gap:
     fps: float
 
 
-def smoothstep(s: np.ndarray) -> np.ndarray:
+def smoothstep(s) -> np.ndarray:
+    """3s^2 - 2s^3 on s clipped to [0, 1]: 0 to 1 with zero slope at both ends."""
+    s = np.clip(s, 0.0, 1.0)
     return s * s * (3.0 - 2.0 * s)
 
 
@@ -106,11 +108,6 @@ def b_in_a_units(a: Motion, b: Motion):
         times = np.arange(0.0, (b.n_frames - 1) / b.fps + 1e-9, 1.0 / a.fps)
         rot, pos = sample(rot, pos, b.fps, times)
     return rot, pos
-
-
-def foot_joints(names: list[str]) -> list[int]:
-    """The joints whose height is the figure's contact with the ground (feet and toes)."""
-    return [j for j, n in enumerate(names) if "foot" in n.lower() or "toe" in n.lower()]
 
 
 def ground_height(skeleton: Skeleton, rotations, root) -> float:

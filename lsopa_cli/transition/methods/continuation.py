@@ -31,10 +31,11 @@ import numpy as np
 
 from ...motion_ops import heading, yaw_matrix
 from ...skeleton import global_transforms
-from ..gap import LONG_GAP_S
+from ..gap import LONG_GAP_S, smoothstep
 from ..rotations import slerp_towards
 from .base import PoseMethod
 from .hermite import faded, hermite
+from .slerp import fractions
 
 SEARCH_S = 2.0            # how far into each clip a matching frame is looked for
 MATCH_VELOCITY_S = 1 / 30  # weight of the velocity mismatch against the position mismatch
@@ -102,16 +103,11 @@ def fill(gap):
     if found is None:
         return rots, root
     (f_rot, f_pos), (g_rot, g_pos), d_a, d_b = found
-    w = _fade(k)
+    w = smoothstep(fractions(k))
     c_rot = slerp_towards(f_rot, g_rot, w)
     c_pos = (1 - w)[:, None] * f_pos + w[:, None] * g_pos
     g = float(np.exp(-(max(d_a, d_b) / SIGMA_CM) ** 2))
     return slerp_towards(rots, c_rot, np.full(k, g)), (1 - g) * root + g * c_pos
-
-
-def _fade(k: int) -> np.ndarray:
-    s = np.arange(1, k + 1) / (k + 1)
-    return s * s * (3 - 2 * s)
 
 
 METHOD = PoseMethod("continuation", "Hermite bent toward a phase-aligned continuation of A and B", fill)

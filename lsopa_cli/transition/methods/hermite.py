@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gap import carried
+from ..gap import carried, smoothstep
 from ..rotations import exp, log, rel
 from .base import PoseMethod
 from .slerp import fractions
@@ -65,7 +65,7 @@ def faded(a_rots, a_roots, b_rots, b_roots, k: int, fps: float, span: int = 1):
     the smoothstep between them."""
     s = fractions(k)
     t, T = s * (k + 1) / fps, (k + 1) / fps
-    h = s * s * (3 - 2 * s)
+    h = smoothstep(s)
 
     def curve(p0, p1, v0, v1):       # v per second
         shape = (-1,) + (1,) * np.ndim(p0)
