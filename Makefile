@@ -15,7 +15,7 @@ PAIRS ?= data_samples/pairs.txt
 BUILD ?= build
 OUT ?= out
 
-.PHONY: demo test bench samples clean venv batch evaluate figures update-reference
+.PHONY: demo test bench samples clean venv batch evaluate evaluate-pairs figures update-reference
 .DEFAULT_GOAL := demo
 
 $(VENV)/.installed: pyproject.toml
@@ -46,6 +46,11 @@ samples: $(VENV)/.installed
 evaluate: $(VENV)/.installed
 	$(LSOPA) evaluate --suite configs/suites/cmu.yaml -o $(OUT)/evaluate
 	@echo "suite results: $(OUT)/evaluate/summary.md"
+
+# Blends of unrelated takes at N' 15..120, judged against the clips' own motion (no ground truth).
+evaluate-pairs: $(VENV)/.installed
+	$(LSOPA) evaluate --suite configs/suites/pairs.yaml -o $(OUT)/evaluate-pairs
+	@echo "pairs results: $(OUT)/evaluate-pairs/summary.md"
 
 # The README's figures: one evaluated case, and the paper-style pairs compared by eye.
 CMU ?= ../shared/data/cmu

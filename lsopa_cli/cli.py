@@ -233,6 +233,18 @@ def evaluate_cmd(take, asf, fps, gap, context, methods, suite, no_figures, outpu
         if take or gap or asf or fps is not None or methods or no_figures:
             raise InputError("--suite takes its cases, methods, skeletons and frame rates from the "
                              "suite file; give either --suite or TAKE --gap [options], not both")
+        from .config import read_yaml
+        from .evaluation.pairs import is_pairs_suite, load_pairs, run_pairs
+
+        if is_pairs_suite(read_yaml(suite, "suite")):
+            if context is not None:
+                raise InputError("--context does not apply to a pairs suite (its 'window' key sets the "
+                                 "seconds of each clip it compares with)")
+            summary = run_pairs(load_pairs(suite), config, output, progress=_progress_bar)
+            passed = {m: f"{s['passed']}/{s['cases']}" for m, s in summary["methods"].items()}
+            click.echo(f"wrote {output}/summary.md: {len(summary['cases'])} transitions; passing every "
+                       f"limit: " + ", ".join(f"{m} {v}" for m, v in passed.items()), err=True)
+            return
         spec = load_suite(suite, model_fps)
         if context is not None:
             spec["context"] = context

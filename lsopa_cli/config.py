@@ -65,6 +65,15 @@ DEFAULTS: dict = {
 }
 
 # Which config sections each stage reads (refit reuses the fit's kernel, priors and bounds).
+MAX_TRANSITION_S = 10.0   # the longest transition solve.frames may ask for (seconds)
+
+
+def _lsopa_estimate_s(n_frames: int) -> float:
+    """A floor on the lsopa method's solve + refit time: 0.1 s per transition frame, measured at
+    N' = 120 on a 2-core machine (it grows faster than linearly beyond)."""
+    return 0.1 * n_frames
+
+
 STAGE_SECTIONS = {
     "ingest": ("ingest",),
     "init": ("init",),
@@ -202,6 +211,14 @@ def validate(config: dict, path: str | None = None) -> None:
 
     solve = config["solve"]
     n_frames = _number(config, "solve.frames", path, integer=True, positive=False, minimum=1)
+    seconds = n_frames / float(config["init"]["model_fps"])
+    if seconds > MAX_TRANSITION_S:
+        limit = int(MAX_TRANSITION_S * float(config["init"]["model_fps"]))
+        raise InputError(
+            f"solve.frames = {n_frames} is {seconds:.1f} s at init.model_fps {config['init']['model_fps']:g}, above "
+            f"the {MAX_TRANSITION_S:g} s limit ({limit} frames): a transition that long is no longer a move from "
+            f"A into B, and the lsopa method would take at least {_lsopa_estimate_s(n_frames) / 60:.0f} min "
+            f"(the pose methods a few seconds); blend in steps through an intermediate clip instead", path)
     if solve["method"] not in METHODS:
         raise InputError(f"config key 'solve.method' must be one of {', '.join(METHODS)}", path)
     _number(config, "solve.seed", path, integer=True, positive=False, minimum=0)

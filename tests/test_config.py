@@ -72,3 +72,11 @@ def test_stage_config_hash_changes_only_with_its_sections():
     assert config_sha256(stage_config(base, "fit")) == config_sha256(stage_config(edited, "fit"))
     assert config_sha256(stage_config(base, "solve")) != config_sha256(stage_config(edited, "solve"))
     assert set(stage_config(base, "refit")) == {"fit", "refit"}
+
+
+def test_transition_length_is_limited_to_ten_seconds():
+    from lsopa_cli.config import load_config, with_frames
+
+    assert with_frames(load_config(None), 300)["solve"]["frames"] == 300      # 10 s at 30 fps
+    with pytest.raises(InputError, match=r"2000 is 66.7 s .* 10 s limit \(300 frames\).* at least 3 min"):
+        with_frames(load_config(None), 2000)

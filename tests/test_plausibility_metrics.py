@@ -140,3 +140,45 @@ def test_total_turning_deg():
     circle = np.arctan2(np.sin(deg(np.arange(37) * 10.0)), np.cos(deg(np.arange(37) * 10.0)))
     assert metrics.total_turning_deg(circle) == pytest.approx(360.0)
     assert metrics.total_turning_deg(np.array([1.0])) == 0.0
+
+
+def _blend_positions(n_a=60, n_t=30, n_b=60):
+    """Root (joint 0) at 90 cm walking +X at 1 cm/frame, a foot (joint 1) planted on y = 0
+    under it in A and B; in the transition the foot slides 2 cm/frame and dips 3 cm."""
+    n = n_a + n_t + n_b
+    p = np.zeros((n, 2, 3))
+    p[:, 0, 0] = np.arange(n, dtype=float)
+    p[:, 0, 1] = 90.0
+    p[:n_a, 1, 0] = 10.0
+    p[n_a + n_t:, 1, 0] = 10.0 + 2.0 * (n_t + 1)
+    p[n_a: n_a + n_t, 1, 0] = 10.0 + 2.0 * np.arange(1, n_t + 1)
+    p[n_a: n_a + n_t, 1, 1] = -3.0
+    return p, n_a, n_a + n_t
+
+
+def test_plausibility_on_a_constructed_blend():
+    p, t0, t1 = _blend_positions()
+    headings = np.zeros(len(p))
+    headings[t0:t1] = np.radians(np.linspace(0, 60, t1 - t0))   # turns 60 degrees and back at B
+    f = metrics.plausibility(p, headings, t0, t1, feet=[1], fps=30.0, height_cm=150.0, window_s=1.0)
+    assert f["clips_skate_cm"] == pytest.approx(0.0)
+    # span: A's last frame, 30 transition frames, B's first; the foot moves 2 cm every step and is
+    # in contact (within 3 cm of the ground, at -3 cm strictly below 0 + 3) throughout.
+    assert f["skate_cm"] == pytest.approx(2.0)
+    assert f["penetration_pct"] == pytest.approx(3.0 / 150.0 * 100)
+    # fastest joint: the foot's 3-D step into the transition, sqrt(2^2 + 3^2) cm per frame, over
+    # the root's 1 cm per frame in the clips
+    assert f["speed_ratio"] == pytest.approx(np.hypot(2.0, 3.0))
+    assert f["foot_level_pct"] == pytest.approx(2.0)            # median -3 cm vs the clips' 0
+    assert f["root_speed_ratio"] == pytest.approx(1.0)
+    assert f["turning_deg"] == pytest.approx(120.0, abs=1e-6)   # 60 up in the transition, 60 back
+    assert f["required_turning_deg"] == pytest.approx(0.0)
+
+
+def test_figure_height_and_max_joint_speed():
+    rest = np.array([[0.0, 95.0, 0.0], [0.0, 170.0, 3.0], [10.0, 2.0, 0.0]])
+    assert metrics.figure_height_cm(rest) == pytest.approx(168.0)
+    p = np.zeros((3, 2, 3))
+    p[1, 1] = [0.0, 0.0, 2.0]
+    assert metrics.max_joint_speed(p, fps=50) == pytest.approx(100.0)
+    assert metrics.max_joint_speed(p[:1], fps=50) == 0.0

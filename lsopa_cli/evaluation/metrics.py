@@ -71,11 +71,14 @@ def speed_ratio(span: np.ndarray, reference: np.ndarray, fps: float) -> float:
     reference's fastest joint; > 1 = it does. The reference maximum is floored at 1e-12 (as in
     :func:`smoothness_ratio`), so a still reference gives a huge ratio rather than a division by 0.
     """
-    def top(p):
-        if len(p) < 2:
-            return 0.0
-        return float(np.linalg.norm(np.diff(p, axis=0), axis=-1).max()) * fps
-    return top(span) / max(top(reference), 1e-12)
+    return max_joint_speed(span, fps) / max(max_joint_speed(reference, fps), 1e-12)
+
+
+def max_joint_speed(positions: np.ndarray, fps: float) -> float:
+    """Largest joint speed (cm/s) between consecutive frames of [F, J, 3]; 0 under two frames."""
+    if len(positions) < 2:
+        return 0.0
+    return float(np.linalg.norm(np.diff(positions, axis=0), axis=-1).max()) * fps
 
 
 def npss(truth: np.ndarray, estimate: np.ndarray) -> float:
@@ -173,3 +176,58 @@ def total_turning_deg(headings: np.ndarray) -> float:
     way round."""
     h = np.unwrap(np.asarray(headings, dtype=float))
     return float(np.degrees(np.abs(np.diff(h)).sum())) if len(h) > 1 else 0.0
+
+
+def figure_height_cm(rest_positions_cm: np.ndarray) -> float:
+    """Height (cm) of a figure from its rest-pose joint positions [J, 3]: top joint minus bottom."""
+    y = np.asarray(rest_positions_cm, dtype=float)[:, 1]
+    return float(y.max() - y.min())
+
+
+def plausibility(positions_cm: np.ndarray, headings: np.ndarray, t0: int, t1: int, feet: list[int],
+                 fps: float, height_cm: float, window_s: float = 2.0) -> dict:
+    """Plausibility of the transition frames t0..t1-1 of a blend against the clips next to it.
+
+    `positions_cm` [F, J, 3] are the global joint positions of the whole output (A = frames
+    before t0, B = frames from t1; joint 0 is the root), `headings` [F] the root's heading in
+    radians. The clips' own figures come from A's last and B's first `window_s` seconds. Ground is
+    A's lowest foot height. The transition's span includes A's last and B's first frame, so a jump
+    at a seam counts. Keys (cm and cm/frame unless a ratio or a % of `height_cm`):
+
+    * ``skate_cm``, ``clips_skate_cm``: foot skating in contact (:func:`foot_skating`) of the
+      transition, and the larger of the two windows';
+    * ``penetration_pct``: deepest foot joint of the transition under the ground;
+    * ``speed_ratio``: largest joint speed of the transition over the windows' largest;
+    * ``foot_level_pct``: how far the transition's lowest-foot median height
+      (:func:`lowest_foot_median`) lies outside the range of the two windows' medians;
+    * ``root_speed_ratio``: largest planar root speed of the transition over the windows';
+    * ``turning_deg``, ``required_turning_deg``: total turning of the transition, and the heading
+      difference between A's last and B's first frame it has to make up (the short way round).
+    """
+    w = max(2, int(round(window_s * fps)))
+    ctx_a = positions_cm[max(0, t0 - w): t0]
+    ctx_b = positions_cm[t1: t1 + w]
+    span = positions_cm[t0 - 1: t1 + 1]
+    inner = positions_cm[t0:t1]
+    ground = float(positions_cm[:t0, feet, 1].min()) if feet else 0.0
+    clips_skate = max(foot_skating(ctx_a, feet, ground), foot_skating(ctx_b, feet, ground))
+    speed = max_joint_speed(span, fps) / max(max_joint_speed(ctx_a, fps), max_joint_speed(ctx_b, fps), 1e-12)
+    level_t = lowest_foot_median(inner, feet)
+    levels = [lowest_foot_median(ctx_a, feet), lowest_foot_median(ctx_b, feet)]
+    outside = max(0.0, min(levels) - level_t, level_t - max(levels)) if feet else 0.0
+    root = positions_cm[:, 0]
+    root_clips = max(root_planar_speed_max(root[max(0, t0 - w): t0], fps),
+                     root_planar_speed_max(root[t1: t1 + w], fps))
+    h = np.asarray(headings, dtype=float)
+    required = abs(float(np.degrees(np.angle(np.exp(1j * (h[t1] - h[t0 - 1]))))))
+    pct = 100.0 / height_cm
+    return {
+        "skate_cm": foot_skating(span, feet, ground),
+        "clips_skate_cm": clips_skate,
+        "penetration_pct": penetration_cm(inner, feet, ground) * pct,
+        "speed_ratio": speed,
+        "foot_level_pct": outside * pct,
+        "root_speed_ratio": root_planar_speed_max(root[t0 - 1: t1 + 1], fps) / max(root_clips, 1e-12),
+        "turning_deg": total_turning_deg(h[t0 - 1: t1 + 1]),
+        "required_turning_deg": required,
+    }

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..artifacts import Artifact
 from ..errors import InputError
+from ..finishing import finish_transition
 from ..motion_ops import heading, leading_setup_frames
 from ..skeleton import Motion, global_transforms
 from ..stages.export import decode_transition
@@ -33,9 +34,10 @@ from .cases import Case
 
 @dataclass
 class MethodResult:
-    rotations: np.ndarray          # [K, J, 3, 3]
+    rotations: np.ndarray          # [K, J, 3, 3] (feet finished when export.feet is on)
     positions_cm: np.ndarray       # [K, J, 3]
     wall_s: float
+    unfinished_cm: np.ndarray | None = None   # [K, J, 3] before the feet were finished
     latents: np.ndarray | None = None      # [N', q] (model methods)
     variance: np.ndarray | None = None     # [N']
     residual_max: float | None = None
@@ -112,6 +114,8 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
         truth_cm=take_cm[a_last: b_first + 1], parents=take.skeleton.parents,
         ground_cm=float(take_cm[setup:, feet, 1].min()) if feet else 0.0)
 
+    gap = Gap(take.skeleton, a.rotations, a.root_positions, b.rotations, b.root_positions, k, fps)
+    feet_on = bool(cfg["export"]["feet"])
     model_methods = [m for m in methods if registry.get(m).uses_model]
     if model_methods:
         t0 = time.perf_counter()
@@ -127,24 +131,30 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
                 b_position=b.root_positions[0], b_heading=float(heading(b.rotations[0, 0])),
                 seam=cfg["export"]["seam"])
             trans = solved["transition"]
-            result.methods[method] = _result(take, rots[1:-1], pos[1:-1], fit_s + time.perf_counter() - t0,
+            result.methods[method] = _result(gap, rots[1:-1], pos[1:-1], feet_on, t0, fit_s,
                                              trans["latents"], trans["variance"],
                                              float(trans["residuals"].max()) if method == "lsopa" else None)
-    gap = Gap(take.skeleton, a.rotations, a.root_positions, b.rotations, b.root_positions, k, fps)
     for method in methods:
         if method in model_methods:
             continue
         t0 = time.perf_counter()
         rots, pos = registry.get(method).fill(gap)
-        result.methods[method] = _result(take, rots, pos, time.perf_counter() - t0)
+        result.methods[method] = _result(gap, rots, pos, feet_on, t0)
 
     result.metrics = case_metrics(result, take)
     return result
 
 
-def _result(take, rots, pos, wall, latents=None, variance=None, residual=None) -> MethodResult:
-    _, p = global_transforms(take.skeleton, rots, pos)
-    return MethodResult(rots, p * take.skeleton.unit_cm, wall, latents, variance, residual)
+def _result(gap, rots, pos, feet_on, t0, extra_s=0.0, latents=None, variance=None, residual=None) -> MethodResult:
+    """The method's frames with the feet finished as `lsopa blend` finishes them (export.feet),
+    timed from t0 (plus extra_s, the shared fit), and the unfinished positions kept beside."""
+    sk = gap.skeleton
+    raw = global_transforms(sk, rots, pos)[1] * sk.unit_cm
+    if feet_on:
+        rots, pos = finish_transition(gap, rots, pos)
+    wall = extra_s + time.perf_counter() - t0
+    p = global_transforms(sk, rots, pos)[1] * sk.unit_cm if feet_on else raw
+    return MethodResult(rots, p, wall, raw, latents, variance, residual)
 
 
 def case_metrics(result: CaseResult, take: Motion) -> dict:
@@ -154,7 +164,10 @@ def case_metrics(result: CaseResult, take: Motion) -> dict:
     ground = result.ground_cm
     a_last = result.case["a_last_frame"]
     truth_rot = take.rotations[a_last + 1: a_last + 1 + len(inner)]
-    out = {"case": result.case, "methods": {}}
+    fps = result.case["fps"]
+    out = {"case": result.case, "methods": {},
+           "truth": {"foot_skate_cm": round(metrics.foot_skating(truth, feet, ground), 6),
+                     "penetration_cm": round(metrics.penetration_cm(inner, feet, ground), 6)}}
     for name, m in result.methods.items():
         er = metrics.er_per_frame(inner, m.positions_cm)
         span = np.concatenate([truth[:1], m.positions_cm, truth[-1:]])
@@ -164,8 +177,11 @@ def case_metrics(result: CaseResult, take: Motion) -> dict:
             "mean_er_rel_cm": round(float(metrics.er_root_relative(inner, m.positions_cm).mean()), 6),
             "mean_rot_err_deg": round(float(metrics.rotation_error_deg(truth_rot, m.rotations).mean()), 6),
             "smoothness": round(metrics.smoothness_ratio(truth, span), 6),
+            "mean_er_unfinished_cm": round(float(metrics.er_per_frame(inner, m.unfinished_cm).mean()), 6),
             "foot_skate_cm": round(metrics.foot_skating(span, feet, ground), 6),
-            "truth_foot_skate_cm": round(metrics.foot_skating(truth, feet, ground), 6),
+            "penetration_cm": round(metrics.penetration_cm(m.positions_cm, feet, ground), 6),
+            "speed_ratio": round(metrics.speed_ratio(span, truth, fps), 6),
+            "npss": round(metrics.npss(inner, m.positions_cm), 6),
             "constraint_residual_max": m.residual_max,
             "max_variance": None if m.variance is None else round(float(m.variance.max()), 6),
             "wall_s": round(m.wall_s, 4),

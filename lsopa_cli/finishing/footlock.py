@@ -39,6 +39,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
 
 from ..skeleton import Skeleton, global_transforms
 from ..transition.gap import smoothstep
@@ -46,7 +47,7 @@ from .contacts import (
     HEIGHT_OFF_CM, HEIGHT_ON_CM, MIN_CONTACT_S, _hysteresis, _runs, detect_point_contacts,
     foot_points, legs as find_legs, planted_clearance,
 )
-from .ik import SLACK, solve_leg
+from .ik import SLACK, set_global_rotation, solve_leg
 
 BLEND_S = 0.08                  # shortest ramp into or out of a lock, seconds
 MAX_BLEND_SPEED_CM_S = 100.0    # what a ramp may add to the foot's speed
@@ -339,8 +340,30 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
         change[t1:] = False
         if change.any():
             out = solve_leg(skeleton, out, root_positions, leg, target / unit, change, slack=slack)
+        out = _steady_feet(skeleton, out, root_positions, leg, locks)
         info["locks"].extend(locks)
     return (out, info) if return_info else out
+
+
+def _steady_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, leg, locks) -> np.ndarray:
+    """A foot held by its ankle also keeps still in orientation: over each ankle lock its global
+    rotation turns smoothly (slerp, smoothstep in time) from the lock's first frame to its last
+    instead of following the decoded jitter, which would sweep the toes over the floor. The
+    ankle point does not move; the first and last frames are unchanged, so nothing jumps."""
+    for lk in locks:
+        if lk.point != 0 or lk.end - lk.start < 3:
+            continue
+        frames = np.arange(lk.start, lk.end)
+        g_rot, _ = global_transforms(skeleton, rotations[frames], root_positions[frames])
+        ends = Rotation.from_matrix(g_rot[[0, -1], leg.ankle])
+        u = smoothstep((frames - lk.start) / (lk.end - 1 - lk.start))
+        steady = Slerp([0.0, 1.0], ends)(u).as_matrix()
+        mask = np.zeros(len(rotations), dtype=bool)
+        mask[frames] = True
+        full = np.broadcast_to(np.eye(3), (len(rotations), 3, 3)).copy()
+        full[frames] = steady
+        rotations = set_global_rotation(skeleton, rotations, leg.ankle, full, mask)
+    return rotations
 
 
 def _fill_gap(correction: np.ndarray, g0: int, g1: int, d_left: np.ndarray, d_right: np.ndarray,

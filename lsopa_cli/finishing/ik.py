@@ -19,11 +19,14 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from scipy.ndimage import uniform_filter1d
 
 from ..skeleton import Skeleton, global_transforms
-from .contacts import Leg
+from .contacts import Leg, toe_offset
 
 SLACK = 1e-6   # relative: the ankle reaches at most (1 - SLACK) of the straight leg's length
+POLE_WINDOW = 31     # frames over which solve_leg averages a knee's bending direction
+POLE_WEIGHT = 1.0    # ... and how much that average counts (see two_bone_ik's pole_weight)
 _TINY = 1e-12
 
 
@@ -80,13 +83,17 @@ def _frame(e1, e2):
     return np.stack([e1, e2, np.cross(e1, e2)], axis=-1)
 
 
-def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK) -> IKResult:
+def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_weight: float = 0.0) -> IKResult:
     """Move the ankle of a hip-knee-ankle chain onto `target`, for one frame or many.
 
     hip, knee, ankle, target: [..., 3] global positions (any length unit, all the same).
-    pole: [..., 3] optional bending direction used only where the input leg is straight (its own
+    pole: [..., 3] optional bending direction used where the input leg is straight (its own
     knee then gives no direction); default the direction perpendicular to the leg closest to +Z,
-    the way knees bend in a +Y-up skeleton facing +Z.
+    the way knees bend in a +Y-up skeleton facing +Z. With `pole_weight` w > 0 the pole also
+    counts where the leg bends: it is added with w times what the knee's own offset from the
+    hip-ankle line lacks of the solved knee's offset. A nearly straight knee that must bend,
+    whose own direction is noise, then bends towards the pole; a knee that keeps its bend keeps
+    its plane; and the plane turns continuously between the two.
 
     Returns new knee and ankle positions and the two global rotation changes: with G the joints'
     global rotations before, the solved ones are ``G_hip' = hip_delta @ G_hip`` and
@@ -107,7 +114,21 @@ def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK) -> IK
     u = _unit(leg, a)
     hint = np.broadcast_to(z, hip.shape) if pole is None else np.broadcast_to(np.asarray(pole, float), hip.shape)
     hint_perp = _unit(_perp(hint, u), _any_perpendicular(u))
-    pole_dir = _unit(_perp(thigh, u), hint_perp)
+    reach_max = (l1 + l2)[..., 0] * (1.0 - slack)
+    reach_min = np.abs(l1 - l2)[..., 0] + slack * (l1 + l2)[..., 0]
+    to_target = target - hip
+    dist = _norm(to_target)[..., 0]
+    d = np.clip(dist, reach_min, reach_max)
+    own = _perp(thigh, u)
+    if pole_weight > 0:
+        # The hint makes up what the knee's own offset from the line lacks of the offset the
+        # solved knee will have: none when the leg keeps its bend (a target on the ankle changes
+        # nothing), all of it for a straight knee that must bend.
+        cos_hip = (l1[..., 0] ** 2 + d * d - l2[..., 0] ** 2) / (2.0 * l1[..., 0] * d)
+        needed = l1[..., 0] * np.sqrt(np.clip(1.0 - cos_hip ** 2, 0.0, 1.0))
+        lack = np.maximum(0.0, needed - _norm(own)[..., 0])
+        own = own + (pole_weight * lack)[..., None] * hint_perp
+    pole_dir = _unit(own, hint_perp)
     bent = (_norm(np.cross(a, b)) > 1e-9)[..., 0]
     pole_dir = np.where(bent[..., None], pole_dir, hint_perp)
 
@@ -116,11 +137,6 @@ def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK) -> IK
     hinge = np.where(bent[..., None], _unit(np.cross(a, b), hint_perp),
                      _unit(np.cross(pole_dir, a), _any_perpendicular(a)))
     phi = np.arctan2(_norm(np.cross(a, b))[..., 0], np.sum(a * b, axis=-1))   # 0 = straight
-    reach_max = (l1 + l2)[..., 0] * (1.0 - slack)
-    reach_min = np.abs(l1 - l2)[..., 0] + slack * (l1 + l2)[..., 0]
-    to_target = target - hip
-    dist = _norm(to_target)[..., 0]
-    d = np.clip(dist, reach_min, reach_max)
     cos_new = (d * d - l1[..., 0] ** 2 - l2[..., 0] ** 2) / (2.0 * l1[..., 0] * l2[..., 0])
     phi_new = np.arccos(np.clip(cos_new, -1.0, 1.0))
     knee_delta = _axis_angle(hinge, phi_new - phi)
@@ -185,8 +201,10 @@ def solve_leg(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
     foot keeps its global rotation from before the solve (or takes `foot_rotations` [F, 3, 3]
     when given): the IK turns the shin, and without this the foot would turn with it. Every
     other joint, and every frame outside the mask, is returned bit for bit. `pole` [F, 3] is
-    passed to :func:`two_bone_ik` (used only on frames where the leg is straight; default the
-    root's +Z axis, the character's forward). With
+    passed to :func:`two_bone_ik` (used only on frames where the leg is straight); by default
+    the pole is the knee's own bending direction averaged over POLE_WINDOW masked frames (the
+    foot's direction where the knee stays straight), weighted in by POLE_WEIGHT, so a knee that
+    passes through straight while the IK bends it keeps its side. With
     `return_reached`, also returns the [F] bool of frames whose target was within reach.
     """
     parents = skeleton.parents
@@ -200,14 +218,25 @@ def solve_leg(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
         return (out, reached_all) if return_reached else out
     g_rot, g_pos = global_transforms(skeleton, out[mask], np.asarray(root_positions, float)[mask])
     targets = np.broadcast_to(np.asarray(ankle_targets, dtype=float), (n_frames, 3))[mask]
+    hip, knee, ankle = g_pos[:, leg.hip], g_pos[:, leg.knee], g_pos[:, leg.ankle]
     if pole is None:
-        # Knees bend forward, and the character's forward is its root's +Z axis (the heading
-        # convention of motion_ops), whichever way it faces in the world.
-        pole_m = g_rot[:, 0, :, 2]
+        # The way this knee bends over the neighbouring frames (POLE_WINDOW), so a knee passing
+        # through straight keeps its side instead of flipping on the noise of one frame; where
+        # it stays straight throughout, the way the foot points (or the character faces, its
+        # root's +Z axis, for a foot without a toe point).
+        line = ankle - hip
+        line = line / np.maximum(np.linalg.norm(line, axis=-1, keepdims=True), _TINY)
+        side = _perp(knee - hip, line)
+        off = toe_offset(skeleton, leg)
+        forward = g_rot[:, 0, :, 2] if off is None else g_rot[:, leg.ankle] @ np.asarray(off, float)
+        forward = forward / np.maximum(np.linalg.norm(forward, axis=-1, keepdims=True), _TINY)
+        thigh = np.linalg.norm(knee - hip, axis=-1, keepdims=True)
+        pole_m = uniform_filter1d(side, min(POLE_WINDOW, len(side)), axis=0, mode="nearest") + 0.01 * thigh * forward
+        weight = POLE_WEIGHT
     else:
         pole_m = np.broadcast_to(np.asarray(pole, float), (n_frames, 3))[mask]
-    res = two_bone_ik(g_pos[:, leg.hip], g_pos[:, leg.knee], g_pos[:, leg.ankle], targets,
-                      pole=pole_m, slack=slack)
+        weight = 0.0
+    res = two_bone_ik(hip, knee, ankle, targets, pole=pole_m, slack=slack, pole_weight=weight)
     parent = int(parents[leg.hip])
     g_parent = g_rot[:, parent] if parent >= 0 else np.broadcast_to(np.eye(3), g_rot[:, 0].shape)
     g_hip = res.hip_delta @ g_rot[:, leg.hip]

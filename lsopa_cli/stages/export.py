@@ -107,7 +107,7 @@ def export(art, transition_only: bool = False, seam: str = "velocity", feet: boo
                                          seam=seam)
         rots, pos = rots[1:-1], pos[1:-1]
     if feet:
-        rots = finish_transition(gap, rots, pos)
+        rots, pos = finish_transition(gap, rots, pos)
     b_rot, b_pos = gap.b_rotations, gap.b_root
 
     trans_motion = Motion(a.skeleton, rots, pos, fps)

@@ -1,0 +1,237 @@
+"""The no-truth suite: blends of unrelated clips, judged against the clips' own motion.
+
+A pairs suite (``configs/suites/pairs.yaml``) lists pairs of takes and the transition lengths N'
+to blend them at. Each pair runs through the product's own stage steps (the ones `lsopa blend`
+chains, artifacts on disk): ingest, init and fit once per pair, then solve, refit and export for
+every N' and method. The written BVH is read back and measured from the file alone with
+:func:`metrics.plausibility`, against A's last and B's first 2 s, and the figures are checked
+against the limits below (the acceptance limits of a transition a person would keep).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..config import read_yaml
+from ..errors import InputError
+from ..fileio import atomic_write
+from ..formats.bvh import read_bvh
+from ..motion_ops import heading
+from ..skeleton import foot_joints, global_transforms
+from ..transition.methods import NAMES as METHODS
+from . import metrics
+from .cases import SAFE_NAME, parse_methods
+
+# Limits a transition must meet (ratios are to the clips' own 2 s next to it).
+LIMITS = {
+    "skate": 1.5,          # foot skating in contact, x the larger of the clips'
+    "penetration": 1.0,    # % of the figure's height under the ground
+    "speed": 1.25,         # largest joint speed, x the clips' largest
+    "foot_level": 1.5,     # N' >= LONG_FRAMES: % of height off the clips' lowest-foot level
+    "root_speed": 1.5,     # N' >= LONG_FRAMES: largest planar root speed, x the clips'
+    "turning": 90.0,       # N' >= LONG_FRAMES: degrees, unless the clips' headings need more
+}
+LONG_FRAMES = 60           # the long-transition limits apply from this N' (2 s at 30 fps)
+SKATE_FLOOR_CM = 0.05      # cm/frame of skating no one sees; a still clip's 0.01 is not a bar
+
+
+@dataclass
+class Pair:
+    name: str
+    a: str
+    b: str
+    frames: tuple[int, ...]
+    asf_a: str | None = None
+    asf_b: str | None = None
+    fps_a: float | None = None
+    fps_b: float | None = None
+
+
+def is_pairs_suite(spec) -> bool:
+    return isinstance(spec, dict) and "pairs" in spec
+
+
+def load_pairs(path: str) -> dict:
+    """{"pairs": [Pair], "methods": (...), "window": seconds} from a pairs suite YAML file.
+
+    Keys: `data_root` (folder the takes are relative to; itself relative to the suite file),
+    `window` (seconds of each clip to compare with, default 2), `methods` (optional list),
+    `frames` (N' values for every pair, default [15, 30, 60, 120]), `pairs`: a list of
+    {name, a, b, frames (optional), asf_a, asf_b, fps_a, fps_b (optional)}.
+    """
+    spec = read_yaml(path, "suite")
+    if not isinstance(spec.get("pairs"), list) or not spec["pairs"]:
+        raise InputError("a pairs suite needs a non-empty 'pairs' list", path)
+    unknown = set(spec) - {"data_root", "window", "methods", "frames", "pairs"}
+    if unknown:
+        raise InputError(f"unknown suite key '{sorted(unknown)[0]}'", path)
+    root = (Path(path).parent / str(spec.get("data_root", "."))).resolve()
+    window = spec.get("window", 2.0)
+    if not _positive(window):
+        raise InputError(f"suite key 'window' must be seconds > 0, got {window!r}", path)
+    default_frames = _frames(spec.get("frames", [15, 30, 60, 120]), "frames", path)
+    methods = spec.get("methods")
+    if methods is not None and (not isinstance(methods, list) or not all(isinstance(m, str) for m in methods)):
+        raise InputError("suite key 'methods' must be a list of method names", path)
+    pairs: list[Pair] = []
+    for k, item in enumerate(spec["pairs"]):
+        if not isinstance(item, dict) or not {"name", "a", "b"} <= set(item):
+            raise InputError(f"pair {k + 1} needs name, a and b", path)
+        name = item["name"]
+        if not isinstance(name, str) or not SAFE_NAME.fullmatch(name) or name in {p.name for p in pairs}:
+            raise InputError(f"pair {k + 1}: name {name!r} must be unique and made of letters, digits, "
+                             "'_', '-', '.', '@' (it names a folder)", path)
+        extra = set(item) - {"name", "a", "b", "frames", "asf_a", "asf_b", "fps_a", "fps_b"}
+        if extra:
+            raise InputError(f"pair '{name}': unknown key '{sorted(extra)[0]}'", path)
+        for key in ("a", "b", "asf_a", "asf_b"):
+            if key in item and not isinstance(item[key], str):
+                raise InputError(f"pair '{name}': '{key}' must be a file path", path)
+        for key in ("fps_a", "fps_b"):
+            if item.get(key) is not None and not _positive(item[key]):
+                raise InputError(f"pair '{name}': '{key}' must be a number > 0", path)
+        frames = _frames(item["frames"], f"pair '{name}': frames", path) if "frames" in item else default_frames
+        at = lambda key: str(root / item[key]) if item.get(key) else None  # noqa: E731
+        pairs.append(Pair(name, at("a"), at("b"), frames, at("asf_a"), at("asf_b"),
+                          item.get("fps_a"), item.get("fps_b")))
+    return {"pairs": pairs, "methods": parse_methods(",".join(methods)) if methods else METHODS,
+            "window": float(window), "data_root": str(root)}
+
+
+def _frames(value, what: str, path: str) -> tuple[int, ...]:
+    if isinstance(value, int) and not isinstance(value, bool):
+        value = [value]
+    if (not isinstance(value, list) or not value
+            or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in value)):
+        raise InputError(f"suite key '{what}' must be a list of whole numbers >= 1, got {value!r}", path)
+    return tuple(value)
+
+
+def _positive(value) -> bool:
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and math.isfinite(float(value)) and value > 0)
+
+
+def measure_bvh(path, t0: int, t1: int, window_s: float) -> dict:
+    """:func:`metrics.plausibility` of the blend in BVH file `path` (transition = frames t0..t1-1)."""
+    motion = read_bvh(str(path))
+    sk = motion.skeleton
+    _, pos = global_transforms(sk, motion.rotations, motion.root_positions)
+    rest = global_transforms(sk, np.eye(3)[None, None].repeat(sk.n_joints, 1), np.zeros((1, 3)))[1][0]
+    headings = np.array([heading(r) for r in motion.rotations[:, 0]])
+    return metrics.plausibility(pos * sk.unit_cm, headings, t0, t1, foot_joints(sk.names), motion.fps,
+                                metrics.figure_height_cm(rest * sk.unit_cm), window_s)
+
+
+def checks(figures: dict, n_frames: int) -> dict:
+    """{limit name: passed} for one transition's figures (the long-transition ones at N' >= 60)."""
+    out = {
+        "skate": figures["skate_cm"] <= LIMITS["skate"] * max(figures["clips_skate_cm"], SKATE_FLOOR_CM),
+        "penetration": figures["penetration_pct"] <= LIMITS["penetration"],
+        "speed": figures["speed_ratio"] <= LIMITS["speed"],
+    }
+    if n_frames >= LONG_FRAMES:
+        out["foot_level"] = figures["foot_level_pct"] <= LIMITS["foot_level"]
+        out["root_speed"] = figures["root_speed_ratio"] <= LIMITS["root_speed"]
+        out["turning"] = figures["turning_deg"] <= max(LIMITS["turning"], figures["required_turning_deg"] + 1.0)
+    return out
+
+
+def run_pairs(suite: dict, config: dict, out_dir, progress=None) -> dict:
+    """Blend every pair at every N' with every method; write cases/<pair>-<N'>/metrics.json,
+    summary.json and summary.md; return the summary."""
+    from ..pipeline import run_export, run_fit, run_ingest, run_init, run_refit, run_solve
+
+    out = Path(out_dir)
+    rows = []
+    jobs = [(p, n) for p in suite["pairs"] for n in p.frames]
+    done = 0
+    for pair in suite["pairs"]:
+        with tempfile.TemporaryDirectory(prefix="lsopa-pairs-") as tmp:
+            d = Path(tmp)
+            run_ingest(pair.a, d / "a.h5", config, asf=pair.asf_a, fps=pair.fps_a)
+            run_ingest(pair.b, d / "b.h5", config, asf=pair.asf_b, fps=pair.fps_b)
+            run_init(d / "a.h5", d / "b.h5", d / "init.h5", config)
+            run_fit(d / "init.h5", d / "model.h5", config, quiet=True)
+            for n in pair.frames:
+                if progress:
+                    progress(done, len(jobs), f"{pair.name} N'={n}")
+                row = {"name": f"{pair.name}-{n}", "pair": pair.name, "a": Path(pair.a).name,
+                       "b": Path(pair.b).name, "frames": n, "methods": {}}
+                for method in suite["methods"]:
+                    cfg = copy.deepcopy(config)
+                    cfg["solve"]["frames"], cfg["solve"]["method"] = n, method
+                    run_solve(d / "model.h5", d / "transition.h5", cfg)
+                    run_refit(d / "transition.h5", d / "refit.h5", cfg, quiet=True)
+                    counts = run_export(d / "refit.h5", d / "out.bvh", cfg)
+                    t0 = counts["a"]
+                    figures = measure_bvh(d / "out.bvh", t0, t0 + counts["transition"], suite["window"])
+                    figures = {k: round(float(v), 4) for k, v in figures.items()}
+                    row["methods"][method] = {**figures, "checks": checks(figures, n)}
+                _json(out / "cases" / row["name"] / "metrics.json", row)
+                rows.append(row)
+                done += 1
+    if progress:
+        progress(len(jobs), len(jobs), "done")
+    summary = {"kind": "pairs", "cases": rows, "limits": LIMITS, "long_frames": LONG_FRAMES,
+               "methods": summarise_pairs(rows, suite["methods"])}
+    _json(out / "summary.json", summary)
+    with atomic_write(out / "summary.md") as fh:
+        fh.write(pairs_markdown(summary, suite["methods"]))
+    return summary
+
+
+def summarise_pairs(rows: list[dict], methods) -> dict:
+    """Per method: cases that pass every limit, failures per limit, and the worst figures."""
+    out = {}
+    for m in methods:
+        figs = [r["methods"][m] for r in rows]
+        fails = {k: sum(not f["checks"][k] for f in figs if k in f["checks"]) for k in LIMITS}
+        out[m] = {
+            "cases": len(figs),
+            "passed": sum(all(f["checks"].values()) for f in figs),
+            "failures": fails,
+            "worst": {k: max(f[k] for f in figs) for k in ("penetration_pct", "speed_ratio", "foot_level_pct",
+                                                           "root_speed_ratio", "turning_deg")},
+            "mean_skate_cm": round(float(np.mean([f["skate_cm"] for f in figs])), 4),
+            "mean_clips_skate_cm": round(float(np.mean([f["clips_skate_cm"] for f in figs])), 4),
+        }
+    return out
+
+
+def pairs_markdown(summary: dict, methods) -> str:
+    lines = ["| case | method | skating cm/frame (clips) | under ground % | joint speed x | "
+             "foot level % | root speed x | turning deg (needed) | ok |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---|"]
+    for r in summary["cases"]:
+        for m in methods:
+            f = r["methods"][m]
+            bad = [k for k, ok in f["checks"].items() if not ok]
+            long_ = r["frames"] >= LONG_FRAMES
+            lines.append(
+                f"| {r['name']} | {m} | {f['skate_cm']:.3f} ({f['clips_skate_cm']:.3f}) | {f['penetration_pct']:.2f} | "
+                f"{f['speed_ratio']:.2f} | {f['foot_level_pct']:.2f}{'' if long_ else '*'} | "
+                f"{f['root_speed_ratio']:.2f}{'' if long_ else '*'} | "
+                f"{f['turning_deg']:.0f} ({f['required_turning_deg']:.0f}){'' if long_ else '*'} | "
+                f"{'yes' if not bad else 'no: ' + ', '.join(bad)} |")
+    lines += ["", f"* not checked below N' = {LONG_FRAMES}.", "",
+              "| method | cases passing every limit | " + " | ".join(LIMITS) + " |",
+              "|---|---:|" + "---:|" * len(LIMITS)]
+    for m in methods:
+        s = summary["methods"][m]
+        lines.append(f"| {m} | {s['passed']}/{s['cases']} | " + " | ".join(str(s["failures"][k]) for k in LIMITS) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _json(path: Path, obj) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(path) as fh:
+        json.dump(obj, fh, indent=1, sort_keys=True)
+        fh.write("\n")

@@ -1,0 +1,49 @@
+"""Keep the transition's joint rotations within the range the clips use next to it.
+
+A made pose can bend a joint further than either clip does there (a GP falling back to its mean,
+an extrapolating curve). Each joint's local rotations in A's last and B's first frames give a
+box in rotation-vector coordinates about their mean rotation; a transition frame's rotation is
+clipped into that box widened by ``MARGIN_DEG`` (clipping is continuous, so no frame jumps). The
+root joint is left alone: its turning is the root rule's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+MARGIN_DEG = 15.0   # how far past the clips' range a joint may go
+WINDOW_S = 1.0      # how much of A's end and B's start gives the range
+
+
+def mean_rotation(rotations: np.ndarray) -> np.ndarray:
+    """The chordal mean [3, 3] of rotation matrices [M, 3, 3]: the rotation nearest their sum."""
+    u, _, vt = np.linalg.svd(rotations.sum(axis=0))
+    d = np.sign(np.linalg.det(u @ vt))
+    return u @ np.diag([1.0, 1.0, d]) @ vt
+
+
+def clamp_to_clips(rotations: np.ndarray, t0: int, t1: int, fps: float,
+                   margin_deg: float = MARGIN_DEG) -> np.ndarray:
+    """Local rotations [F, J, 3, 3] of a span with the transition frames [t0, t1) clipped, joint
+    by joint (the root aside), into the range of A's frames [t0 - w, t0) and B's [t1, t1 + w)
+    (w = WINDOW_S of frames) plus `margin_deg`. Frames outside the transition are returned
+    unchanged, as are rotations already within range."""
+    out = np.array(rotations, dtype=float)
+    if t1 <= t0:
+        return out
+    w = max(1, int(round(WINDOW_S * fps)))
+    clips = np.concatenate([out[max(0, t0 - w): t0], out[t1: t1 + w]])
+    if len(clips) == 0:
+        return out
+    margin = np.radians(margin_deg)
+    for j in range(1, out.shape[1]):
+        mean = mean_rotation(clips[:, j])
+        seen = Rotation.from_matrix(mean.T @ clips[:, j]).as_rotvec()
+        lo, hi = seen.min(axis=0) - margin, seen.max(axis=0) + margin
+        made = Rotation.from_matrix(mean.T @ out[t0:t1, j]).as_rotvec()
+        clipped = np.clip(made, lo, hi)
+        moved = np.any(clipped != made, axis=1)
+        if moved.any():
+            out[t0:t1][moved, j] = mean @ Rotation.from_rotvec(clipped[moved]).as_matrix()
+    return out
