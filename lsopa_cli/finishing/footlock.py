@@ -39,7 +39,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.ndimage import uniform_filter1d
+from scipy.spatial.transform import Rotation
 
 from ..skeleton import Skeleton, global_transforms
 from ..transition.gap import smoothstep
@@ -340,28 +341,39 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
         change[t1:] = False
         if change.any():
             out = solve_leg(skeleton, out, root_positions, leg, target / unit, change, slack=slack)
-        out = _steady_feet(skeleton, out, root_positions, leg, locks)
+        out = _steady_feet(skeleton, out, root_positions, leg, locks, fps)
         info["locks"].extend(locks)
     return (out, info) if return_info else out
 
 
-def _steady_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, leg, locks) -> np.ndarray:
-    """A foot held by its ankle also keeps still in orientation: over each ankle lock its global
-    rotation turns smoothly (slerp, smoothstep in time) from the lock's first frame to its last
-    instead of following the decoded jitter, which would sweep the toes over the floor. The
-    ankle point does not move; the first and last frames are unchanged, so nothing jumps."""
+STEADY_S = 0.25   # window of the moving average that steadies a held foot's orientation
+STEADY_FADE_S = 0.05   # ... which fades in and out over this at the lock's ends
+
+
+def _steady_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, leg, locks,
+                 fps: float) -> np.ndarray:
+    """A foot held by its ankle also keeps steady in orientation: over each ankle lock its global
+    rotation is a moving average (STEADY_S) of the decoded one, so jitter in the clips (toes
+    that twitch while the foot stands) does not sweep the toes over the floor, while the foot's
+    slow rolling is kept. The average fades back to the decoded rotation at the lock's two ends
+    (over STEADY_FADE_S),
+    so nothing jumps, and the ankle point does not move."""
+    window = max(3, int(round(STEADY_S * fps)))
     for lk in locks:
         if lk.point != 0 or lk.end - lk.start < 3:
             continue
         frames = np.arange(lk.start, lk.end)
         g_rot, _ = global_transforms(skeleton, rotations[frames], root_positions[frames])
-        ends = Rotation.from_matrix(g_rot[[0, -1], leg.ankle])
-        u = smoothstep((frames - lk.start) / (lk.end - 1 - lk.start))
-        steady = Slerp([0.0, 1.0], ends)(u).as_matrix()
+        decoded = Rotation.from_matrix(g_rot[:, leg.ankle])
+        q = decoded.as_quat()
+        q *= np.sign(np.sum(q * q[:1], axis=1, keepdims=True) + 1e-300)     # one hemisphere
+        steady = Rotation.from_quat(uniform_filter1d(q, min(window, len(q)), axis=0, mode="nearest"))
+        edge = np.minimum(frames - lk.start, lk.end - 1 - frames) / max(1.0, STEADY_FADE_S * fps)
+        toward = (decoded.inv() * steady).as_rotvec() * smoothstep(edge)[:, None]
         mask = np.zeros(len(rotations), dtype=bool)
         mask[frames] = True
         full = np.broadcast_to(np.eye(3), (len(rotations), 3, 3)).copy()
-        full[frames] = steady
+        full[frames] = (decoded * Rotation.from_rotvec(toward)).as_matrix()
         rotations = set_global_rotation(skeleton, rotations, leg.ankle, full, mask)
     return rotations
 
