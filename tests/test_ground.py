@@ -49,10 +49,15 @@ def test_level_blends_from_a_to_b_and_legless_spans_are_unchanged():
     rot = _pose(n, np.zeros(n))
     root = np.zeros((n, 3))
     root[:, 1] = _root_height(sk)
-    root[200:, 1] += 4.0                  # B stands on a step 4 cm higher
+    root[200:, 1] -= 4.0                  # B stands 4 cm lower; the transition floats at A's height
     out = ground_root(sk, rot, root, FPS, 100, 200)
     low = _lowest_foot(sk, rot, out)
     mid = 150
-    assert low[mid] == pytest.approx(1.0 + 4.0 * (mid - 99) / 101, abs=0.1)
+    assert low[mid] == pytest.approx(1.0 - 4.0 * (mid - 99) / 101, abs=0.1)
+    # Only down: a transition whose feet dip under the level is not raised (the foot lock lifts
+    # the feet instead of pulling planted ones out of reach).
+    dipping = root.copy()
+    dipping[100:200, 1] -= 3.0
+    np.testing.assert_array_equal(ground_root(sk, rot, dipping, FPS, 100, 200)[100:200, 1] <= dipping[100:200, 1], True)
     # A span with no frames of A is left alone
     np.testing.assert_array_equal(ground_root(sk, rot, root, FPS, 0, 200), root)

@@ -184,3 +184,23 @@ def test_set_global_rotation_moves_children_rigidly():
     assert np.array_equal(new[[2, 4]], rot[[2, 4]])
     for j in (0, 1, 2, 4, 5):
         assert np.array_equal(new[:, j], rot[:, j])
+
+
+def test_soft_reach_keeps_the_knee_from_snapping_out_of_full_extension():
+    # A target sweeping in from beyond reach: the hard IK's knee leaves the line as sqrt(distance),
+    # the soft one moves at most a few times as fast as the target.
+    n = 400
+    hip = np.zeros((n, 3))
+    knee = np.tile([0.0, -40.0, 1.0], (n, 1))
+    ankle = np.tile([0.0, -80.0, 0.0], (n, 1))
+    target = np.stack([np.zeros(n), np.linspace(-84.0, -76.0, n), np.zeros(n)], axis=1)
+    step = 8.0 / (n - 1)
+    hard = two_bone_ik(hip, knee, ankle, target)
+    soft = two_bone_ik(hip, knee, ankle, target, soft=0.02)
+    knee_speed = lambda r: np.linalg.norm(np.diff(r.knee, axis=0), axis=1).max() / step  # noqa: E731
+    assert knee_speed(hard) > 8 * knee_speed(soft)
+    assert knee_speed(soft) < 4.0
+    # Far from full reach the soft IK is the exact one.
+    near = target[:, 1] > -76.5
+    np.testing.assert_allclose(soft.ankle[near], target[near], atol=1e-9)
+    assert soft.reached[near].all() and not soft.reached[0]

@@ -3,7 +3,7 @@
 * :mod:`.contacts` finds the legs of any skeleton by its hierarchy and detects foot plants;
 * :mod:`.ik` is an analytic two-bone (thigh + shin) IK working on local rotation matrices;
 * :mod:`.limits` keeps each joint's rotation within the range the clips use next to the gap;
-* :mod:`.ground` moves the root up or down so the lowest foot stands at the clips' level;
+* :mod:`.ground` lowers a floating root so the lowest foot stands at the clips' level;
 * :mod:`.footlock` keeps planted feet still across a transition, lands B's planted feet where B
   needs them and keeps every foot above the ground.
 

@@ -53,6 +53,7 @@ from .ik import SLACK, set_global_rotation, solve_leg
 BLEND_S = 0.08                  # shortest ramp into or out of a lock, seconds
 MAX_BLEND_SPEED_CM_S = 100.0    # what a ramp may add to the foot's speed
 REACH_MARGIN = 1e-4             # a lock needs the ankle within (1 - this) of the straight leg
+SOFT_REACH = 0.02                # the last 2% of a leg's reach is approached softly (ik.two_bone_ik)
 STEP_CM = 5.0                   # a foot whose A and B plants lie further apart takes a step
 STEP_LIFT = (6.0, 12.0, 0.3)    # a step's lift: 0.3 x its length, within 6..12 cm
 
@@ -340,7 +341,7 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
         change[:t0] = False
         change[t1:] = False
         if change.any():
-            out = solve_leg(skeleton, out, root_positions, leg, target / unit, change, slack=slack)
+            out = solve_leg(skeleton, out, root_positions, leg, target / unit, change, slack=slack, soft=SOFT_REACH)
         out = _steady_feet(skeleton, out, root_positions, leg, locks, fps)
         info["locks"].extend(locks)
     return (out, info) if return_info else out

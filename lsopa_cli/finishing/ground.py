@@ -2,7 +2,7 @@
 
 A made pose can be one no clip has at that root height: a stride frozen while the body slows to
 a stand keeps A's walking height with both feet off the floor, and the figure floats. Here the
-root of every transition frame moves up or down so that its lowest foot point stands at the level
+root of every floating transition frame moves down so that its lowest foot point stands at the level
 the clips' feet stand on (the median over A's last and B's first second of the lowest foot point,
 blended from A's to B's across the transition). The correction is smoothed over ``SMOOTH_S`` (the
 lowest point switches feet) and fades in and out over ``RAMP_S`` at the seams, so A's last and B's
@@ -27,8 +27,8 @@ LEVEL_S = 1.0      # how much of each clip gives its feet's level
 
 def ground_root(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, fps: float,
                 t0: int, t1: int) -> np.ndarray:
-    """Root positions [F, 3] (file units) of the span with the transition frames [t0, t1) raised
-    or lowered so the lowest foot point stands at the clips' level; A's frames [0, t0) and B's
+    """Root positions [F, 3] (file units) of the span with the transition frames [t0, t1)
+    lowered where the lowest foot point floats above the clips' level, onto that level; A's frames [0, t0) and B's
     [t1, F) come back unchanged. A skeleton without legs, or a span with no frames of A or of B,
     comes back unchanged."""
     out = np.array(root_positions, dtype=float)
@@ -40,7 +40,9 @@ def ground_root(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.nd
     level_a, level_b = np.median(low[max(0, t0 - n): t0]), np.median(low[t1: t1 + n])
     s = (np.arange(t0, t1) - (t0 - 1)) / (t1 - t0 + 1)
     miss = (1 - s) * level_a + s * level_b - low[t0:t1]
-    miss = uniform_filter1d(miss, max(1, int(round(SMOOTH_S * fps))), mode="nearest")
+    # Only down: a floating figure is lowered onto its feet. Raising the root for a foot that
+    # dips would pull planted feet out of reach (the foot lock lifts a dipping foot instead).
+    miss = np.minimum(0.0, uniform_filter1d(miss, max(1, int(round(SMOOTH_S * fps))), mode="nearest"))
     k = np.arange(t0, t1)
     ramp = smoothstep(np.minimum(k - (t0 - 1), t1 - k) / max(1.0, RAMP_S * fps))
     out[t0:t1, 1] += ramp * miss / skeleton.unit_cm

@@ -83,7 +83,8 @@ def _frame(e1, e2):
     return np.stack([e1, e2, np.cross(e1, e2)], axis=-1)
 
 
-def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_weight: float = 0.0) -> IKResult:
+def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_weight: float = 0.0,
+                soft: float = 0.0) -> IKResult:
     """Move the ankle of a hip-knee-ankle chain onto `target`, for one frame or many.
 
     hip, knee, ankle, target: [..., 3] global positions (any length unit, all the same).
@@ -100,6 +101,8 @@ def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_
     ``G_knee' = hip_delta @ knee_delta @ G_knee`` (knee_delta turns about the knee, hip_delta
     about the hip). A target out of reach (farther than (1 - slack) of thigh + shin, or closer
     than their difference) is clamped along the hip-target direction; ``reached`` says which.
+    With `soft` > 0 the last `soft` fraction of the reach is approached exponentially (a soft
+    IK: the knee never snaps out of full extension); a target softened so is not ``reached``.
     """
     hip, knee, ankle, target = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (hip, knee, ankle, target)))
     thigh, shin = knee - hip, ankle - knee
@@ -119,6 +122,14 @@ def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_
     to_target = target - hip
     dist = _norm(to_target)[..., 0]
     d = np.clip(dist, reach_min, reach_max)
+    if soft > 0:
+        # Soft reach: a knee leaving full extension bends as sqrt(distance), infinitely fast at
+        # the start, so over the last `soft` of the reach the ankle approaches it exponentially
+        # (C1 where it starts, never quite straight) instead of snapping the knee.
+        band = soft * (l1 + l2)[..., 0]
+        start = reach_max - band
+        over = np.maximum(dist - start, 0.0)
+        d = np.where(dist > start, start + band * (1.0 - np.exp(-over / np.maximum(band, _TINY))), d)
     own = _perp(thigh, u)
     if pole_weight > 0:
         # The hint makes up what the knee's own offset from the line lacks of the offset the
@@ -151,7 +162,7 @@ def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_
 
     new_knee = hip + np.einsum("...ij,...j->...i", hip_delta, thigh)
     new_ankle = hip + np.einsum("...ij,...j->...i", hip_delta, ankle_bent - hip)
-    reached = (dist >= reach_min) & (dist <= reach_max)
+    reached = (dist >= reach_min) & (dist <= reach_max) & (np.abs(d - dist) < 1e-9 * (l1 + l2)[..., 0] + 1e-12)
     return IKResult(new_knee, new_ankle, hip_delta, knee_delta, reached)
 
 
@@ -193,6 +204,7 @@ def set_global_rotation(skeleton: Skeleton, rotations: np.ndarray, joint: int,
 def solve_leg(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, leg: Leg,
               ankle_targets: np.ndarray, frames_mask=None, *, foot_rotations: np.ndarray | None = None,
               keep_foot: bool = True, pole: np.ndarray | None = None, slack: float = SLACK,
+              soft: float = 0.0,
               return_reached: bool = False):
     """Local rotations [F, J, 3, 3] with `leg`'s ankle on `ankle_targets` [F, 3] (file units, the
     same as root_positions) on the frames of `frames_mask` ([F] bool, default all).
@@ -236,7 +248,7 @@ def solve_leg(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
     else:
         pole_m = np.broadcast_to(np.asarray(pole, float), (n_frames, 3))[mask]
         weight = 0.0
-    res = two_bone_ik(hip, knee, ankle, targets, pole=pole_m, slack=slack, pole_weight=weight)
+    res = two_bone_ik(hip, knee, ankle, targets, pole=pole_m, slack=slack, pole_weight=weight, soft=soft)
     parent = int(parents[leg.hip])
     g_parent = g_rot[:, parent] if parent >= 0 else np.broadcast_to(np.eye(3), g_rot[:, 0].shape)
     g_hip = res.hip_delta @ g_rot[:, leg.hip]
