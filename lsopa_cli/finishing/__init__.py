@@ -12,7 +12,7 @@ All functions are pure numpy/scipy on the arrays of :mod:`lsopa_cli.skeleton` (+
 
 import numpy as np
 
-from .contacts import Leg, detect_contacts, detect_point_contacts, foot_points, ground_level, legs
+from .contacts import Leg, detect_contacts, detect_point_contacts, foot_points, ground_level, legs, motion_foot_points_cm
 from .footlock import lock_feet
 from .ground import ground_root
 from .limits import clamp_to_clips
@@ -34,14 +34,14 @@ def finish_transition(gap, rotations: np.ndarray, root: np.ndarray) -> tuple[np.
     the legs (:func:`ground_root`), planted feet held, B's planted feet landed, no foot point
     under A's ground. `gap` is the lsopa_cli.transition.gap.Gap the
     frames fill (A's frames and B's are not changed)."""
-    from ..transition.gap import ground_height
-
     n = int(round(CONTEXT_S * gap.fps))
     a_rot, a_root = gap.a_rotations[-n:], gap.a_root[-n:]
     b_rot, b_root = gap.b_rotations[:n], gap.b_root[:n]
     span_rot = np.concatenate([a_rot, rotations, b_rot])
     span_root = np.concatenate([a_root, root, b_root])
-    ground_cm = ground_height(gap.skeleton, gap.a_rotations, gap.a_root) * gap.skeleton.unit_cm
+    # The floor of the points the foot lock moves (ankle and toe points, a toe End Site
+    # included), which can lie under the foot joints that transition.gap.ground_height sees.
+    ground_cm = float(motion_foot_points_cm(gap.skeleton, gap.a_rotations, gap.a_root)[..., 1].min())
     t0, t1 = len(a_rot), len(a_rot) + len(rotations)
     span_rot = clamp_to_clips(span_rot, t0, t1, gap.fps)
     span_root = ground_root(gap.skeleton, span_rot, span_root, gap.fps, t0, t1)

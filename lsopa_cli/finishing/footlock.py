@@ -335,6 +335,18 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
             if apart > STEP_CM and right.start - left.end >= 2:
                 u = (np.arange(left.end, right.start) + 1.0 - left.end) / (right.start - left.end + 1)
                 clear[left.end:right.start] = _lift(apart) * np.sin(np.pi * u)
+        # A ramp that carries a free foot more than STEP_CM into its lock (or out of it) is a
+        # step too: the foot lifts on the way instead of gliding over the floor to its spot.
+        for lk in locks:
+            for n, edge, frames in ((lk.n_in, lk.start, np.arange(lk.start - lk.n_in, lk.start)),
+                                    (lk.n_out, lk.end - 1, np.arange(lk.end, lk.end + lk.n_out))):
+                frames = frames[(frames >= t0) & (frames < t1)]
+                if n < 2 or len(frames) < 2:
+                    continue
+                slide = float(np.linalg.norm(offset(lk, edge)[[0, 2]]))
+                if slide > STEP_CM:
+                    u = (frames - frames[0] + 1.0) / (len(frames) + 1)
+                    clear[frames] = np.maximum(clear[frames], _lift(slide) * np.sin(np.pi * u))
         needed = np.max(floor[li][None] + clear[:, None] - rel[:, :, 1], axis=1)   # [F] lowest ankle height
         target[:, 1] = np.maximum(target[:, 1], needed)
         change = np.linalg.norm(target - pts[:, li, 0], axis=1) > 1e-9

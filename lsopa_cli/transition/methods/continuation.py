@@ -19,10 +19,11 @@ cubic cannot follow. This method looks for that in the clips themselves:
 
 SIGMA_CM was chosen on the CMU gap-filling suite (the README says so next to its numbers).
 
-Gaps longer than transition.gap.LONG_GAP_S (longer than any the suite measures) use the faded
-curve of hermite.faded instead of the cubic: the joints' end velocities fade as the blend's root
-rule fades the root's, so a 2-4 s transition neither swings through a pose in neither clip nor
-glides.
+Gaps longer than transition.gap.LONG_GAP_S (longer than any the suite measures) are filled
+differently (`_long_fill`): A eases into the pose the clips stand best in (`rest_frame`), stays,
+and eases out into B, each part along the faded curve of hermite.faded (the joints' end
+velocities fade as the blend's root rule fades the root's), so a 2-4 s transition neither swings
+through a pose in neither clip, nor holds one halfway between a stride and a kick, nor glides.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...motion_ops import heading, yaw_matrix
+from ...finishing.contacts import legs, motion_foot_points_cm
 from ...skeleton import global_transforms
 from ..gap import LONG_GAP_S, smoothstep
 from ..rotations import slerp_towards
@@ -92,13 +94,80 @@ def continuations(gap):
     return fwd, (b_rots[::-1], b_pos[::-1]), d_a, d_b
 
 
+REST_S = 2.0              # how far into each clip a pose to rest in is looked for
+REST_SPEED_S = 0.02       # weight of the joint speed (cm/s) against the feet's height (cm)
+REST_AT = 0.35            # a long transition reaches its rest pose at this fraction, and leaves
+                          # it at 1 - REST_AT
+
+
+def rest_frame(gap):
+    """(rotations [J, 3, 3], root [3]) of the frame in A's last and B's first REST_S seconds
+    that stands best: both feet lowest (the higher of the two legs' lowest foot points over the
+    ground) and the body slowest (RMS joint speed, weighted by REST_SPEED_S)."""
+    sk, fps = gap.skeleton, gap.fps
+    n = int(round(REST_S * fps))
+    rot = np.concatenate([gap.a_rotations[-n:], gap.b_rotations[:n]])
+    root = np.concatenate([gap.a_root[-n:], gap.b_root[:n]])
+    leg_list = legs(sk)
+    if not leg_list or len(rot) < 3:
+        return None
+    pts = motion_foot_points_cm(sk, rot, root, leg_list)[..., 1]          # [F, L, 2]
+    standing = pts.min(axis=2).max(axis=1) - pts.min()                     # [F]
+    rel, vel = _pose_features(sk, rot, root, fps)
+    speed = np.sqrt((vel ** 2).sum(-1).mean(-1))
+    # A's and B's frames are separate clips: their joint frame's speed across is not a speed.
+    speed[len(gap.a_rotations[-n:]) - 1: len(gap.a_rotations[-n:]) + 1] = np.inf
+    best = int(np.argmin(standing + REST_SPEED_S * speed))
+    return rot[best], root[best]
+
+
+def _long_fill(gap):
+    """A long gap: A eases into the clips' best standing pose (rest_frame), stays, and eases out
+    into B (each part the faded curve of hermite.faded, zero velocity at the rest pose), so a
+    2-4 s transition is a person settling and setting off rather than one pose held halfway
+    between a stride and a kick. The root's planar path and rotation are the whole gap's faded
+    curve (each part's own would overshoot a turn A ends in and come back); the rest pose is
+    turned to that heading."""
+    k, fps = gap.n_frames, gap.fps
+    ends = gap.a_rotations[-3:], gap.a_root[-3:], gap.b_rotations[:3], gap.b_root[:3], k
+    rots, root = faded(*ends, fps, span=2)
+    found = rest_frame(gap)
+    if found is None:
+        return rots, root
+    k1 = max(1, int(round(REST_AT * k)))
+    k3 = max(1, int(round(REST_AT * k)))
+    hold = k - k1 - k3
+    if hold < 1:
+        return rots, root
+    rest_rot, rest_root = found
+
+    def rest_at(i):                  # the rest pose on transition frame i, on the whole gap's path
+        r = rest_rot.copy()
+        r[0] = rots[i, 0]
+        pos = root[i].copy()
+        pos[1] = rest_root[1]
+        return r, pos
+    first, last = rest_at(k1), rest_at(k1 + hold - 1)
+    out_rot, out_pos = rots.copy(), root.copy()
+    r1, p1 = faded(gap.a_rotations[-3:], gap.a_root[-3:], np.repeat(first[0][None], 3, 0),
+                   np.repeat(first[1][None], 3, 0), k1, fps, span=2)
+    r3, p3 = faded(np.repeat(last[0][None], 3, 0), np.repeat(last[1][None], 3, 0),
+                   gap.b_rotations[:3], gap.b_root[:3], k3, fps, span=2)
+    held = [rest_at(i) for i in range(k1, k1 + hold)]
+    out_rot[:k1], out_pos[:k1, 1] = r1, p1[:, 1]
+    out_rot[k1:k1 + hold] = np.stack([h[0] for h in held])
+    out_pos[k1:k1 + hold, 1] = rest_root[1]
+    out_rot[k1 + hold:], out_pos[k1 + hold:, 1] = r3, p3[:, 1]
+    out_rot[:, 0] = rots[:, 0]        # the root turns along the whole gap's curve, never back
+    return out_rot, out_pos
+
+
 def fill(gap):
     k = gap.n_frames
-    ends = gap.a_rotations[-3:], gap.a_root[-3:], gap.b_rotations[:3], gap.b_root[:3], k
     if (k + 1) / gap.fps > LONG_GAP_S:
-        rots, root = faded(*ends, gap.fps, span=2)
-    else:
-        rots, root = hermite(*ends, span=2)
+        return _long_fill(gap)
+    ends = gap.a_rotations[-3:], gap.a_root[-3:], gap.b_rotations[:3], gap.b_root[:3], k
+    rots, root = hermite(*ends, span=2)
     found = continuations(gap)
     if found is None:
         return rots, root
