@@ -204,3 +204,35 @@ def test_soft_reach_keeps_the_knee_from_snapping_out_of_full_extension():
     near = target[:, 1] > -76.5
     np.testing.assert_allclose(soft.ankle[near], target[near], atol=1e-9)
     assert soft.reached[near].all() and not soft.reached[0]
+
+
+def test_solve_leg_knee_keeps_its_side_when_the_input_knee_flips():
+    # A nearly straight input knee whose tiny bend flips sides from frame to frame (sideways,
+    # as mocap noise does), and targets that need a real bend: solved frame by frame from its
+    # own plane the knee would swing from one side to the other; solve_leg's knee bends forward
+    # (the foot's way) on every frame and moves little between frames.
+    sk = _skeleton()
+    n = 40
+    rot = np.broadcast_to(np.eye(3), (n, 6, 3, 3)).copy()
+    side = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
+    rot[:, 1] = Rotation.from_euler("z", (1.0 * side)[:, None], degrees=True).as_matrix()
+    rot[:, 2] = Rotation.from_euler("z", (-2.0 * side)[:, None], degrees=True).as_matrix()
+    root = np.tile([0.0, 90.0, 0.0], (n, 1))
+    g_rot, g_pos = global_transforms(sk, rot, root)
+    targets = g_pos[:, 3] + np.array([0.0, 12.0, 0.0])
+    mask = np.ones(n, dtype=bool)
+    mask[0] = False                                   # the frame before: the real, unchanged one
+    new = solve_leg(sk, rot, root, LEG, targets, mask)
+    n_pos = global_transforms(sk, new, root)[1]
+    np.testing.assert_allclose(n_pos[mask, 3], targets[mask], atol=1e-9)
+    knee_forward = n_pos[mask, 2, 2] - n_pos[mask, 1, 2]           # +Z: where the toes point
+    assert (knee_forward > 5).all()
+    # It moves less from frame to frame than the input knee's own jitter does, and once it has
+    # turned from the real frame's sideways knee to the foot's way, hardly at all.
+    steps = np.linalg.norm(np.diff(n_pos[1:, 2], axis=0), axis=1)
+    jitter = np.linalg.norm(np.diff(g_pos[1:, 2], axis=0), axis=1)
+    assert steps.max() < 0.5 * jitter.min()
+    assert steps[-10:].max() < 0.02 * jitter.min()
+    # per frame, from the knee's own plane alone, the same targets swing the knee sideways
+    alone = two_bone_ik(g_pos[mask, 1], g_pos[mask, 2], g_pos[mask, 3], targets[mask])
+    assert np.abs(np.diff(alone.knee[:, 0])).max() * sk.unit_cm > 10

@@ -19,14 +19,13 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from scipy.ndimage import uniform_filter1d
 
 from ..skeleton import Skeleton, global_transforms
 from .contacts import Leg, toe_offset
 
 SLACK = 1e-6   # relative: the ankle reaches at most (1 - SLACK) of the straight leg's length
-POLE_WINDOW = 31     # frames over which solve_leg averages a knee's bending direction
-POLE_WEIGHT = 1.0    # ... and how much that average counts (see two_bone_ik's pole_weight)
+POLE_WEIGHT = 1.0    # how much solve_leg's frame-to-frame pole counts (see two_bone_ik's pole_weight)
+POLE_PULL = 0.1      # ... and how far (thigh lengths) each frame pulls it toward the foot's direction
 _TINY = 1e-12
 
 
@@ -137,8 +136,12 @@ def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_
         # nothing), all of it for a straight knee that must bend.
         cos_hip = (l1[..., 0] ** 2 + d * d - l2[..., 0] ** 2) / (2.0 * l1[..., 0] * d)
         needed = l1[..., 0] * np.sqrt(np.clip(1.0 - cos_hip ** 2, 0.0, 1.0))
-        lack = np.maximum(0.0, needed - _norm(own)[..., 0])
-        own = own + (pole_weight * lack)[..., None] * hint_perp
+        size = _norm(own)[..., 0]
+        lack = np.maximum(0.0, needed - size)
+        # ... and the knee's own direction counts as much as its offset's share of the needed
+        # one, so the noise of a nearly straight knee hardly tilts the plane.
+        share = np.clip(size / np.maximum(needed, _TINY), 0.0, 1.0)
+        own = own * share[..., None] + (pole_weight * lack)[..., None] * hint_perp
     pole_dir = _unit(own, hint_perp)
     bent = (_norm(np.cross(a, b)) > 1e-9)[..., 0]
     pole_dir = np.where(bent[..., None], pole_dir, hint_perp)
@@ -201,6 +204,41 @@ def set_global_rotation(skeleton: Skeleton, rotations: np.ndarray, joint: int,
     return out
 
 
+def _side(hip, knee, ankle):
+    """The knee's offset from the hip-ankle line [..., 3]."""
+    line = ankle - hip
+    line = line / np.maximum(np.linalg.norm(line, axis=-1, keepdims=True), _TINY)
+    return _perp(knee - hip, line)
+
+
+def _coherent_ik(skeleton, rotations, root_positions, leg, mask, hip, knee, ankle, targets, slack, soft):
+    """two_bone_ik frame by frame over the masked frames, each knee's pole its offset as solved a
+    frame before (for the first frame of a run, the unchanged frame before it) pulled a little
+    toward the way the foot points, weighted by POLE_WEIGHT: a knee the IK bends further than the
+    input keeps bending the way it did a frame ago, turning only slowly toward the foot, so it
+    never flips or swings round between frames, whatever the input knee does."""
+    idx = np.flatnonzero(mask)
+    g_rot_all, g_pos_all = global_transforms(skeleton, rotations, root_positions)
+    # Knees bend the way the foot points (real takes: 95-100% of bent-knee frames); for a foot
+    # without a toe point, the character's forward, its root's +Z axis (the heading convention
+    # of motion_ops). Each frame pulls the pole that way by POLE_PULL of the thigh's length.
+    off = toe_offset(skeleton, leg)
+    forward = g_rot_all[idx, 0, :, 2] if off is None else g_rot_all[idx, leg.ankle] @ np.asarray(off, float)
+    forward = forward / np.maximum(np.linalg.norm(forward, axis=-1, keepdims=True), _TINY)
+    forward = forward * POLE_PULL * np.linalg.norm(skeleton.offsets[leg.knee])
+    results, previous = [], None
+    for m, f in enumerate(idx):
+        own = _side(hip[m], knee[m], ankle[m])
+        if m == 0 or idx[m - 1] != f - 1:
+            before = g_pos_all[f - 1] if f > 0 else None
+            previous = own if before is None else _side(before[leg.hip], before[leg.knee], before[leg.ankle])
+        r = two_bone_ik(hip[m], knee[m], ankle[m], targets[m], pole=previous + forward[m], slack=slack,
+                        pole_weight=POLE_WEIGHT, soft=soft)
+        previous = _side(hip[m], r.knee, r.ankle)
+        results.append(r)
+    return IKResult(*(np.stack(field) for field in zip(*results)))
+
+
 def solve_leg(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, leg: Leg,
               ankle_targets: np.ndarray, frames_mask=None, *, foot_rotations: np.ndarray | None = None,
               keep_foot: bool = True, pole: np.ndarray | None = None, slack: float = SLACK,
@@ -214,9 +252,9 @@ def solve_leg(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
     when given): the IK turns the shin, and without this the foot would turn with it. Every
     other joint, and every frame outside the mask, is returned bit for bit. `pole` [F, 3] is
     passed to :func:`two_bone_ik` (used only on frames where the leg is straight); by default
-    the pole is the knee's own bending direction averaged over POLE_WINDOW masked frames (the
-    foot's direction where the knee stays straight), weighted in by POLE_WEIGHT, so a knee that
-    passes through straight while the IK bends it keeps its side. With
+    the solve runs frame by frame and each knee's pole is the offset it was solved to a frame
+    before, pulled toward the foot's direction (:func:`_coherent_ik`), so a knee that passes
+    through straight while the IK bends it keeps its side. With
     `return_reached`, also returns the [F] bool of frames whose target was within reach.
     """
     parents = skeleton.parents
@@ -232,23 +270,10 @@ def solve_leg(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
     targets = np.broadcast_to(np.asarray(ankle_targets, dtype=float), (n_frames, 3))[mask]
     hip, knee, ankle = g_pos[:, leg.hip], g_pos[:, leg.knee], g_pos[:, leg.ankle]
     if pole is None:
-        # The way this knee bends over the neighbouring frames (POLE_WINDOW), so a knee passing
-        # through straight keeps its side instead of flipping on the noise of one frame; where
-        # it stays straight throughout, the way the foot points (or the character faces, its
-        # root's +Z axis, for a foot without a toe point).
-        line = ankle - hip
-        line = line / np.maximum(np.linalg.norm(line, axis=-1, keepdims=True), _TINY)
-        side = _perp(knee - hip, line)
-        off = toe_offset(skeleton, leg)
-        forward = g_rot[:, 0, :, 2] if off is None else g_rot[:, leg.ankle] @ np.asarray(off, float)
-        forward = forward / np.maximum(np.linalg.norm(forward, axis=-1, keepdims=True), _TINY)
-        thigh = np.linalg.norm(knee - hip, axis=-1, keepdims=True)
-        pole_m = uniform_filter1d(side, min(POLE_WINDOW, len(side)), axis=0, mode="nearest") + 0.01 * thigh * forward
-        weight = POLE_WEIGHT
+        res = _coherent_ik(skeleton, out, root_positions, leg, mask, hip, knee, ankle, targets, slack, soft)
     else:
         pole_m = np.broadcast_to(np.asarray(pole, float), (n_frames, 3))[mask]
-        weight = 0.0
-    res = two_bone_ik(hip, knee, ankle, targets, pole=pole_m, slack=slack, pole_weight=weight, soft=soft)
+        res = two_bone_ik(hip, knee, ankle, targets, pole=pole_m, slack=slack, soft=soft)
     parent = int(parents[leg.hip])
     g_parent = g_rot[:, parent] if parent >= 0 else np.broadcast_to(np.eye(3), g_rot[:, 0].shape)
     g_hip = res.hip_delta @ g_rot[:, leg.hip]
