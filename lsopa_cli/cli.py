@@ -41,9 +41,9 @@ def _clean_errors(fn):
     return wrapper
 
 
-config_option = click.option("--config", "config_path", type=click.Path(dir_okay=False), default=None,
+config_option = click.option("--config", "config_path", type=click.Path(), default=None,
                              help="YAML config (any subset of configs/default.yaml's keys).")
-output_option = click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+output_option = click.option("-o", "--output", required=True, type=click.Path(),
                              help="File to write.")
 
 
@@ -65,9 +65,9 @@ def main():
 
 
 @main.command("ingest")
-@click.argument("clip", type=click.Path(dir_okay=False))
+@click.argument("clip", type=click.Path())
 @output_option
-@click.option("--asf", type=click.Path(dir_okay=False), default=None,
+@click.option("--asf", type=click.Path(), default=None,
               help="Skeleton of an .amc clip (default: NN.asf next to NN_MM.amc).")
 @click.option("--fps", type=float, default=None,
               help="Source frame rate (BVH: overrides the header's Frame Time; AMC: default 120).")
@@ -83,8 +83,8 @@ def ingest_cmd(clip, output, asf, fps, frame_range, keep_tpose, config_path):
 
 
 @main.command("init")
-@click.argument("clip_a", type=click.Path(dir_okay=False))
-@click.argument("clip_b", type=click.Path(dir_okay=False))
+@click.argument("clip_a", type=click.Path())
+@click.argument("clip_b", type=click.Path())
 @output_option
 @config_option
 @_clean_errors
@@ -94,7 +94,7 @@ def init_cmd(clip_a, clip_b, output, config_path):
 
 
 @main.command("fit")
-@click.argument("init_file", type=click.Path(dir_okay=False))
+@click.argument("init_file", type=click.Path())
 @output_option
 @config_option
 @click.option("--quiet", is_flag=True, help="No progress on stderr.")
@@ -105,7 +105,7 @@ def fit_cmd(init_file, output, config_path, quiet):
 
 
 @main.command("solve")
-@click.argument("model_file", type=click.Path(dir_okay=False))
+@click.argument("model_file", type=click.Path())
 @output_option
 @click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
               help="Transition method (see README, 'Methods'). Default: solve.method.")
@@ -118,7 +118,7 @@ def solve_cmd(model_file, output, method, frames, config_path):
 
 
 @main.command("refit")
-@click.argument("transition_file", type=click.Path(dir_okay=False))
+@click.argument("transition_file", type=click.Path())
 @output_option
 @config_option
 @click.option("--quiet", is_flag=True, help="No progress on stderr.")
@@ -129,7 +129,7 @@ def refit_cmd(transition_file, output, config_path, quiet):
 
 
 @main.command("export")
-@click.argument("refit_file", type=click.Path(dir_okay=False))
+@click.argument("refit_file", type=click.Path())
 @output_option
 @click.option("--transition-only", is_flag=True, help="Write only the transition frames.")
 @config_option
@@ -141,17 +141,17 @@ def export_cmd(refit_file, output, transition_only, config_path):
 
 
 @main.command("blend")
-@click.argument("clip_a", type=click.Path(dir_okay=False))
-@click.argument("clip_b", type=click.Path(dir_okay=False))
+@click.argument("clip_a", type=click.Path())
+@click.argument("clip_b", type=click.Path())
 @output_option
 @config_option
 @click.option("--frames", type=int, default=None, help="N': transition frames at the model rate (default 15).")
 @click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
               help="Transition method (see README, 'Methods'). Default: solve.method.")
-@click.option("--keep-artifacts", type=click.Path(file_okay=False), default=None,
+@click.option("--keep-artifacts", type=click.Path(), default=None,
               help="Keep the stage artifacts (a.h5, b.h5, init.h5, model.h5, transition.h5, refit.h5) here.")
-@click.option("--asf-a", type=click.Path(dir_okay=False), default=None, help="ASF of an .amc clip A.")
-@click.option("--asf-b", type=click.Path(dir_okay=False), default=None, help="ASF of an .amc clip B.")
+@click.option("--asf-a", type=click.Path(), default=None, help="ASF of an .amc clip A.")
+@click.option("--asf-b", type=click.Path(), default=None, help="ASF of an .amc clip B.")
 @click.option("--fps-a", type=float, default=None, help="Frame rate of A (overrides its header).")
 @click.option("--fps-b", type=float, default=None, help="Frame rate of B (overrides its header).")
 @click.option("--keep-tpose/--drop-tpose", default=None, help="Keep detected leading T-pose frames.")
@@ -173,7 +173,7 @@ def _report(output, counts) -> None:
 
 
 @main.command("inspect")
-@click.argument("artifact", type=click.Path(dir_okay=False))
+@click.argument("artifact", type=click.Path())
 @_clean_errors
 def inspect_cmd(artifact):
     """Show what an artifact holds: its stage, inputs, config and array shapes."""
@@ -192,7 +192,7 @@ def config_cmd(stage, config_path):
 
 
 @main.command("batch-rules")
-@click.argument("pairs", type=click.Path(dir_okay=False))
+@click.argument("pairs", type=click.Path())
 @click.option("--config", "config_path", default="configs/default.yaml", show_default=True,
               help="Config file the generated rules pass to every stage.")
 @click.option("--build", default="build", show_default=True, help="Directory for stage artifacts.")
@@ -206,17 +206,17 @@ def batch_rules_cmd(pairs, config_path, build, out, lsopa_cmd):
 
 
 @main.command("evaluate")
-@click.argument("take", required=False, type=click.Path(dir_okay=False))
-@click.option("--asf", type=click.Path(dir_okay=False), default=None, help="Skeleton of an .amc take.")
+@click.argument("take", required=False, type=click.Path())
+@click.option("--asf", type=click.Path(), default=None, help="Skeleton of an .amc take.")
 @click.option("--fps", type=float, default=None, help="Source frame rate of the take.")
 @click.option("--gap", default=None, metavar="START:LENGTH",
               help="Frames to cut, at the model rate (e.g. 300:15) or in seconds (10s:0.5s).")
 @click.option("--context", type=float, default=None,
               help="Seconds of context each side (default: init.context_a frames at model_fps).")
 @click.option("--methods", default=None, help=f"Comma-separated, of {','.join(METHOD_NAMES)} (default all).")
-@click.option("--suite", type=click.Path(dir_okay=False), default=None, help="Run every case of a suite YAML.")
+@click.option("--suite", type=click.Path(), default=None, help="Run every case of a suite YAML.")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures of a single case.")
-@click.option("-o", "--output", required=True, type=click.Path(file_okay=False), help="Output folder.")
+@click.option("-o", "--output", required=True, type=click.Path(), help="Output folder.")
 @config_option
 @_clean_errors
 def evaluate_cmd(take, asf, fps, gap, context, methods, suite, no_figures, output, config_path):
@@ -273,11 +273,11 @@ def _progress_bar(done: int, total: int, name: str) -> None:
 
 
 @main.command("plot")
-@click.argument("clip_a", type=click.Path(dir_okay=False))
-@click.argument("clip_b", type=click.Path(dir_okay=False))
-@click.option("-o", "--output", required=True, type=click.Path(file_okay=False), help="Output folder.")
-@click.option("--asf-a", type=click.Path(dir_okay=False), default=None, help="ASF of an .amc clip A.")
-@click.option("--asf-b", type=click.Path(dir_okay=False), default=None, help="ASF of an .amc clip B.")
+@click.argument("clip_a", type=click.Path())
+@click.argument("clip_b", type=click.Path())
+@click.option("-o", "--output", required=True, type=click.Path(), help="Output folder.")
+@click.option("--asf-a", type=click.Path(), default=None, help="ASF of an .amc clip A.")
+@click.option("--asf-b", type=click.Path(), default=None, help="ASF of an .amc clip B.")
 @click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
 @click.option("--methods", default="lsopa,linear,random", show_default=True,
               help=f"Comma-separated, of {','.join(METHOD_NAMES)}.")
@@ -294,8 +294,8 @@ def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, frames, methods, config_path)
 
 
 @main.command("preview")
-@click.argument("bvh", type=click.Path(dir_okay=False))
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+@click.argument("bvh", type=click.Path())
+@click.option("-o", "--output", required=True, type=click.Path(),
               help="OUT.gif, OUT.mp4 (needs ffmpeg) or OUT.png (a strip of frames).")
 @click.option("--transition", default=None, metavar="START:END",
               help="Output frames to colour as the transition (0-based, END exclusive), as "

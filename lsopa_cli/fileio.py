@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import hashlib
 import os
+import stat
 import tempfile
 from pathlib import Path
+
+from .errors import InputError
 
 
 def sha256_file(path: str | os.PathLike) -> str:
@@ -16,6 +20,64 @@ def sha256_file(path: str | os.PathLike) -> str:
         for block in iter(lambda: f.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
+
+
+BOM = b"\xef\xbb\xbf"
+
+
+def read_text(path: str | os.PathLike, what: str = "file") -> tuple[str, bool]:
+    """(text, had_bom) of a text input: UTF-8 (bytes that are not become U+FFFD, which the
+    parsers then reject by line), a leading byte-order mark dropped. Anything that cannot be read
+    (a folder, a symbolic-link loop, a missing file, no permission) is one clean InputError."""
+    check_input(path, what)
+    try:
+        data = Path(path).read_bytes()
+    except OSError as e:
+        raise InputError(f"cannot read {what}: {e.strerror or e}", os.fsdecode(path)) from None
+    bom = data.startswith(BOM)
+    return data[len(BOM) if bom else 0:].decode("utf-8", errors="replace"), bom
+
+
+def check_input(path: str | os.PathLike, what: str = "input") -> None:
+    """A clean InputError unless `path` is a readable regular file (or a link to one)."""
+    name = os.fsdecode(path)
+    try:
+        st = os.stat(path)
+    except OSError as e:
+        why = {errno.ENOENT: "does not exist (no such file)", errno.ELOOP: "is a symbolic link loop",
+               errno.ENAMETOOLONG: "has a name that is too long"}.get(e.errno, e.strerror or str(e))
+        raise InputError(f"{what} {why}", name) from None
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError(f"{what} is a folder, not a file", name)
+    if not os.access(path, os.R_OK):
+        raise InputError(f"{what} is not readable (permission denied)", name)
+
+
+def check_output(path: str | os.PathLike) -> None:
+    """A clean InputError unless `path` can be written as a new or replaced regular file: its
+    folder exists, and it is not a folder or a device, FIFO or socket (which an atomic rename
+    would replace with a regular file)."""
+    name = os.fsdecode(path)
+    parent = Path(path).parent
+    if not parent.is_dir():
+        raise InputError(f"cannot write here: folder '{parent}' does not exist", name)
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return
+    except OSError as e:
+        raise InputError(f"cannot write here: {e.strerror or e}", name) from None
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError("the output is a folder; give a file name", name)
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError("the output is not a regular file (a device, FIFO or socket); lsopa writes "
+                         "files only and will not replace it", name)
+
+
+def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
+    """Whether two paths name the same file (links followed; a loop or a missing file compares
+    by its resolved name)."""
+    return os.path.realpath(a) == os.path.realpath(b)
 
 
 @contextlib.contextmanager

@@ -16,7 +16,7 @@ import numpy as np
 from .artifacts import read_artifact, write_artifact
 from .config import stage_config
 from .errors import InputError
-from .fileio import sha256_file
+from .fileio import check_input, check_output, same_file, sha256_file
 from .formats.bvh import write_bvh
 from .stages.export import export
 from .stages.fit import fit
@@ -43,10 +43,12 @@ def _inputs(*paths) -> list[tuple[str, str]]:
 
 
 def _check_output(out, *inputs) -> None:
-    if not Path(out).parent.is_dir():
-        raise InputError(f"cannot write here: folder '{Path(out).parent}' does not exist", str(out))
+    """Before any work: every input readable, the output writable and none of the inputs."""
     for p in inputs:
-        if Path(out).resolve() == Path(p).resolve():
+        check_input(p)
+    check_output(out)
+    for p in inputs:
+        if same_file(out, p):
             raise InputError("output would overwrite an input", str(out))
 
 
@@ -129,7 +131,7 @@ def run_export(refit_file, out, config, transition_only=False) -> dict:
 def blend(clip_a, clip_b, out, config, keep_artifacts=None, asf_a=None, asf_b=None,
           fps_a=None, fps_b=None, keep_tpose=None, quiet=False) -> dict:
     """Run ingest -> init -> fit -> solve -> refit -> export; returns the frame counts."""
-    _check_output(out, clip_a, clip_b)
+    _check_output(out, clip_a, clip_b, *[asf for asf in (asf_a, asf_b) if asf])
     if keep_artifacts is not None:
         Path(keep_artifacts).mkdir(parents=True, exist_ok=True)
         return _blend_in(Path(keep_artifacts), clip_a, clip_b, out, config, asf_a, asf_b, fps_a, fps_b,

@@ -148,3 +148,33 @@ def test_wrong_fps_header_can_be_overridden(tmp_path, cmu):
     result = CliRunner().invoke(main, ["ingest", str(cmu / "60" / "60_12.bvh"), "--fps", "60", "-o", str(tmp_path / "c.h5")])
     assert result.exit_code == 0, result.output
     assert read_artifact(tmp_path / "c.h5", "ingest", "t")["clip"]["fps"] == 60.0
+
+
+def test_bom_folder_link_loop_and_device_get_clean_errors(tmp_path):
+    """A UTF-8 byte-order mark is accepted; a folder, a symbolic-link loop or a missing file as
+    input, and a device as output, are one clean line and exit 2, and the device stays a device."""
+    import os
+    import stat
+
+    bom = tmp_path / "bom.bvh"
+    bom.write_bytes(b"\xef\xbb\xbf" + (SAMPLES / "swing.bvh").read_bytes())
+    ok = CliRunner().invoke(main, ["ingest", str(bom), "-o", str(tmp_path / "b.h5")])
+    assert ok.exit_code == 0, ok.output
+    asf = tmp_path / "walk.asf"
+    asf.write_bytes(b"\xef\xbb\xbf" + (SAMPLES / "walk.asf").read_bytes())
+    amc = tmp_path / "walk.amc"
+    amc.write_bytes(b"\xef\xbb\xbf" + (SAMPLES / "walk.amc").read_bytes())
+    ok = CliRunner().invoke(main, ["ingest", str(amc), "-o", str(tmp_path / "a.h5")])
+    assert ok.exit_code == 0, ok.output
+    (tmp_path / "loop1").symlink_to(tmp_path / "loop2")
+    (tmp_path / "loop2").symlink_to(tmp_path / "loop1")
+    for clip, why in ((tmp_path, "is a folder"), (tmp_path / "loop1", "symbolic link loop"),
+                      (tmp_path / "nothing.bvh", "does not exist")):
+        r = CliRunner().invoke(main, ["ingest", str(clip), "-o", str(tmp_path / "x.h5")])
+        assert r.exit_code == 2 and why in r.output and "Traceback" not in r.output, r.output
+        assert r.output.startswith("lsopa: error: ") and r.output.count("\n") == 1
+    assert not (tmp_path / "x.h5").exists()
+    if os.path.exists("/dev/null"):
+        r = CliRunner().invoke(main, ["blend", str(SAMPLES / "walk.bvh"), str(SAMPLES / "swing.bvh"), "-o", "/dev/null"])
+        assert r.exit_code == 2 and "not a regular file" in r.output
+        assert stat.S_ISCHR(os.stat("/dev/null").st_mode)

@@ -5,7 +5,8 @@ import json
 import pytest
 
 from lsopa_cli.config import load_config
-from lsopa_cli.evaluation.regression import REFERENCE, TOLERANCE, TOLERANCE_CM, reference_figures, run_ci_suite
+from lsopa_cli.evaluation.regression import (REFERENCE, SKATE_TOLERANCE_CM, TOLERANCE, TOLERANCE_CM,
+                                             reference_figures, run_ci_suite)
 
 
 @pytest.fixture(scope="module")
@@ -30,6 +31,18 @@ def test_no_method_has_regressed_on_any_case(runs):
             if after > (1 + TOLERANCE) * before + TOLERANCE_CM:
                 worse.append(f"{case} {method}: {after:.3f} cm (reference {before:.3f})")
     assert not worse, "mean Er rose over the tolerance (make update-reference if intended): " + "; ".join(worse)
+
+
+def test_feet_of_the_default_method_have_not_regressed(runs):
+    reference = json.loads(REFERENCE.read_text())
+    default = reference["default_method"]
+    now = reference_figures(runs[0])["foot_skate_cm"]
+    worse = [f"{case} {now[case][default]:.3f} cm/frame (reference {figures[default]:.3f})"
+             for case, figures in reference["foot_skate_cm"].items()
+             if now[case][default] > (1 + TOLERANCE) * figures[default] + SKATE_TOLERANCE_CM]
+    assert not worse, "foot skating rose over the tolerance: " + "; ".join(worse)
+    for case, d in runs[0]["details"].items():
+        assert d["methods"][default]["penetration_cm"] <= 1.0, case
 
 
 def test_the_reference_covers_the_default_method(runs):

@@ -2,8 +2,9 @@
 
 `python -m lsopa_cli.evaluation.regression --update` (`make update-reference`) rewrites
 tests/reference/ci_suite.json and prints what changed; tests/test_regression.py fails when any
-method's mean Er on any case of the subset rises more than TOLERANCE above its stored figure, or
-when the default method is not the one the reference was made with.
+method's mean Er on any case of the subset rises more than TOLERANCE above its stored figure, when
+the default method's foot skating does, or when the default method is not the one the reference
+was made with.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ SUITE = REPO / "configs" / "suites" / "ci.yaml"
 REFERENCE = REPO / "tests" / "reference" / "ci_suite.json"
 TOLERANCE = 0.10      # a method's mean Er on a case may rise at most 10% above the reference
 TOLERANCE_CM = 0.05   # ... plus this much, so near-zero errors do not fail on rounding
+SKATE_TOLERANCE_CM = 0.02   # foot skating (cm/frame) may rise 10% plus this much
 
 
 def run_ci_suite() -> dict:
@@ -38,7 +40,9 @@ def reference_figures(run: dict) -> dict:
     s = run["summary"]
     return {"default_method": load_config(None)["solve"]["method"],
             "methods": {m: v["mean_er_cm"] for m, v in s["methods"].items()},
-            "cases": {c["name"]: {m: v["mean_er_cm"] for m, v in c["methods"].items()} for c in s["cases"]}}
+            "cases": {c["name"]: {m: v["mean_er_cm"] for m, v in c["methods"].items()} for c in s["cases"]},
+            "foot_skate_cm": {c["name"]: {m: v["foot_skate_cm"] for m, v in c["methods"].items()}
+                              for c in s["cases"]}}
 
 
 def main(argv: list[str]) -> int:

@@ -18,6 +18,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..errors import InputError
+from ..fileio import read_text
 from ..skeleton import Motion, Skeleton
 
 ROOT_CHANNELS = ("Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xrotation")
@@ -53,10 +54,7 @@ class Asf:
 
 def _lines(path: Path):
     """(1-based line number, tokens) of every non-empty line, ``#`` comments removed, CRLF or LF."""
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except OSError as e:
-        raise InputError(f"cannot read file: {e.strerror}", str(path)) from None
+    text, _ = read_text(path)
     for i, raw in enumerate(text.splitlines(), 1):
         tokens = raw.split("#", 1)[0].split()
         if tokens:
@@ -240,10 +238,7 @@ def load_asfamc(amc_path: str | Path, asf_path: str | Path | None = None, fps: f
 def _parse_amc(path: Path, asf: Asf) -> tuple[dict[str, np.ndarray], bool]:
     """Per bone with an AMC line (root included): values [F, n_dofs] (file angle unit), and deg?"""
     ndof = {"root": len(asf.root_order)} | {n: len(b.dofs) for n, b in asf.bones.items() if b.dofs}
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except OSError as e:
-        raise InputError(f"cannot read file: {e.strerror}", str(path)) from None
+    text, _ = read_text(path)
     # One pass over the lines, only appending: grouping by bone keeps the numeric work vectorised.
     rec = {n: ([], [], []) for n in ndof}   # bone -> (line numbers, frame index, value tokens)
     counts = {n: [] for n in ndof}

@@ -26,7 +26,7 @@ with warnings.catch_warnings():   # bvhio's own 'import glm' deprecation notice 
     import bvhio
 
 from ..errors import InputError
-from ..fileio import atomic_write
+from ..fileio import atomic_write, read_text
 from ..skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Motion, Skeleton, global_transforms
 
 CHANNEL_NAMES = POSITION_CHANNELS + ROTATION_CHANNELS
@@ -194,10 +194,11 @@ def _motion_values(lines: list[str], h: _Header, path: str) -> np.ndarray:
     return values
 
 
-def _bvhio_layout(path: Path, lines: list[str], h: _Header):
-    """Names, channels and parents of the hierarchy as parsed by bvhio (no keyframes)."""
+def _bvhio_layout(path: Path, lines: list[str], h: _Header, copy: bool = False):
+    """Names, channels and parents of the hierarchy as parsed by bvhio (no keyframes); from a
+    normalised copy of the header when the file's own would trip bvhio (or `copy`: a BOM)."""
     try:
-        if h.canonical:
+        if h.canonical and not copy:
             container = bvhio.readAsBvh(str(path), loadKeyFrames=False)
         else:   # bvhio needs "Frames: n" / "Frame Time: t": hand it a normalised header copy
             header = lines[:h.motion_line + 1] + [f"Frames: {h.n_frames}", f"Frame Time: {h.frame_time!r}"]
@@ -248,14 +249,11 @@ def read_bvh(path: str | Path, fps: float | None = None, unit_cm: float | None =
     channel_values [F, C] (float64). ``fps`` overrides 1/Frame Time; ``unit_cm`` overrides the
     guess of :func:`guess_unit_cm`."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except OSError as e:
-        raise InputError(f"cannot read BVH file: {e.strerror}", str(path)) from None
+    text, bom = read_text(path, "BVH file")
     lines = text.splitlines()
     h = _validate(lines, str(path))
     values = _motion_values(lines, h, str(path))
-    names, channels, parents = _bvhio_layout(path, lines, h)
+    names, channels, parents = _bvhio_layout(path, lines, h, copy=bom)
     if names != h.names or channels != h.channels or parents != h.parents:
         raise InputError("bvhio read the hierarchy differently from the validation "
                          "(unusual syntax?)", str(path))
