@@ -6,6 +6,7 @@ Bad input (InputError) becomes one line on stderr and exit code 2, never a trace
 from __future__ import annotations
 
 import functools
+import signal
 import sys
 from pathlib import Path
 
@@ -15,19 +16,30 @@ from . import __version__
 from .artifacts import describe
 from .batch import make_rules
 from .config import canonical_json, load_config, stage_config, with_frames, STAGE_SECTIONS
-from .errors import InputError
+from .errors import InputError, Terminated
 from .transition.methods import NAMES as METHOD_NAMES
 from . import pipeline
 
 EXIT_BAD_INPUT = 2
 
 
+def _stop_on(signum, _frame):
+    raise Terminated(signum, signal.Signals(signum).name)
+
+
 def _clean_errors(fn):
-    """Turn the errors a user can cause into one clear line and a non-zero exit."""
+    """Turn the errors a user can cause into one clear line and a non-zero exit, and SIGTERM or
+    SIGHUP into a clean stop (temporary files removed, exit 128 + signal) as SIGINT is."""
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
+        for name in ("SIGTERM", "SIGHUP"):
+            if hasattr(signal, name):
+                signal.signal(getattr(signal, name), _stop_on)
         try:
             return fn(*args, **kwargs)
+        except Terminated as stop:
+            click.echo(f"lsopa: stopped by {stop.name}", err=True)
+            sys.exit(128 + stop.signum)
         except InputError as err:
             click.echo(f"lsopa: error: {err}", err=True)
             sys.exit(EXIT_BAD_INPUT)

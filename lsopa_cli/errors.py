@@ -1,4 +1,4 @@
-"""The one exception type the CLI turns into a clean one-line message."""
+"""The exceptions the CLI turns into a clean one-line message: bad input, and a stop signal."""
 
 
 class InputError(Exception):
@@ -19,3 +19,17 @@ class InputError(Exception):
         if self.path is not None:
             where = f"{self.path}:{self.line}: " if self.line is not None else f"{self.path}: "
         return where + self.message
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived (a scheduler, `timeout`, `docker stop`, a closed terminal).
+
+    Raised from the signal handler like KeyboardInterrupt is for SIGINT, so every temporary
+    folder and temporary file is removed on the way out; a BaseException, so no ``except
+    Exception`` swallows it. The CLI exits with 128 + the signal number.
+    """
+
+    def __init__(self, signum: int, name: str):
+        self.signum = signum
+        self.name = name
+        super().__init__(name)

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import glob
 import hashlib
 import os
 import stat
 import tempfile
+import time
 from pathlib import Path
 
 from .errors import InputError
@@ -88,7 +90,8 @@ def atomic_path(path: str | os.PathLike, suffix: str = ".tmp"):
     For writers that want a path rather than a file object (h5py). The temp file lives in the
     target's directory so ``os.replace`` is an atomic rename on the same file system. On any
     exception the temp file is removed and ``path`` is left as it was, so a crash or an error
-    never leaves a half-written output behind.
+    never leaves a half-written output behind; after a successful write, temp files that a
+    killed writer left next to ``path`` are removed (``_remove_stale``).
     """
     target = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=target.parent or ".")
@@ -104,6 +107,21 @@ def atomic_path(path: str | os.PathLike, suffix: str = ".tmp"):
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+    _remove_stale(target, suffix)
+
+
+STALE_S = 300.0   # a temp file of ours this old next to an output is a killed writer's
+
+
+def _remove_stale(target: Path, suffix: str) -> None:
+    """Remove the temp files a killed writer (kill -9, power loss) left next to `target`: ours
+    by name (``.NAME.XXXXXXXX<suffix>``, as mkstemp makes them) and older than STALE_S, so a
+    writer still at work on the same output keeps its own."""
+    now = time.time()
+    for old in target.parent.glob(f".{glob.escape(target.name)}.*{glob.escape(suffix)}"):
+        with contextlib.suppress(OSError):
+            if now - old.stat().st_mtime > STALE_S and old.is_file():
+                old.unlink()
 
 
 @contextlib.contextmanager

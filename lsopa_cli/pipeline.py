@@ -7,6 +7,8 @@ through artifacts on disk, so it gives the same bytes as running the stages by h
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import sys
 import tempfile
 from pathlib import Path
@@ -134,10 +136,28 @@ def blend(clip_a, clip_b, out, config, keep_artifacts=None, asf_a=None, asf_b=No
     _check_output(out, clip_a, clip_b, *[asf for asf in (asf_a, asf_b) if asf])
     if keep_artifacts is not None:
         Path(keep_artifacts).mkdir(parents=True, exist_ok=True)
-        return _blend_in(Path(keep_artifacts), clip_a, clip_b, out, config, asf_a, asf_b, fps_a, fps_b,
-                         keep_tpose, quiet)
+        with _only_user(Path(keep_artifacts)):
+            return _blend_in(Path(keep_artifacts), clip_a, clip_b, out, config, asf_a, asf_b, fps_a, fps_b,
+                             keep_tpose, quiet)
     with tempfile.TemporaryDirectory(prefix="lsopa-") as tmp:
         return _blend_in(Path(tmp), clip_a, clip_b, out, config, asf_a, asf_b, fps_a, fps_b, keep_tpose, quiet)
+
+
+@contextlib.contextmanager
+def _only_user(folder: Path):
+    """Hold an exclusive lock on `folder` for one blend: two blends writing the same a.h5,
+    model.h5, ... into one --keep-artifacts folder at once would mix their pairs, so the second
+    is refused with a clean error instead."""
+    with open(folder / ".lsopa.lock", "a") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise InputError("another lsopa blend is using this --keep-artifacts folder; give each "
+                             "blend its own folder", str(folder)) from None
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
 
 
 def _blend_in(d: Path, clip_a, clip_b, out, config, asf_a, asf_b, fps_a, fps_b, keep_tpose, quiet) -> dict:

@@ -178,3 +178,65 @@ def test_bom_folder_link_loop_and_device_get_clean_errors(tmp_path):
         r = CliRunner().invoke(main, ["blend", str(SAMPLES / "walk.bvh"), str(SAMPLES / "swing.bvh"), "-o", "/dev/null"])
         assert r.exit_code == 2 and "not a regular file" in r.output
         assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+
+
+def test_stale_temp_files_of_a_killed_writer_are_removed_on_the_next_write(tmp_path):
+    import os
+    import time
+
+    from lsopa_cli.fileio import STALE_S, atomic_write
+
+    out = tmp_path / "o.bvh"
+    stale = tmp_path / ".o.bvh.abcd1234.tmp"       # what mkstemp names a temp file of o.bvh
+    fresh = tmp_path / ".o.bvh.efgh5678.tmp"       # another writer at work right now
+    other = tmp_path / ".p.bvh.abcd1234.tmp"       # another output's
+    for f in (stale, fresh, other):
+        f.write_text("half")
+    old = time.time() - STALE_S - 10
+    os.utime(stale, (old, old))
+    os.utime(other, (old, old))
+    with atomic_write(out) as fh:
+        fh.write("whole\n")
+    assert out.read_text() == "whole\n"
+    assert not stale.exists() and fresh.exists() and other.exists()
+
+
+def test_sigterm_and_sighup_stop_cleanly_without_leftovers(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    for sig, code in ((signal.SIGTERM, 143), (signal.SIGHUP, 129)):
+        tmp = tmp_path / f"tmp{code}"
+        tmp.mkdir()
+        env = dict(os.environ, TMPDIR=str(tmp))
+        proc = subprocess.Popen([sys.executable, "-m", "lsopa_cli", "blend", str(SAMPLES / "walk.bvh"),
+                                 str(SAMPLES / "swing.bvh"), "-o", str(tmp / "o.bvh"), "--method", "lsopa",
+                                 "--frames", "120", "--quiet"], env=env, stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + 60
+        while not any(tmp.iterdir()) and time.time() < deadline:   # the blend's temp folder exists
+            time.sleep(0.05)
+        time.sleep(0.5)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == code, err
+        assert err.strip().splitlines()[-1] == f"lsopa: stopped by {signal.Signals(sig).name}"
+        assert list(tmp.iterdir()) == []
+
+
+def test_a_shared_keep_artifacts_folder_is_refused_while_in_use(tmp_path):
+    import fcntl
+
+    folder = tmp_path / "art"
+    folder.mkdir()
+    with open(folder / ".lsopa.lock", "a") as held:      # another blend holds the folder
+        fcntl.flock(held, fcntl.LOCK_EX)
+        r = CliRunner().invoke(main, ["blend", str(SAMPLES / "walk.bvh"), str(SAMPLES / "swing.bvh"),
+                                      "-o", str(tmp_path / "o.bvh"), "--keep-artifacts", str(folder)])
+        assert r.exit_code == 2 and "another lsopa blend is using" in r.output, r.output
+        assert not (tmp_path / "o.bvh").exists() and not (folder / "a.h5").exists()
+    r = CliRunner().invoke(main, ["blend", str(SAMPLES / "walk.bvh"), str(SAMPLES / "swing.bvh"),
+                                  "-o", str(tmp_path / "o.bvh"), "--keep-artifacts", str(folder)])
+    assert r.exit_code == 0, r.output
