@@ -290,18 +290,20 @@ def _progress_bar(done: int, total: int, name: str) -> None:
 @click.option("-o", "--output", required=True, type=click.Path(), help="Output folder.")
 @click.option("--asf-a", type=click.Path(), default=None, help="ASF of an .amc clip A.")
 @click.option("--asf-b", type=click.Path(), default=None, help="ASF of an .amc clip B.")
+@click.option("--fps-a", type=float, default=None, help="Source frame rate of clip A.")
+@click.option("--fps-b", type=float, default=None, help="Source frame rate of clip B.")
 @click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
 @click.option("--methods", default="lsopa,linear,random", show_default=True,
               help=f"Comma-separated, of {','.join(METHOD_NAMES)}.")
 @config_option
 @_clean_errors
-def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, frames, methods, config_path):
+def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, fps_a, fps_b, frames, methods, config_path):
     """Filmstrip and latent figures of transitions from CLIP_A to CLIP_B, one row per method."""
     from .evaluation.cases import parse_methods
     from .evaluation.compare import compare_blend
 
     for path in compare_blend(clip_a, clip_b, _config(config_path, frames), output, asf_a, asf_b,
-                              methods=parse_methods(methods)):
+                              methods=parse_methods(methods), fps_a=fps_a, fps_b=fps_b):
         click.echo(f"wrote {path}", err=True)
 
 

@@ -148,3 +148,19 @@ def test_preview_command_on_a_blend_of_the_samples(tmp_path):
         assert gif.n_frames == len(range(0, n_frames, stride))
     bad = CliRunner().invoke(main, ["preview", str(out), "-o", str(tmp_path / "x.gif"), "--transition", "9:3"])
     assert bad.exit_code == 2 and "--transition" in bad.output
+
+
+def test_plot_writes_its_figures_and_passes_the_frame_rates(tmp_path):
+    pytest.importorskip("matplotlib")
+    from click.testing import CliRunner
+
+    from lsopa_cli.cli import main
+
+    walk, swing = WALK, WALK.parent / "swing.bvh"
+    r = CliRunner().invoke(main, ["plot", str(walk), str(swing), "-o", str(tmp_path / "p"),
+                                  "--methods", "linear,hermite", "--fps-b", "120"])
+    assert r.exit_code == 0, r.output
+    for name in ("filmstrip.png", "latent.png"):
+        assert Image.open(tmp_path / "p" / name).size[0] > 200
+    r = CliRunner().invoke(main, ["plot", str(walk), str(swing), "-o", str(tmp_path / "q"), "--fps-a", "-1"])
+    assert r.exit_code == 2 and "--fps" in r.output

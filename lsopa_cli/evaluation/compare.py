@@ -19,11 +19,11 @@ from .runner import _art, fit_model, transition_for
 
 
 def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=None,
-                  methods=("lsopa", "linear", "random")) -> list[Path]:
+                  methods=("lsopa", "linear", "random"), fps_a=None, fps_b=None) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    ga, _ = ingest(str(clip_a), config, asf=asf_a, warn=warn)
-    gb, _ = ingest(str(clip_b), config, asf=asf_b, warn=warn)
+    ga, _ = ingest(str(clip_a), config, asf=asf_a, fps=fps_a, warn=warn)
+    gb, _ = ingest(str(clip_b), config, asf=asf_b, fps=fps_b, warn=warn)
     a, b = motion_from_group(ga["clip"]), motion_from_group(gb["clip"])
     model = fit_model(a, b, config)
     paths, variances, rows = {}, {}, []

@@ -11,10 +11,10 @@ import numpy as np
 from ..errors import InputError
 from ..fileio import sha256_file
 from ..formats import asfamc, bvh
+from ..formats.cmu_rates import amc_rate, cmu_trial
 from ..motion_ops import leading_setup_frames
 from ..skeleton import Motion, Skeleton, joint_positions
 
-AMC_DEFAULT_FPS = 120.0  # an AMC has no frame rate; CMU is 120 fps except the trials listed at 60
 
 
 def parse_frame_range(text: str | None) -> tuple[int | None, int | None]:
@@ -40,18 +40,26 @@ def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tu
     suffix = Path(path).suffix.lower()
     if fps is not None and not (np.isfinite(fps) and fps > 0):
         raise InputError(f"--fps must be a positive number, got {fps}")
+    notes = []
     if suffix == ".bvh":
         if asf is not None:
             raise InputError("--asf applies to .amc clips only", path)
         motion = bvh.read_bvh(path, fps=fps)
         info = {"source_format": "bvh"}
+        listed, _ = amc_rate(path)
+        if fps is None and cmu_trial(path) is not None and listed == 60.0 and abs(motion.fps - 60.0) > 0.5:
+            notes.append(f"the header says {motion.fps:g} fps but CMU recorded trial {Path(path).stem} at "
+                         f"60 fps: it will play at {motion.fps / 60:g}x speed unless you give --fps 60")
     elif suffix == ".amc":
         asf_path = str(asf) if asf is not None else str(asfamc.default_asf_path(path))
-        motion = asfamc.load_asfamc(path, asf, fps=fps if fps is not None else AMC_DEFAULT_FPS)
+        if fps is None:
+            fps, note = amc_rate(path)
+            notes.append(note)
+        motion = asfamc.load_asfamc(path, asf, fps=fps)
         info = {"source_format": "asf/amc", "asf_path": asf_path, "asf_sha256": sha256_file(asf_path)}
     else:
         raise InputError(f"unknown clip type '{suffix}' (expected .bvh, or .amc with its .asf)", path)
-    info.update(source_path=str(path), source_sha256=sha256_file(path))
+    info.update(source_path=str(path), source_sha256=sha256_file(path), notes=notes)
     return motion, info
 
 
@@ -60,6 +68,8 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     """The clip artifact's groups and its inputs [(path, sha256)]."""
     warn = warn or (lambda msg: print(f"warning: {msg}", file=sys.stderr))
     motion, info = read_clip(path, asf, fps)
+    for note in info.pop("notes"):
+        warn(f"{path}: {note}")
     keep = config["ingest"]["keep_tpose"] if keep_tpose is None else keep_tpose
     start, end = parse_frame_range(frames)
     first = 0
