@@ -347,6 +347,7 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
                 if slide > STEP_CM:
                     u = (frames - frames[0] + 1.0) / (len(frames) + 1)
                     clear[frames] = np.maximum(clear[frames], _lift(slide) * np.sin(np.pi * u))
+        clear = np.maximum(clear, _skim_lift(target, rel, floor[li], locks, t0, t1, fps))
         needed = np.max(floor[li][None] + clear[:, None] - rel[:, :, 1], axis=1)   # [F] lowest ankle height
         target[:, 1] = np.maximum(target[:, 1], needed)
         change = np.linalg.norm(target - pts[:, li, 0], axis=1) > 1e-9
@@ -357,6 +358,35 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
         out = _steady_feet(skeleton, out, root_positions, leg, locks, fps)
         info["locks"].extend(locks)
     return (out, info) if return_info else out
+
+
+SKIM_CM = 4.0      # a free foot moving over the floor is lifted to at least this above it
+SKIM_SPEED_CM_S = 20.0   # ... when its points move faster than this (a contact's speed limit)
+SKIM_SMOOTH_S = 0.15     # ... smoothly, over this
+
+
+def _skim_lift(target, rel, floor, locks, t0: int, t1: int, fps: float) -> np.ndarray:
+    """[F] clearance (cm) for a free foot that would glide over the floor: outside its locks,
+    where one of its points is under SKIM_CM above the floor and the foot moves faster than a
+    planted one may, it is lifted to SKIM_CM (a shuffle on the spot becomes a small step). The
+    lift rises and falls over SKIM_SMOOTH_S."""
+    n = len(target)
+    free = np.zeros(n, dtype=bool)
+    free[t0:t1] = True
+    for lk in locks:
+        free[max(lk.start - lk.n_in, 0): lk.end + lk.n_out] = False
+    points = target[:, None, :] + rel                                    # [F, 2, 3] cm
+    speed = np.zeros(n)
+    speed[1:] = np.linalg.norm(np.diff(points[..., [0, 2]], axis=0), axis=2).max(axis=1) * fps
+    low = (points[..., 1] - floor[None]).min(axis=1) < SKIM_CM
+    skim = (free & low & (speed > SKIM_SPEED_CM_S)).astype(float)
+    if not skim.any():
+        return np.zeros(n)
+    width = max(3, int(round(SKIM_SMOOTH_S * fps)))
+    lift = SKIM_CM * np.clip(uniform_filter1d(skim, width, mode="constant") * 2.0, 0.0, 1.0)
+    lift[:t0] = 0.0
+    lift[t1:] = 0.0
+    return lift
 
 
 STEADY_S = 0.25   # window of the moving average that steadies a held foot's orientation
