@@ -230,7 +230,9 @@ def validate(config: dict, path: str | None = None) -> None:
         raise InputError(f"config key 'export.seam' must be one of {', '.join(SEAMS)}", path)
     if not isinstance(config["export"]["feet"], bool):
         raise InputError("config key 'export.feet' must be true or false", path)
-    _number(config, "export.precision", path, integer=True, minimum=1)
+    precision = _number(config, "export.precision", path, integer=True, minimum=1)
+    if precision > 10:
+        raise InputError(f"config key 'export.precision' must be 1 to 10 decimals, got {precision}", path)
 
 
 def _schedule(value, dotted: str, n_frames: int, path: str | None) -> None:

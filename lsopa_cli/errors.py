@@ -1,5 +1,16 @@
 """The exceptions the CLI turns into a clean one-line message: bad input, and a stop signal."""
 
+import re
+
+
+MAX_TOKEN = 80   # an error line quotes at most this much of any one token
+
+
+def shorten_tokens(message: str) -> str:
+    """`message` with every run of non-space characters longer than MAX_TOKEN cut to its start
+    and '...': a 5 MB token in a damaged file must not become a 5 MB error line."""
+    return re.sub(r"\S{%d,}" % (MAX_TOKEN + 1), lambda m: m.group(0)[:MAX_TOKEN - 3] + "...", message)
+
 
 class InputError(Exception):
     """Bad input from the user: a file, a config key or an option.
@@ -9,7 +20,7 @@ class InputError(Exception):
     """
 
     def __init__(self, message: str, path: str | None = None, line: int | None = None):
-        self.message = message
+        self.message = shorten_tokens(message)
         self.path = path
         self.line = line
         super().__init__(str(self))

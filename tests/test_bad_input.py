@@ -240,3 +240,34 @@ def test_a_shared_keep_artifacts_folder_is_refused_while_in_use(tmp_path):
     r = CliRunner().invoke(main, ["blend", str(SAMPLES / "walk.bvh"), str(SAMPLES / "swing.bvh"),
                                   "-o", str(tmp_path / "o.bvh"), "--keep-artifacts", str(folder)])
     assert r.exit_code == 0, r.output
+
+
+def test_absurd_numbers_are_clean_errors_with_their_line(tmp_path):
+    lines = _bvh_text().splitlines()
+    offset = next(i for i, l in enumerate(lines) if l.strip().startswith("OFFSET") and i > 3)
+    motion = lines.index("MOTION")
+    cases = {
+        "offset": (offset, lambda l: l.split("OFFSET")[0] + "OFFSET 1e308 0 0", "beyond any sane size"),
+        "frametime": (motion + 2, lambda l: "Frame Time: 1e-300", "expected 1 to 1000 fps"),
+        "value": (motion + 4, lambda l: " ".join(["3e9"] + l.split()[1:]), "beyond any sane size"),
+    }
+    for name, (i, change, why) in cases.items():
+        bad = tmp_path / f"{name}.bvh"
+        edited = list(lines)
+        edited[i] = change(edited[i])
+        bad.write_text("\n".join(edited) + "\n")
+        fails_cleanly(tmp_path, "blend", bad, SWING, expect=(f"{name}.bvh:{i + 1}:", why))
+    fails_cleanly(tmp_path, "blend", WALK, SWING, "--fps-a", "5000", expect=("--fps", "1 to 1000"))
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("export:\n  precision: 400\n")
+    fails_cleanly(tmp_path, "blend", WALK, SWING, "--config", cfg, expect=("export.precision", "1 to 10"))
+
+
+def test_a_huge_token_is_quoted_short(tmp_path):
+    lines = _bvh_text().splitlines()
+    motion = lines.index("MOTION")
+    lines[motion + 4] = " ".join(["x" * 100000] + lines[motion + 4].split()[1:])
+    bad = tmp_path / "huge.bvh"
+    bad.write_text("\n".join(lines) + "\n")
+    line = fails_cleanly(tmp_path, "blend", bad, SWING, expect=("huge.bvh:", "..."))
+    assert len(line) < 300 + len(str(bad))

@@ -19,6 +19,7 @@ from scipy.spatial.transform import Rotation
 
 from ..errors import InputError
 from ..fileio import read_text
+from . import MAX_VALUE
 from ..skeleton import Motion, Skeleton
 
 ROOT_CHANNELS = ("Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xrotation")
@@ -71,6 +72,9 @@ def _floats(tokens, n: int, what: str, path, line: int) -> np.ndarray:
         raise InputError(f"expected numbers for {what}, got {' '.join(tokens)!r}", str(path), line) from None
     if not np.all(np.isfinite(values)):
         raise InputError(f"non-finite value for {what}: {' '.join(tokens)!r}", str(path), line)
+    if np.any(np.abs(values) > MAX_VALUE):
+        raise InputError(f"{what} {' '.join(tokens)} is beyond any sane size (at most {MAX_VALUE:g} "
+                         "in magnitude)", str(path), line)
     return values
 
 
@@ -312,6 +316,10 @@ def _bone_values(path, name, asf, n, lines, frames, tokens, counts, markers) -> 
     if bad.size:
         raise InputError(f"non-finite value {tokens[bad[0]]!r} for bone '{name}'",
                          str(path), lines[bad[0] // n])
+    bad = np.flatnonzero(np.abs(flat) > MAX_VALUE)
+    if bad.size:
+        raise InputError(f"value {tokens[bad[0]]} for bone '{name}' is beyond any sane size (at most "
+                         f"{MAX_VALUE:g} in magnitude)", str(path), lines[bad[0] // n])
     return flat.reshape(n_frames, n)
 
 

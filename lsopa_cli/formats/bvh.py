@@ -27,6 +27,7 @@ with warnings.catch_warnings():   # bvhio's own 'import glm' deprecation notice 
 
 from ..errors import InputError
 from ..fileio import atomic_write, read_text
+from . import MAX_FPS, MAX_VALUE, MIN_FPS
 from ..skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Motion, Skeleton, global_transforms
 
 CHANNEL_NAMES = POSITION_CHANNELS + ROTATION_CHANNELS
@@ -75,6 +76,8 @@ def _number(token: str, what: str, cur: _Lines) -> float:
         cur.fail(f"expected a number for {what}, got {token!r}")
     if not np.isfinite(value):
         cur.fail(f"non-finite value {token!r} for {what}")
+    if abs(value) > MAX_VALUE:
+        cur.fail(f"{what} {token} is beyond any sane size (at most {MAX_VALUE:g} in magnitude)")
     return value
 
 
@@ -156,6 +159,9 @@ def _validate(lines: list[str], path: str) -> _Header:
     h.frame_time = _number(m.group(1), "Frame Time", cur)
     if h.frame_time <= 0:
         cur.fail(f"expected a positive Frame Time, got {m.group(1)}")
+    if not MIN_FPS <= 1.0 / h.frame_time <= MAX_FPS:
+        cur.fail(f"Frame Time {m.group(1)} s is {1.0 / h.frame_time:.3g} fps; expected {MIN_FPS:g} to "
+                 f"{MAX_FPS:g} fps")
     h.canonical = h.canonical and text.startswith("Frame Time: ")
     h.motion_start = cur.i
     return h
@@ -191,6 +197,11 @@ def _motion_values(lines: list[str], h: _Header, path: str) -> np.ndarray:
     if bad.size:
         f, c = bad[0]
         raise InputError(f"non-finite channel value {numbers[f][c]!r} (column {c + 1})", path, rows[f])
+    bad = np.argwhere(np.abs(values) > MAX_VALUE)
+    if bad.size:
+        f, c = bad[0]
+        raise InputError(f"channel value {numbers[f][c]} (column {c + 1}) is beyond any sane size "
+                         f"(at most {MAX_VALUE:g} in magnitude)", path, rows[f])
     return values
 
 

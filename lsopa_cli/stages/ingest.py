@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..fileio import sha256_file
-from ..formats import asfamc, bvh
+from ..formats import MAX_FPS, MIN_FPS, asfamc, bvh
 from ..formats.cmu_rates import amc_rate, cmu_trial
 from ..motion_ops import leading_setup_frames
 from ..skeleton import Motion, Skeleton, joint_positions
@@ -38,8 +38,8 @@ def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tu
     if not Path(path).is_file():
         raise InputError("no such file", path)
     suffix = Path(path).suffix.lower()
-    if fps is not None and not (np.isfinite(fps) and fps > 0):
-        raise InputError(f"--fps must be a positive number, got {fps}")
+    if fps is not None and not (np.isfinite(fps) and MIN_FPS <= fps <= MAX_FPS):
+        raise InputError(f"--fps must be a frame rate from {MIN_FPS:g} to {MAX_FPS:g}, got {fps}")
     notes = []
     if suffix == ".bvh":
         if asf is not None:
