@@ -8,6 +8,7 @@ attributes). The root attributes say what the file is::
     tool_version    lsopa version that wrote it
     stage_config    canonical JSON of the config sections the stage read; config_sha256 its hash
     inputs          JSON list of {"path", "sha256"} of the files the stage read
+    content_sha256  checksum of all the above and every group (verified on read)
 
 Each stage copies the groups of its input artifact and adds its own, so the last artifact holds
 everything `export` needs (both clips, the features, both models, the transition).
@@ -16,6 +17,7 @@ Nothing run-specific (time, host) is written, so the same inputs and config give
 
 from __future__ import annotations
 
+import hashlib
 import json
 
 import h5py
@@ -23,10 +25,11 @@ import numpy as np
 
 from . import __version__
 from .config import canonical_json, config_sha256
+from .artifact_layout import check_groups
 from .errors import InputError
 from .fileio import atomic_path
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2   # 2: a content checksum (content_sha256) over everything else
 SCHEMAS = {
     "ingest": "lsopa.clip",
     "init": "lsopa.init",
@@ -65,15 +68,41 @@ class Artifact:
 
 def write_artifact(path, stage: str, groups: dict, stage_config: dict, inputs: list[tuple[str, str]]):
     """Write groups atomically (temporary file, then rename) with the provenance attributes."""
+    meta = {"schema": SCHEMAS[stage], "schema_version": SCHEMA_VERSION, "tool_version": __version__,
+            "stage_config": canonical_json(stage_config), "config_sha256": config_sha256(stage_config),
+            "inputs": json.dumps([{"path": p, "sha256": s} for p, s in inputs])}
     with atomic_path(path) as tmp, h5py.File(tmp, "w", track_order=False) as fh:
-        fh.attrs["schema"] = SCHEMAS[stage]
-        fh.attrs["schema_version"] = SCHEMA_VERSION
-        fh.attrs["tool_version"] = __version__
-        fh.attrs["stage_config"] = canonical_json(stage_config)
-        fh.attrs["config_sha256"] = config_sha256(stage_config)
-        fh.attrs["inputs"] = json.dumps([{"path": p, "sha256": s} for p, s in inputs])
+        for key, value in meta.items():
+            fh.attrs[key] = value
+        fh.attrs["content_sha256"] = content_sha256(meta, groups)
         for name in sorted(groups):
             _write_group(fh.create_group(name), groups[name])
+
+
+def content_sha256(meta: dict, groups: dict) -> str:
+    """Hex SHA-256 over an artifact's root attributes (``content_sha256`` itself aside) and every
+    group, key by key in sorted order: arrays by dtype, shape and bytes, attributes by type and
+    value as they read back. Stored at write, recomputed at read: damage is named, not used."""
+    digest = hashlib.sha256()
+
+    def feed(prefix: str, content: dict) -> None:
+        for key in sorted(content):
+            value = content[key]
+            name = f"{prefix}/{key}"
+            if isinstance(value, dict):
+                digest.update(f"{name}:group;".encode())
+                feed(name, value)
+            elif isinstance(value, np.ndarray):
+                array = np.ascontiguousarray(value)
+                digest.update(f"{name}:{array.dtype.str}{list(array.shape)};".encode())
+                digest.update(array.tobytes())
+            else:
+                plain = _plain(np.asarray(value)[()])
+                digest.update(f"{name}:{type(plain).__name__}={plain!r};".encode())
+
+    feed("", {k: v for k, v in meta.items() if k != "content_sha256"})
+    feed("", groups)
+    return digest.hexdigest()
 
 
 def _write_group(group: h5py.Group, content: dict) -> None:
@@ -99,25 +128,43 @@ def read_artifact(path, expected: str | tuple[str, ...], command: str) -> Artifa
         raise InputError("no such file", path) from None
     except OSError:
         raise InputError("not an HDF5 file (expected an lsopa artifact)", path) from None
-    with fh:
-        schema = fh.attrs.get("schema")
-        if schema not in PRODUCED_BY:
-            raise InputError("not an lsopa artifact (no 'schema' attribute)", path)
-        if int(fh.attrs.get("schema_version", -1)) != SCHEMA_VERSION:
-            raise InputError(f"artifact schema version {fh.attrs.get('schema_version')} is not {SCHEMA_VERSION}", path)
-        if PRODUCED_BY[schema] not in expected:
-            wanted = " or ".join(f"{SCHEMAS[s]} (from `lsopa {s}`)" for s in expected)
-            raise InputError(
-                f"this is a {schema} artifact (from `lsopa {PRODUCED_BY[schema]}`); "
-                f"`lsopa {command}` needs {wanted}",
-                path,
-            )
-        missing = [g for g in REQUIRED_GROUPS[schema] if g not in fh]
-        if missing:
-            raise InputError(f"damaged {schema} artifact: no '{missing[0]}' group", path)
-        meta = {k: _plain(v) for k, v in fh.attrs.items()}
-        groups = {name: _read_group(fh[name]) for name in fh}
-    return Artifact(path, schema, meta, groups)
+    try:
+        with fh:
+            meta, groups = _read_all(fh, path, expected, command)
+    except InputError:
+        raise
+    except Exception as e:   # h5py raises many kinds on a damaged file (OSError, KeyError, ...)
+        raise InputError(f"damaged artifact: cannot read it ({e.__class__.__name__})", path) from None
+    if meta.get("content_sha256") != content_sha256(meta, groups):
+        raise InputError("damaged artifact: its content does not match its checksum (changed or "
+                         "corrupted after lsopa wrote it); rerun the stage that made it", path)
+    check_groups(groups, path)
+    return Artifact(path, meta["schema"], meta, groups)
+
+
+def _read_all(fh, path: str, expected: tuple[str, ...], command: str):
+    schema = fh.attrs.get("schema")
+    if isinstance(schema, bytes):
+        schema = schema.decode("utf-8", "replace")
+    if not isinstance(schema, str) or schema not in PRODUCED_BY:
+        raise InputError("not an lsopa artifact (no 'schema' attribute)", path)
+    version = fh.attrs.get("schema_version")
+    if _plain(version) != SCHEMA_VERSION:
+        raise InputError(f"artifact schema version {_plain(version)!r} is not {SCHEMA_VERSION} (written by "
+                         "another lsopa version?); rerun the stage that made it", path)
+    if PRODUCED_BY[schema] not in expected:
+        wanted = " or ".join(f"{SCHEMAS[s]} (from `lsopa {s}`)" for s in expected)
+        raise InputError(
+            f"this is a {schema} artifact (from `lsopa {PRODUCED_BY[schema]}`); "
+            f"`lsopa {command}` needs {wanted}",
+            path,
+        )
+    missing = [g for g in REQUIRED_GROUPS[schema] if g not in fh]
+    if missing:
+        raise InputError(f"damaged {schema} artifact: no '{missing[0]}' group", path)
+    meta = {k: _plain(v) for k, v in fh.attrs.items()}
+    groups = {name: _read_group(fh[name]) for name in fh}
+    return meta, groups
 
 
 def _read_group(group: h5py.Group) -> dict:
