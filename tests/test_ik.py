@@ -191,19 +191,23 @@ def test_soft_reach_keeps_the_knee_from_snapping_out_of_full_extension():
     # the soft one moves at most a few times as fast as the target.
     n = 400
     hip = np.zeros((n, 3))
-    knee = np.tile([0.0, -40.0, 1.0], (n, 1))
+    knee = np.tile([0.0, -40.0, 10.0], (n, 1))         # reach 82.5, the input ankle at 80
     ankle = np.tile([0.0, -80.0, 0.0], (n, 1))
-    target = np.stack([np.zeros(n), np.linspace(-84.0, -76.0, n), np.zeros(n)], axis=1)
-    step = 8.0 / (n - 1)
+    target = np.stack([np.zeros(n), np.linspace(-86.0, -76.0, n), np.zeros(n)], axis=1)
+    step = 10.0 / (n - 1)
     hard = two_bone_ik(hip, knee, ankle, target)
     soft = two_bone_ik(hip, knee, ankle, target, soft=0.02)
     knee_speed = lambda r: np.linalg.norm(np.diff(r.knee, axis=0), axis=1).max() / step  # noqa: E731
     assert knee_speed(hard) > 8 * knee_speed(soft)
     assert knee_speed(soft) < 4.0
-    # Far from full reach the soft IK is the exact one.
+    # Far from full reach the soft IK is the exact one, and a target on the input ankle changes
+    # nothing (the band never starts nearer than the input's own stretch).
     near = target[:, 1] > -76.5
     np.testing.assert_allclose(soft.ankle[near], target[near], atol=1e-9)
     assert soft.reached[near].all() and not soft.reached[0]
+    straight = np.tile([0.0, -40.0, 0.5], (3, 1)), np.tile([0.0, -80.0, 0.0], (3, 1))
+    same = two_bone_ik(np.zeros((3, 3)), straight[0], straight[1], straight[1], soft=0.02)
+    np.testing.assert_allclose(same.knee, straight[0], atol=1e-9)
 
 
 def test_solve_leg_knee_keeps_its_side_when_the_input_knee_flips():

@@ -125,8 +125,11 @@ def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_
         # Soft reach: a knee leaving full extension bends as sqrt(distance), infinitely fast at
         # the start, so over the last `soft` of the reach the ankle approaches it exponentially
         # (C1 where it starts, never quite straight) instead of snapping the knee.
+        # The band starts no nearer than the input ankle's own distance, so a target on the
+        # ankle changes nothing (the soft reach only ever slows a further stretch).
         band = soft * (l1 + l2)[..., 0]
-        start = reach_max - band
+        start = np.maximum(reach_max - band, np.minimum(_norm(leg)[..., 0], reach_max))
+        band = np.maximum(reach_max - start, _TINY)
         over = np.maximum(dist - start, 0.0)
         d = np.where(dist > start, start + band * (1.0 - np.exp(-over / np.maximum(band, _TINY))), d)
     own = _perp(thigh, u)
