@@ -271,3 +271,28 @@ def test_a_huge_token_is_quoted_short(tmp_path):
     bad.write_text("\n".join(lines) + "\n")
     line = fails_cleanly(tmp_path, "blend", bad, SWING, expect=("huge.bvh:", "..."))
     assert len(line) < 300 + len(str(bad))
+
+
+def test_deep_hierarchies_up_to_the_limit_round_trip_and_beyond_it_fail_at_ingest(tmp_path):
+    import numpy as np
+
+    from lsopa_cli.formats.bvh import read_bvh, write_bvh
+    from lsopa_cli.skeleton import Skeleton
+    from lsopa_cli.stages.ingest import MAX_JOINTS
+
+    def chain(n):
+        channels = [("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")] + \
+            [("Zrotation", "Xrotation", "Yrotation")] * (n - 1)
+        offsets = np.tile([0.0, 1.0, 0.0], (n, 1))
+        return Skeleton([f"j{i}" for i in range(n)], np.arange(-1, n - 1), offsets, channels,
+                        {n - 1: np.array([0.0, 1.0, 0.0])}, 1.0)
+
+    ok = tmp_path / "deep.bvh"
+    write_bvh(ok, chain(MAX_JOINTS), np.zeros((3, 3 * MAX_JOINTS + 3)), 30.0)
+    assert read_bvh(ok).skeleton.n_joints == MAX_JOINTS
+    r = CliRunner().invoke(main, ["ingest", str(ok), "-o", str(tmp_path / "a.h5")])
+    assert r.exit_code == 0, r.output
+    too = tmp_path / "deeper.bvh"
+    write_bvh(too, chain(MAX_JOINTS + 1), np.zeros((3, 3 * MAX_JOINTS + 6)), 30.0)
+    r = CliRunner().invoke(main, ["ingest", str(too), "-o", str(tmp_path / "b.h5")])
+    assert r.exit_code == 2 and f"at most {MAX_JOINTS}" in r.output and "Traceback" not in r.output

@@ -33,6 +33,9 @@ def parse_frame_range(text: str | None) -> tuple[int | None, int | None]:
     return start, end
 
 
+MAX_JOINTS = 500   # deeper or larger hierarchies are refused at ingest, not half-handled later
+
+
 def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tuple[Motion, dict]:
     """Read a clip file into a Motion, and provenance facts about it."""
     if not Path(path).is_file():
@@ -59,6 +62,9 @@ def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tu
         info = {"source_format": "asf/amc", "asf_path": asf_path, "asf_sha256": sha256_file(asf_path)}
     else:
         raise InputError(f"unknown clip type '{suffix}' (expected .bvh, or .amc with its .asf)", path)
+    if motion.skeleton.n_joints > MAX_JOINTS:
+        raise InputError(f"the skeleton has {motion.skeleton.n_joints} joints; lsopa handles at most "
+                         f"{MAX_JOINTS} (real capture skeletons, fingers included, have under 200)", path)
     info.update(source_path=str(path), source_sha256=sha256_file(path), notes=notes)
     return motion, info
 
