@@ -94,7 +94,10 @@ def atomic_path(path: str | os.PathLike, suffix: str = ".tmp"):
     killed writer left next to ``path`` are removed (``_remove_stale``).
     """
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=target.parent or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=target.parent or ".")
+    except OSError as e:     # a read-only folder: name the output, not the temp file
+        raise OSError(e.errno, e.strerror, str(target)) from None
     os.close(fd)
     try:
         yield tmp
@@ -103,9 +106,11 @@ def atomic_path(path: str | os.PathLike, suffix: str = ".tmp"):
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as e:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if isinstance(e, OSError) and e.filename == tmp:   # a full disk while writing the temp file
+            raise OSError(e.errno, e.strerror, str(target)) from None
         raise
     _remove_stale(target, suffix)
 

@@ -296,3 +296,25 @@ def test_deep_hierarchies_up_to_the_limit_round_trip_and_beyond_it_fail_at_inges
     write_bvh(too, chain(MAX_JOINTS + 1), np.zeros((3, 3 * MAX_JOINTS + 6)), 30.0)
     r = CliRunner().invoke(main, ["ingest", str(too), "-o", str(tmp_path / "b.h5")])
     assert r.exit_code == 2 and f"at most {MAX_JOINTS}" in r.output and "Traceback" not in r.output
+
+
+def test_write_errors_name_the_output_not_the_temp_file(tmp_path):
+    import errno
+    import os
+
+    from lsopa_cli.fileio import atomic_write
+
+    out = tmp_path / "o.txt"
+    with pytest.raises(OSError) as err:
+        with atomic_write(out) as fh:
+            fh.write("x")
+            raise OSError(errno.ENOSPC, "No space left on device", fh.name)
+    assert err.value.filename == str(out) and not list(tmp_path.iterdir())
+    if os.geteuid() != 0:                       # root writes into read-only folders anyway
+        ro = tmp_path / "ro"
+        ro.mkdir()
+        ro.chmod(0o500)
+        with pytest.raises(OSError) as err:
+            with atomic_write(ro / "o.txt") as fh:
+                fh.write("x")
+        assert err.value.filename == str(ro / "o.txt")
