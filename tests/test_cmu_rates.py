@@ -41,3 +41,19 @@ def test_ingest_reads_the_60_fps_salsa_at_60_and_warns_on_its_bvh_header(cmu, tm
     said.clear()
     groups, _ = ingest(str(CMU / "60/60_12.bvh"), load_config(None), fps=60.0, warn=said.append)
     assert groups["clip"]["fps"] == 60.0 and not any("--fps 60" in s for s in said)
+
+
+def test_a_clip_too_fast_for_its_stated_rate_is_flagged():
+    from lsopa_cli.config import load_config
+    from lsopa_cli.stages.ingest import FAST_M_S, ingest, joint_speed_p99, read_clip
+
+    walk = Path(__file__).resolve().parents[1] / "data_samples" / "walk.bvh"
+    motion, _ = read_clip(str(walk))
+    speed = joint_speed_p99(motion)
+    assert 0.5 < speed < FAST_M_S / 2                          # a walk at its own rate
+    said = []
+    ingest(str(walk), load_config(None), warn=said.append)
+    assert not any("m/s" in s for s in said)
+    fast = motion.fps * FAST_M_S / speed * 1.1                 # a header claiming too high a rate
+    ingest(str(walk), load_config(None), fps=fast, warn=said.append)
+    assert any("frame rate right" in s for s in said)

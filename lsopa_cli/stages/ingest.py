@@ -33,6 +33,19 @@ def parse_frame_range(text: str | None) -> tuple[int | None, int | None]:
     return start, end
 
 
+# Real CMU takes at their true rates: 99th-percentile joint speed 2.2-6.8 m/s (walks, dance,
+# runs, kicks). Twice the top of that is not human motion at the stated rate: a wrong frame rate.
+FAST_M_S = 14.0
+
+
+def joint_speed_p99(motion: Motion) -> float:
+    """99th percentile over frames and joints of the joints' speed (m/s); 0 under two frames."""
+    if motion.n_frames < 2:
+        return 0.0
+    p = joint_positions(motion) * motion.skeleton.unit_cm
+    return float(np.percentile(np.linalg.norm(np.diff(p, axis=0), axis=-1), 99)) * motion.fps / 100.0
+
+
 MAX_JOINTS = 500   # deeper or larger hierarchies are refused at ingest, not half-handled later
 
 
@@ -89,6 +102,11 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     if end > motion.n_frames or start >= end:
         raise InputError(f"--frames {frames} is outside the clip's {motion.n_frames} frames", path)
     motion = slice_motion(motion, start, end)
+    speed = joint_speed_p99(motion)
+    if speed > FAST_M_S:
+        warn(f"{path}: its joints move at {speed:.1f} m/s (99th percentile) at {motion.fps:g} fps, over twice "
+             f"the fastest typical human motion (about {FAST_M_S / 2:g} m/s): is the frame rate right? "
+             "(give --fps if not)")
     group = clip_group(motion)
     group.update(info, first_frame=start, setup_frames_dropped=first)
     inputs = [(info["source_path"], info["source_sha256"])]
