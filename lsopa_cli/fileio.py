@@ -40,6 +40,12 @@ def read_text(path: str | os.PathLike, what: str = "file") -> tuple[str, bool]:
     return data[len(BOM) if bom else 0:].decode("utf-8", errors="replace"), bom
 
 
+def display_path(path: str | os.PathLike) -> str:
+    """A path as storable, printable text: bytes of a non-UTF-8 file name (which Python keeps as
+    lone surrogates) become backslash escapes such as ``\\xe9``."""
+    return os.fsencode(path).decode("utf-8", errors="backslashreplace")
+
+
 def check_input(path: str | os.PathLike, what: str = "input") -> None:
     """A clean InputError unless `path` is a readable regular file (or a link to one)."""
     name = os.fsdecode(path)

@@ -18,7 +18,7 @@ import numpy as np
 from .artifacts import read_artifact, write_artifact
 from .config import stage_config
 from .errors import InputError
-from .fileio import check_input, check_output, same_file, sha256_file
+from .fileio import check_input, check_output, display_path, same_file, sha256_file
 from .formats.bvh import write_bvh
 from .stages.export import export
 from .stages.fit import fit
@@ -41,7 +41,7 @@ def progress_printer(stage: str, every: int = 25):
 
 
 def _inputs(*paths) -> list[tuple[str, str]]:
-    return [(str(p), sha256_file(p)) for p in paths]
+    return [(display_path(p), sha256_file(p)) for p in paths]
 
 
 def _check_output(out, *inputs) -> None:

@@ -318,3 +318,17 @@ def test_write_errors_name_the_output_not_the_temp_file(tmp_path):
             with atomic_write(ro / "o.txt") as fh:
                 fh.write("x")
         assert err.value.filename == str(ro / "o.txt")
+
+
+def test_non_utf8_file_names_work_or_fail_cleanly(tmp_path):
+    import os
+
+    name = os.fsdecode(b"caf\xe9.bvh")                 # a Latin-1 name on a UTF-8 system
+    clip = tmp_path / name
+    clip.write_bytes((SAMPLES / "swing.bvh").read_bytes())
+    r = CliRunner().invoke(main, ["ingest", str(clip), "-o", str(tmp_path / "a.h5")])
+    assert r.exit_code == 0, r.output
+    shown = CliRunner().invoke(main, ["inspect", str(tmp_path / "a.h5")])
+    assert "caf\\xe9.bvh" in shown.output
+    r = CliRunner().invoke(main, ["ingest", str(tmp_path / os.fsdecode(b"gone\xff.bvh")), "-o", str(tmp_path / "b.h5")])
+    assert r.exit_code == 2 and "no such file" in r.output and "Traceback" not in r.output

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..fileio import sha256_file
+from ..fileio import display_path, sha256_file
 from ..formats import MAX_FPS, MIN_FPS, asfamc, bvh
 from ..formats.cmu_rates import amc_rate, cmu_trial
 from ..motion_ops import leading_setup_frames
@@ -72,13 +72,13 @@ def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tu
             fps, note = amc_rate(path)
             notes.append(note)
         motion = asfamc.load_asfamc(path, asf, fps=fps)
-        info = {"source_format": "asf/amc", "asf_path": asf_path, "asf_sha256": sha256_file(asf_path)}
+        info = {"source_format": "asf/amc", "asf_path": display_path(asf_path), "asf_sha256": sha256_file(asf_path)}
     else:
         raise InputError(f"unknown clip type '{suffix}' (expected .bvh, or .amc with its .asf)", path)
     if motion.skeleton.n_joints > MAX_JOINTS:
         raise InputError(f"the skeleton has {motion.skeleton.n_joints} joints; lsopa handles at most "
                          f"{MAX_JOINTS} (real capture skeletons, fingers included, have under 200)", path)
-    info.update(source_path=str(path), source_sha256=sha256_file(path), notes=notes)
+    info.update(source_path=display_path(path), source_sha256=sha256_file(path), notes=notes)
     return motion, info
 
 
