@@ -79,39 +79,51 @@ def load_suite(path: str, model_fps: float) -> dict:
     if not isinstance(spec.get("data_root", "."), str):
         raise InputError("suite key 'data_root' must be a folder path", path)
     context = spec.get("context")
-    if context is not None and not _positive(context):
+    if context is not None and not positive(context):
         raise InputError(f"suite key 'context' must be seconds > 0, got {context!r}", path)
-    methods = spec.get("methods")
-    if methods is not None and (not isinstance(methods, list) or not all(isinstance(m, str) for m in methods)):
-        raise InputError("suite key 'methods' must be a list of method names", path)
+    methods = suite_methods(spec, path)
     root = (Path(path).parent / spec.get("data_root", ".")).resolve()
     cases = []
     for k, item in enumerate(spec["cases"]):
-        if not isinstance(item, dict) or not {"name", "take", "gap"} <= set(item):
-            raise InputError(f"case {k + 1} needs name, take and gap", path)
-        name = item["name"]
-        # Names become folder names under -o: keep them plain and unique.
-        if not isinstance(name, str) or not SAFE_NAME.fullmatch(name) or name in {c.name for c in cases}:
-            raise InputError(f"case {k + 1}: name {name!r} must be unique and made of letters, digits, "
-                             "'_', '-', '.', '@' (it names a folder)", path)
+        name = item_name(item, k, {c.name for c in cases}, "case", ("name", "take", "gap"), path)
         extra = set(item) - {"name", "take", "gap", "asf", "fps"}
         if extra:
             raise InputError(f"case '{name}': unknown key '{sorted(extra)[0]}'", path)
         for key in ("take", "gap", "asf"):
             if key in item and not isinstance(item[key], str):
                 raise InputError(f"case '{name}': '{key}' must be a string", path)
-        if item.get("fps") is not None and not _positive(item["fps"]):
+        if item.get("fps") is not None and not positive(item["fps"]):
             raise InputError(f"case '{name}': 'fps' must be a number > 0", path)
         start, length = parse_gap(item["gap"], model_fps)
         asf = str(root / item["asf"]) if item.get("asf") else None
         cases.append(Case(name, str(root / item["take"]), start, length, asf, item.get("fps")))
-    methods = parse_methods(",".join(methods)) if methods else METHODS
     return {"cases": cases, "methods": methods, "context": context, "data_root": str(root)}
+
+
+def suite_methods(spec: dict, path: str) -> tuple[str, ...]:
+    """The suite's `methods` list, checked (default: every registered method)."""
+    methods = spec.get("methods")
+    if methods is not None and (not isinstance(methods, list) or not all(isinstance(m, str) for m in methods)):
+        raise InputError("suite key 'methods' must be a list of method names", path)
+    return parse_methods(",".join(methods)) if methods else METHODS
+
+
+def item_name(item, k: int, taken: set, kind: str, required: tuple[str, ...], path: str) -> str:
+    """The name of a suite's k-th case or pair, checked: the item is a mapping with the
+    `required` keys, and its name (which names a folder under -o) is plain and unique."""
+    if not isinstance(item, dict) or not set(required) <= set(item):
+        raise InputError(f"{kind} {k + 1} needs {', '.join(required[:-1])} and {required[-1]}", path)
+    name = item["name"]
+    if not isinstance(name, str) or not SAFE_NAME.fullmatch(name) or name in taken:
+        raise InputError(f"{kind} {k + 1}: name {name!r} must be unique and made of letters, digits, "
+                         "'_', '-', '.', '@' (it names a folder)", path)
+    return name
 
 
 SAFE_NAME = re.compile(r"[A-Za-z0-9_@.-]+")
 
 
-def _positive(value) -> bool:
+def positive(value) -> bool:
+    """A finite number > 0 (not a bool)."""
     return (isinstance(value, (int, float)) and not isinstance(value, bool)
             and math.isfinite(float(value)) and value > 0)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import copy
 import json
-import math
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,9 +24,8 @@ from ..fileio import atomic_write
 from ..formats.bvh import read_bvh
 from ..motion_ops import heading
 from ..skeleton import foot_joints, global_transforms
-from ..transition.methods import NAMES as METHODS
 from . import metrics
-from .cases import SAFE_NAME, parse_methods
+from .cases import item_name, positive, suite_methods
 
 # Limits a transition must meet (ratios are to the clips' own 2 s next to it).
 LIMITS = {
@@ -74,20 +72,13 @@ def load_pairs(path: str) -> dict:
         raise InputError(f"unknown suite key '{sorted(unknown)[0]}'", path)
     root = (Path(path).parent / str(spec.get("data_root", "."))).resolve()
     window = spec.get("window", 2.0)
-    if not _positive(window):
+    if not positive(window):
         raise InputError(f"suite key 'window' must be seconds > 0, got {window!r}", path)
     default_frames = _frames(spec.get("frames", [15, 30, 60, 120]), "frames", path)
-    methods = spec.get("methods")
-    if methods is not None and (not isinstance(methods, list) or not all(isinstance(m, str) for m in methods)):
-        raise InputError("suite key 'methods' must be a list of method names", path)
+    methods = suite_methods(spec, path)
     pairs: list[Pair] = []
     for k, item in enumerate(spec["pairs"]):
-        if not isinstance(item, dict) or not {"name", "a", "b"} <= set(item):
-            raise InputError(f"pair {k + 1} needs name, a and b", path)
-        name = item["name"]
-        if not isinstance(name, str) or not SAFE_NAME.fullmatch(name) or name in {p.name for p in pairs}:
-            raise InputError(f"pair {k + 1}: name {name!r} must be unique and made of letters, digits, "
-                             "'_', '-', '.', '@' (it names a folder)", path)
+        name = item_name(item, k, {p.name for p in pairs}, "pair", ("name", "a", "b"), path)
         extra = set(item) - {"name", "a", "b", "frames", "asf_a", "asf_b", "fps_a", "fps_b"}
         if extra:
             raise InputError(f"pair '{name}': unknown key '{sorted(extra)[0]}'", path)
@@ -95,13 +86,13 @@ def load_pairs(path: str) -> dict:
             if key in item and not isinstance(item[key], str):
                 raise InputError(f"pair '{name}': '{key}' must be a file path", path)
         for key in ("fps_a", "fps_b"):
-            if item.get(key) is not None and not _positive(item[key]):
+            if item.get(key) is not None and not positive(item[key]):
                 raise InputError(f"pair '{name}': '{key}' must be a number > 0", path)
         frames = _frames(item["frames"], f"pair '{name}': frames", path) if "frames" in item else default_frames
         at = lambda key: str(root / item[key]) if item.get(key) else None  # noqa: E731
         pairs.append(Pair(name, at("a"), at("b"), frames, at("asf_a"), at("asf_b"),
                           item.get("fps_a"), item.get("fps_b")))
-    return {"pairs": pairs, "methods": parse_methods(",".join(methods)) if methods else METHODS,
+    return {"pairs": pairs, "methods": methods,
             "window": float(window), "data_root": str(root)}
 
 
@@ -112,11 +103,6 @@ def _frames(value, what: str, path: str) -> tuple[int, ...]:
             or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in value)):
         raise InputError(f"suite key '{what}' must be a list of whole numbers >= 1, got {value!r}", path)
     return tuple(value)
-
-
-def _positive(value) -> bool:
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and math.isfinite(float(value)) and value > 0)
 
 
 def measure_bvh(path, t0: int, t1: int, window_s: float) -> dict:
