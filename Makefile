@@ -21,7 +21,7 @@ OUT ?= out
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[plot,test]'
+	$(BIN)/pip install --quiet -e '.[plot,test,workflow]'
 	touch $@
 
 venv: $(VENV)/.installed

@@ -7,6 +7,10 @@
     BUILD/clips/<clip>.h5         ingest, once per clip (shared by the pairs that use it)
     BUILD/pairs/<A>--<B>/*.h5     init, fit (model), solve (transition), refit
     OUT/<A>--<B>.bvh              export
+    OUT/transitions.csv, .json    the transition table (`lsopa table`), one row per pair
+
+Every stage command also writes its wall time next to its output (``--time-file $@.time``) for
+the table.
 
 A pairs file has one pair a line, `A B` (paths relative to where make runs); blank lines and
 `#` comments are ignored.
@@ -75,7 +79,7 @@ def make_rules(pairs_path: str, config: str, build: str = "build", out: str = "o
             deps.append(str(default_asf_path(clip)))
         lines += [f"{build}/clips/{key[clip]}.h5: {' '.join(deps)} {cfg}/ingest.json",
                   "\t@mkdir -p $(@D)",
-                  f"\t{lsopa} ingest {clip} -o $@ --config {config}", ""]
+                  f"\t{lsopa} ingest {clip} -o $@ --config {config} --time-file $@.time", ""]
     outputs = []
     for a, b in pairs:
         name = f"{key[a]}--{key[b]}"
@@ -85,15 +89,18 @@ def make_rules(pairs_path: str, config: str, build: str = "build", out: str = "o
         outputs.append(bvh)
         lines += [
             f"{d}/init.h5: {ca} {cb} {cfg}/init.json", "\t@mkdir -p $(@D)",
-            f"\t{lsopa} init {ca} {cb} -o $@ --config {config}", "",
+            f"\t{lsopa} init {ca} {cb} -o $@ --config {config} --time-file $@.time", "",
             f"{d}/model.h5: {d}/init.h5 {cfg}/fit.json",
-            f"\t{lsopa} fit $< -o $@ --config {config} --quiet", "",
+            f"\t{lsopa} fit $< -o $@ --config {config} --quiet --time-file $@.time", "",
             f"{d}/transition.h5: {d}/model.h5 {cfg}/solve.json",
-            f"\t{lsopa} solve $< -o $@ --config {config}", "",
+            f"\t{lsopa} solve $< -o $@ --config {config} --time-file $@.time", "",
             f"{d}/refit.h5: {d}/transition.h5 {cfg}/refit.json",
-            f"\t{lsopa} refit $< -o $@ --config {config} --quiet", "",
+            f"\t{lsopa} refit $< -o $@ --config {config} --quiet --time-file $@.time", "",
             f"{bvh}: {d}/refit.h5 {cfg}/export.json", "\t@mkdir -p $(@D)",
-            f"\t{lsopa} export $< -o $@ --config {config}", "",
+            f"\t{lsopa} export $< -o $@ --config {config} --time-file $@.time", "",
         ]
-    lines += ["batch: " + " ".join(outputs), "", ".PHONY: batch FORCE", "FORCE:", ""]
+    table = f"{out}/transitions.csv"
+    lines += [f"{table}: {' '.join(outputs)}",
+              f"\t{lsopa} table {pairs_path} --build {build} --out {out} -o $@", "",
+              f"batch: {table}", "", ".PHONY: batch FORCE", "FORCE:", ""]
     return "\n".join(lines)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import functools
 import signal
 import sys
+import time
 from pathlib import Path
 
 import click
@@ -17,6 +18,7 @@ from .artifacts import describe
 from .batch import make_rules
 from .config import canonical_json, load_config, stage_config, with_frames, STAGE_SECTIONS
 from .errors import InputError, Terminated
+from .fileio import atomic_write
 from .transition.methods import NAMES as METHOD_NAMES
 from . import pipeline
 
@@ -53,6 +55,23 @@ def _clean_errors(fn):
     return wrapper
 
 
+def _timed(fn):
+    """A stage command's `--time-file PATH`: its wall time in seconds, written there when the
+    stage succeeds (the batch runners' transition table reads it; artifacts hold no times, so
+    the same inputs give the same bytes)."""
+    @functools.wraps(fn)
+    def wrapper(*args, time_file=None, **kwargs):
+        t0 = time.perf_counter()
+        result = fn(*args, **kwargs)
+        if time_file:
+            with atomic_write(time_file) as fh:
+                fh.write(f"{time.perf_counter() - t0:.3f}\n")
+        return result
+    return wrapper
+
+
+time_option = click.option("--time-file", type=click.Path(), default=None,
+                           help="Also write the stage's wall time (seconds) to this file.")
 config_option = click.option("--config", "config_path", type=click.Path(), default=None,
                              help="YAML config (any subset of configs/default.yaml's keys).")
 output_option = click.option("-o", "--output", required=True, type=click.Path(),
@@ -87,7 +106,9 @@ def main():
               help="Use only these source frames (0-based, END exclusive).")
 @click.option("--keep-tpose/--drop-tpose", default=None, help="Keep a detected leading T-pose frame.")
 @config_option
+@time_option
 @_clean_errors
+@_timed
 def ingest_cmd(clip, output, asf, fps, frame_range, keep_tpose, config_path):
     """Read CLIP (.bvh, or CMU .amc with its .asf) into a clip artifact."""
     pipeline.run_ingest(clip, output, _config(config_path), asf=asf, fps=fps, frames=frame_range,
@@ -99,7 +120,9 @@ def ingest_cmd(clip, output, asf, fps, frame_range, keep_tpose, config_path):
 @click.argument("clip_b", type=click.Path())
 @output_option
 @config_option
+@time_option
 @_clean_errors
+@_timed
 def init_cmd(clip_a, clip_b, output, config_path):
     """Context windows of A and B as pose features, and their PCA latents."""
     pipeline.run_init(clip_a, clip_b, output, _config(config_path))
@@ -110,7 +133,9 @@ def init_cmd(clip_a, clip_b, output, config_path):
 @output_option
 @config_option
 @click.option("--quiet", is_flag=True, help="No progress on stderr.")
+@time_option
 @_clean_errors
+@_timed
 def fit_cmd(init_file, output, config_path, quiet):
     """Fit the GPDM (MAP, L-BFGS-B) on the init artifact's two sequences."""
     pipeline.run_fit(init_file, output, _config(config_path), quiet=quiet)
@@ -123,7 +148,9 @@ def fit_cmd(init_file, output, config_path, quiet):
               help="Transition method (see README, 'Methods'). Default: solve.method.")
 @click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
 @config_option
+@time_option
 @_clean_errors
+@_timed
 def solve_cmd(model_file, output, method, frames, config_path):
     """Find the transition latents between A's last and B's first latent."""
     pipeline.run_solve(model_file, output, _config(config_path, frames, method))
@@ -134,7 +161,9 @@ def solve_cmd(model_file, output, method, frames, config_path):
 @output_option
 @config_option
 @click.option("--quiet", is_flag=True, help="No progress on stderr.")
+@time_option
 @_clean_errors
+@_timed
 def refit_cmd(transition_file, output, config_path, quiet):
     """Refit the GPDM on [A; transition; B] as one sequence (the paper's step 4)."""
     pipeline.run_refit(transition_file, output, _config(config_path), quiet=quiet)
@@ -145,7 +174,9 @@ def refit_cmd(transition_file, output, config_path, quiet):
 @output_option
 @click.option("--transition-only", is_flag=True, help="Write only the transition frames.")
 @config_option
+@time_option
 @_clean_errors
+@_timed
 def export_cmd(refit_file, output, transition_only, config_path):
     """Write A, the transition and B (re-placed) as one BVH at A's frame rate."""
     counts = pipeline.run_export(refit_file, output, _config(config_path), transition_only=transition_only)
@@ -215,6 +246,44 @@ def batch_rules_cmd(pairs, config_path, build, out, lsopa_cmd):
     """Print make rules that blend every `A B` pair of PAIRS through the stage artifacts."""
     load_config(config_path)  # fail now, not in the middle of a make run
     click.echo(make_rules(pairs, config_path, build=build, out=out, lsopa=lsopa_cmd), nl=False)
+
+
+@main.command("pairs")
+@click.argument("folder", type=click.Path())
+@click.option("--all", "all_pairs", is_flag=True, help="Every ordered pair of clips that share a skeleton.")
+@click.option("--from", "clip_from", type=click.Path(), default=None, help="Clip A of every pair ...")
+@click.option("--to", type=click.Path(), default=None, help="... into every clip of this folder.")
+@click.option("--within", "subject", default=None, metavar="SUBJECT", help="Every pair within one CMU subject.")
+@output_option
+@_clean_errors
+def pairs_cmd(folder, all_pairs, clip_from, to, subject, output):
+    """Write the pairs file (`A B` a line) of a folder of clips, for `make batch` or Snakemake."""
+    from .library import make_pairs, pairs_text
+
+    modes = [m for m, on in (("all", all_pairs), ("from", clip_from or to), ("within", subject)) if on]
+    if len(modes) != 1:
+        raise InputError("give one of --all, --from A --to DIR, --within SUBJECT")
+    pairs = make_pairs(folder, modes[0], clip_from, to, subject, warn=lambda m: click.echo(f"warning: {m}", err=True))
+    pipeline.check_output(output)
+    with atomic_write(output) as fh:
+        fh.write(pairs_text(pairs, f"lsopa pairs {folder} --{modes[0]}: {len(pairs)} pairs"))
+    click.echo(f"wrote {output}: {len(pairs)} pairs", err=True)
+
+
+@main.command("table")
+@click.argument("pairs", type=click.Path())
+@click.option("--build", default="build", show_default=True, help="Directory of the batch's stage artifacts.")
+@click.option("--out", default="out/batch", show_default=True, help="Directory of the batch's BVHs.")
+@output_option
+@_clean_errors
+def table_cmd(pairs, build, out, output):
+    """The transition table of a batch run: one row per pair of PAIRS, worst first (CSV + JSON)."""
+    from .library import transition_table, write_table
+
+    rows = transition_table(pairs, build, out)
+    csv_path, json_path = write_table(rows, output)
+    bad = sum(bool(r["failed_limits"]) for r in rows)
+    click.echo(f"wrote {csv_path} and {json_path}: {len(rows)} transitions, {bad} outside the limits", err=True)
 
 
 @main.command("evaluate")

@@ -1,0 +1,168 @@
+"""A motion library's transitions: the pairs file of a folder of clips, and the transition table.
+
+`lsopa pairs DIR` lists the clips of a folder (``.bvh``, and ``.amc`` whose ASF is where ingest
+finds it) and writes the pairs to blend: all ordered pairs of clips that share a skeleton
+(``--all``), one clip into every clip of a folder (``--from A --to DIR2``), or all pairs within
+one CMU subject (``--within 05``). The pairs file is what `make batch` and the Snakemake
+workflow read.
+
+`lsopa table PAIRS` reads what a batch run left (the stage artifacts under BUILD, the BVHs
+under OUT and the ``.time`` files the stage commands wrote) and makes one row per pair: the
+stage wall times, the fit's stop reason, the GP's largest predictive variance along the path,
+and the transition's plausibility figures against the clips' own 2 s
+(:func:`lsopa_cli.evaluation.metrics.plausibility`), worst first.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .artifacts import read_artifact
+from .batch import clip_keys, read_pairs
+from .errors import InputError
+from .evaluation.pairs import LIMITS, checks, measure_bvh
+from .fileio import atomic_write, read_text
+from .formats.asfamc import default_asf_path, parse_asf
+from .formats.bvh import _validate
+from .formats.cmu_rates import cmu_trial
+from .transition.gap import transition_frame_count
+
+TIMED_STAGES = ("ingest_a", "ingest_b", "init", "fit", "solve", "refit", "export")
+
+
+# --- pairs ---------------------------------------------------------------------------------------
+
+def library_clips(folder: str, warn=None) -> list[str]:
+    """The clips under `folder` (recursively), sorted: BVHs, and AMCs with their ASF."""
+    root = Path(folder)
+    if not root.is_dir():
+        raise InputError("not a folder of clips", folder)
+    clips = []
+    for path in sorted(p for p in root.rglob("*") if p.suffix.lower() in (".bvh", ".amc") and p.is_file()):
+        if path.suffix.lower() == ".amc" and not default_asf_path(path).is_file():
+            if warn:
+                warn(f"{path}: left out, no {default_asf_path(path).name} next to it")
+            continue
+        clips.append(str(path))
+    return clips
+
+
+def skeleton_signature(clip: str) -> tuple:
+    """Joint names and parents of a clip's skeleton, from its header (BVH) or its ASF: two clips
+    with the same signature can be blended."""
+    if clip.lower().endswith(".bvh"):
+        text, _ = read_text(clip, "BVH file")
+        h = _validate(text.splitlines(), clip)
+        return tuple(h.names), tuple(h.parents)
+    asf = parse_asf(default_asf_path(clip))
+    return tuple(sorted(asf.bones)), tuple(sorted((p, tuple(k)) for p, k in asf.children.items()))
+
+
+def make_pairs(folder: str, mode: str, clip_from: str | None = None, to: str | None = None,
+               subject: str | None = None, warn=None) -> list[tuple[str, str]]:
+    """Ordered (A, B) pairs of clips for one of the modes: "all", "from", "within"."""
+    if mode == "from":
+        if not clip_from or not to:
+            raise InputError("--from A needs --to DIR")
+        targets = [c for c in library_clips(to, warn) if Path(c).resolve() != Path(clip_from).resolve()]
+        candidates = [(clip_from, b) for b in targets]
+    else:
+        clips = library_clips(folder, warn)
+        if mode == "within":
+            want = int(subject) if subject is not None and str(subject).isdigit() else None
+            if want is None:
+                raise InputError(f"--within needs a CMU subject number, got {subject!r}")
+            clips = [c for c in clips if (cmu_trial(c) or (None,))[0] == want]
+        candidates = [(a, b) for a in clips for b in clips if a != b]
+    signature = {}
+    pairs = []
+    for a, b in candidates:
+        for c in (a, b):
+            if c not in signature:
+                signature[c] = skeleton_signature(c)
+        if signature[a] == signature[b]:
+            pairs.append((a, b))
+    if not pairs:
+        raise InputError("no pairs of clips with the same skeleton", folder if mode != "from" else to)
+    return pairs
+
+
+def pairs_text(pairs: list[tuple[str, str]], header: str) -> str:
+    return f"# {header}\n" + "".join(f"{a} {b}\n" for a, b in pairs)
+
+
+# --- the transition table ------------------------------------------------------------------------
+
+def _seconds(path: Path) -> float | None:
+    try:
+        return round(float(path.read_text().strip()), 3)
+    except (OSError, ValueError):
+        return None
+
+
+def pair_row(a: str, b: str, build: Path, out: Path, key: dict, window_s: float = 2.0) -> dict:
+    """One pair's row of the table, from its artifacts, BVH and stage times."""
+    name = f"{key[a]}--{key[b]}"
+    d = build / "pairs" / name
+    bvh = out / f"{name}.bvh"
+    art = read_artifact(d / "refit.h5", "refit", "table")
+    model = read_artifact(d / "model.h5", "fit", "table")["model"]
+    trans = art["transition"]
+    n_a = len(art["clip_a"]["rotations"])
+    if trans.get("kind", "latents") == "poses":
+        k = len(trans["rotations"])
+    else:
+        k = transition_frame_count(int(art["refit"]["n_transition"]), float(art["init"]["model_fps"]),
+                                   float(art["clip_a"]["fps"]))
+    figures = {key_: round(float(v), 4) for key_, v in measure_bvh(bvh, n_a, n_a + k, window_s).items()}
+    solve_cfg = json.loads(read_artifact(d / "transition.h5", "solve", "table").meta["stage_config"])["solve"]
+    n_frames = int(solve_cfg["frames"])
+    times = {"ingest_a": build / "clips" / f"{key[a]}.h5.time", "ingest_b": build / "clips" / f"{key[b]}.h5.time",
+             "init": d / "init.h5.time", "fit": d / "model.h5.time", "solve": d / "transition.h5.time",
+             "refit": d / "refit.h5.time", "export": out / f"{name}.bvh.time"}
+    variance = trans.get("variance")
+    failed = [k_ for k_, ok in checks(figures, n_frames).items() if not ok]
+    return {"a": a, "b": b, "frames": n_frames, "method": trans.get("method", solve_cfg["method"]),
+            **{f"t_{s}_s": _seconds(p) for s, p in times.items()},
+            "fit_stop_reason": model.get("stop_reason"),
+            "max_variance": None if variance is None else round(float(np.max(variance)), 4),
+            **figures,
+            "skate_ratio": round(figures["skate_cm"] / max(figures["clips_skate_cm"], 1e-9), 3),
+            "failed_limits": failed, "bvh": str(bvh)}
+
+
+def transition_table(pairs_path: str, build: str, out: str) -> list[dict]:
+    """Rows for every pair of the pairs file, worst first: most limits failed, then the largest
+    skating and joint-speed ratios."""
+    pairs = read_pairs(pairs_path)
+    key = clip_keys(sorted({c for pair in pairs for c in pair}))
+    rows = [pair_row(a, b, Path(build), Path(out), key) for a, b in pairs]
+    rows.sort(key=lambda r: (-len(r["failed_limits"]), -r["skate_ratio"], -r["speed_ratio"], r["a"], r["b"]))
+    return rows
+
+
+COLUMNS = (["a", "b", "frames", "method"] + [f"t_{s}_s" for s in TIMED_STAGES]
+           + ["fit_stop_reason", "max_variance", "skate_cm", "clips_skate_cm", "skate_ratio", "penetration_pct",
+              "speed_ratio", "foot_level_pct", "root_speed_ratio", "turning_deg", "required_turning_deg",
+              "failed_limits", "bvh"])
+
+
+def write_table(rows: list[dict], csv_path: str) -> tuple[str, str]:
+    """Write the table as CSV and, next to it, as JSON (with the limits); return both paths."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(COLUMNS)
+    for r in rows:
+        writer.writerow(["" if r[c] is None else (";".join(r[c]) if c == "failed_limits" else r[c]) for c in COLUMNS])
+    with atomic_write(csv_path) as fh:
+        fh.write(buf.getvalue())
+    json_path = str(Path(csv_path).with_suffix(".json"))
+    with atomic_write(json_path) as fh:
+        json.dump({"limits": LIMITS, "rows": rows}, fh, indent=1, sort_keys=True)
+        fh.write("\n")
+    return csv_path, json_path

@@ -1,0 +1,113 @@
+"""The Snakemake workflow (workflow/Snakefile) on the samples: the same BVHs as `lsopa blend`,
+nothing to do on a rerun, only the stages after an edited config section rerun, a killed run
+finishes without redoing what it had done, and the transition table matches the artifacts."""
+
+import json
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = shutil.which("snakemake", path=str(Path(sys.executable).parent)) or shutil.which("snakemake")
+pytestmark = pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake not installed (pip install '.[workflow]')")
+LSOPA = str(Path(sys.executable).parent / "lsopa")
+
+
+def _run(tmp_path, *extra, config=None, pairs=None, check=True, dry=False):
+    args = [SNAKEMAKE, "-s", str(ROOT / "workflow" / "Snakefile"), "--cores", "2", "--directory", str(ROOT),
+            "--config", f"pairs={pairs or ROOT / 'data_samples' / 'pairs.txt'}", f"build={tmp_path}/build",
+            f"out={tmp_path}/out", f"lsopa={LSOPA}"] + ([f"config={config}"] if config else []) + list(extra)
+    if dry:
+        args.append("-n")
+    r = subprocess.run(args, capture_output=True, text=True)
+    if check:
+        assert r.returncode == 0, r.stderr[-3000:]
+    return r
+
+
+def _jobs(dry_run_output: str) -> dict:
+    """{rule: count} from a dry run's job stats table."""
+    lines = dry_run_output.split("Job stats:")[1].splitlines()[3:]
+    out = {}
+    for line in lines:
+        fields = line.split()
+        if len(fields) != 2 or fields[0] == "total":
+            break
+        out[fields[0]] = int(fields[1])
+    return out
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("wf")
+    _run(d)
+    return d
+
+
+def test_the_workflow_blends_every_pair_like_blend_and_a_rerun_has_nothing_to_do(workdir, tmp_path):
+    from lsopa_cli.batch import clip_keys, read_pairs
+
+    pairs = read_pairs(str(ROOT / "data_samples" / "pairs.txt"))
+    key = clip_keys(sorted({c for p in pairs for c in p}))
+    for a, b in pairs:
+        ref = tmp_path / "ref.bvh"
+        subprocess.run([LSOPA, "blend", str(ROOT / a), str(ROOT / b), "-o", str(ref), "--quiet"], check=True,
+                       capture_output=True)
+        assert (workdir / "out" / f"{key[a]}--{key[b]}.bvh").read_bytes() == ref.read_bytes()
+    r = _run(workdir, dry=True)
+    assert "Nothing to be done" in r.stdout + r.stderr
+
+
+def test_editing_only_solve_reruns_only_solve_refit_and_export(workdir, tmp_path):
+    text = (ROOT / "configs" / "default.yaml").read_text()
+    assert "  frames: 15\n" in text
+    edited = tmp_path / "c.yaml"
+    edited.write_text(text.replace("  frames: 15\n", "  frames: 16\n"))
+    r = _run(workdir, config=edited, dry=True)
+    assert set(_jobs(r.stdout)) == {"solve", "refit", "export", "table", "all"}
+
+
+def test_the_table_matches_the_artifacts(tmp_path):
+    from lsopa_cli.artifacts import read_artifact
+
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("solve:\n  method: lsopa\n")
+    pairs = tmp_path / "pairs.txt"
+    pairs.write_text("data_samples/walk.bvh data_samples/swing.bvh\ndata_samples/swing.bvh data_samples/walk.bvh\n")
+    _run(tmp_path, config=cfg, pairs=pairs)
+    rows = json.loads((tmp_path / "out" / "transitions.json").read_text())["rows"]
+    assert len(rows) == 2 and (tmp_path / "out" / "transitions.csv").read_text().count("\n") == 3
+    for row in rows:
+        name = Path(row["bvh"]).stem
+        d = tmp_path / "build" / "pairs" / name
+        model = read_artifact(d / "model.h5", "fit", "test")["model"]
+        trans = read_artifact(d / "transition.h5", "solve", "test")["transition"]
+        assert row["method"] == "lsopa" and row["frames"] == 15
+        assert row["fit_stop_reason"] == model["stop_reason"]
+        assert row["max_variance"] == pytest.approx(float(trans["variance"].max()), abs=1e-4)
+        assert row["t_fit_s"] == pytest.approx(float((d / "model.h5.time").read_text()), abs=1e-3)
+        assert row["skate_ratio"] == pytest.approx(row["skate_cm"] / max(row["clips_skate_cm"], 1e-9), rel=1e-2)
+
+
+def test_a_killed_run_finishes_without_redoing_completed_pairs(tmp_path):
+    args = [SNAKEMAKE, "-s", str(ROOT / "workflow" / "Snakefile"), "--cores", "1", "--directory", str(ROOT),
+            "--config", f"pairs={ROOT / 'data_samples' / 'pairs.txt'}", f"build={tmp_path}/build",
+            f"out={tmp_path}/out", f"lsopa={LSOPA}"]
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    out = tmp_path / "out"
+    deadline = time.time() + 120
+    while not list(out.glob("*.bvh")) and time.time() < deadline:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=60)
+    done = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in out.glob("*.bvh")}
+    assert done and len(done) < 3
+    _run(tmp_path, "--rerun-incomplete")
+    for name, (mtime, data) in done.items():
+        assert (out / name).stat().st_mtime_ns == mtime and (out / name).read_bytes() == data
+    assert len(list(out.glob("*.bvh"))) == 3 and (out / "transitions.csv").is_file()
