@@ -27,7 +27,7 @@ from .batch import clip_keys, read_pairs
 from .errors import InputError
 from .evaluation.pairs import LIMITS, checks, measure_bvh
 from .fileio import atomic_write, read_text
-from .formats.asfamc import default_asf_path, parse_asf
+from .formats.asfamc import asf_skeleton, default_asf_path, parse_asf
 from .formats.bvh import _validate
 from .formats.cmu_rates import cmu_trial
 from .transition.gap import transition_frame_count
@@ -53,14 +53,13 @@ def library_clips(folder: str, warn=None) -> list[str]:
 
 
 def skeleton_signature(clip: str) -> tuple:
-    """Joint names and parents of a clip's skeleton, from its header (BVH) or its ASF: two clips
-    with the same signature can be blended."""
+    """The parents list of a clip's skeleton (joint order as ingest makes it), from the BVH's
+    header or the AMC's ASF: two clips with the same signature have the same topology, which is
+    what a blend needs (Skeleton.same_topology)."""
     if clip.lower().endswith(".bvh"):
         text, _ = read_text(clip, "BVH file")
-        h = _validate(text.splitlines(), clip)
-        return tuple(h.names), tuple(h.parents)
-    asf = parse_asf(default_asf_path(clip))
-    return tuple(sorted(asf.bones)), tuple(sorted((p, tuple(k)) for p, k in asf.children.items()))
+        return tuple(_validate(text.splitlines(), clip).parents)
+    return tuple(int(p) for p in asf_skeleton(parse_asf(default_asf_path(clip))).parents)
 
 
 def make_pairs(folder: str, mode: str, clip_from: str | None = None, to: str | None = None,

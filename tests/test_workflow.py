@@ -111,3 +111,41 @@ def test_a_killed_run_finishes_without_redoing_completed_pairs(tmp_path):
     for name, (mtime, data) in done.items():
         assert (out / name).stat().st_mtime_ns == mtime and (out / name).read_bytes() == data
     assert len(list(out.glob("*.bvh"))) == 3 and (out / "transitions.csv").is_file()
+
+
+def test_pairs_of_a_folder(tmp_path):
+    from click.testing import CliRunner
+
+    from lsopa_cli.cli import main
+
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    for name in ("walk.bvh", "swing.bvh", "walk.amc", "walk.asf"):
+        shutil.copy(ROOT / "data_samples" / name, lib / name)
+    (lib / "lost.amc").write_text("x")                    # no lost.asf: left out, with a warning
+    out = tmp_path / "pairs.txt"
+    r = CliRunner().invoke(main, ["pairs", str(lib), "--all", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    lines = [l.split() for l in out.read_text().splitlines() if not l.startswith("#")]
+    # the three clips share one skeleton: all 6 ordered pairs, none of a clip with itself
+    assert len(lines) == 6 and all(a != b for a, b in lines) and "lost.amc" in r.output
+    r = CliRunner().invoke(main, ["pairs", str(lib), "--from", str(lib / "walk.bvh"), "--to", str(lib),
+                                  "-o", str(out)])
+    assert r.exit_code == 0 and len([l for l in out.read_text().splitlines() if not l.startswith("#")]) == 2
+    r = CliRunner().invoke(main, ["pairs", str(lib), "-o", str(out)])
+    assert r.exit_code == 2 and "give one of" in r.output
+
+
+def test_pairs_within_a_cmu_subject_keep_to_one_skeleton(cmu, tmp_path):
+    from click.testing import CliRunner
+
+    from lsopa_cli.cli import main
+
+    out = tmp_path / "pairs.txt"
+    r = CliRunner().invoke(main, ["pairs", str(cmu), "--within", "2", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    lines = [l.split() for l in out.read_text().splitlines() if not l.startswith("#")]
+    assert len(lines) == 6 * 5 and all("/02/02_0" in a and "/02/02_0" in b for a, b in lines)
+    # 11_01.amc (the ASF skeleton) and 11_01.bvh (DAZ) cannot be blended: no pair at all
+    r = CliRunner().invoke(main, ["pairs", str(cmu), "--within", "11", "-o", str(tmp_path / "p11.txt")])
+    assert r.exit_code == 2 and "same skeleton" in r.output

@@ -1,0 +1,73 @@
+"""A library run: all ordered pairs of 8 real CMU clips (56 blends) on this machine, with
+Snakemake (--cores 2) and with make batch -j2, from empty build folders each time.
+
+Prints pairs per minute for each, the engines' overhead per job (wall time x cores minus the
+stages' own summed wall times, over the number of jobs), and the projection to 1,000 clips.
+Needs ../shared/data/cmu and snakemake (pip install '.[workflow]'); skips otherwise.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+CMU = ROOT.parent / "shared" / "data" / "cmu"
+CLIPS = ["02/02_01.amc", "02/02_02.amc", "02/02_04.amc", "02/02_05.amc", "02/02_06.amc",
+         "05/05_01.amc", "05/05_02.amc", "05/05_04.amc"]
+BIN = Path(sys.executable).parent
+
+
+def stage_seconds(folder: Path) -> float:
+    """The summed wall times the stage commands wrote (--time-file) under `folder`."""
+    return sum(float(p.read_text()) for p in folder.rglob("*.time"))
+
+
+def main() -> int:
+    snakemake = shutil.which("snakemake", path=str(BIN))
+    if not (CMU / "README.md").is_file() or snakemake is None:
+        print("bench_library: skipped (needs ../shared/data/cmu and snakemake)")
+        return 0
+    with tempfile.TemporaryDirectory() as tmp:
+        lib = Path(tmp) / "lib"
+        lib.mkdir()
+        for clip in CLIPS:
+            (lib / Path(clip).name).symlink_to(CMU / clip)
+        for asf in ("02/02.asf", "05/05.asf"):
+            (lib / Path(asf).name).symlink_to(CMU / asf)
+        pairs = Path(tmp) / "pairs.txt"
+        subprocess.run([str(BIN / "lsopa"), "pairs", str(lib), "--all", "-o", str(pairs)], check=True,
+                       capture_output=True)
+        n_pairs = sum(1 for line in pairs.read_text().splitlines() if line and not line.startswith("#"))
+        n_jobs = len(CLIPS) + 5 * n_pairs + 1
+        results = {}
+        for engine in ("snakemake", "make"):
+            build, out = Path(tmp) / engine / "build", Path(tmp) / engine / "out"
+            if engine == "snakemake":
+                cmd = [snakemake, "-s", str(ROOT / "workflow/Snakefile"), "--cores", "2", "--quiet", "--config",
+                       f"pairs={pairs}", f"build={build}", f"out={out}", f"lsopa={BIN / 'lsopa'}"]
+            else:
+                cmd = ["make", "--no-print-directory", "-j2", "batch", f"PAIRS={pairs}", f"BUILD={build}",
+                       f"OUT={out.parent}", "VENV_STAMP=", f"LSOPA={BIN / 'lsopa'}"]
+            t0 = time.perf_counter()
+            subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True)
+            wall = time.perf_counter() - t0
+            stages = stage_seconds(out.parent)          # build and outputs both lie under it
+            results[engine] = (wall, stages)
+            print(f"{engine:9s}: {n_pairs} pairs in {wall:6.1f} s = {60 * n_pairs / wall:5.1f} pairs/min; "
+                  f"stages {stages:6.1f} s; overhead {(2 * wall - stages) / n_jobs:5.2f} s per job "
+                  f"({n_jobs} jobs, 2 cores)")
+        wall, stages = results["snakemake"]
+        per_pair = stages / n_pairs
+        print(f"projection: 1,000 clips = 999,000 ordered pairs x {per_pair:.2f} CPU-s a pair = "
+              f"{999000 * per_pair / 3600:,.0f} CPU-hours ({999000 * per_pair / 3600 / 2:,.0f} h on these 2 "
+              f"cores, {999000 * per_pair / 3600 / 200:,.1f} h on 200 cluster cores)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
