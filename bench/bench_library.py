@@ -62,10 +62,11 @@ def main() -> int:
                   f"stages {stages:6.1f} s; overhead {(2 * wall - stages) / n_jobs:5.2f} s per job "
                   f"({n_jobs} jobs, 2 cores)")
         wall, stages = results["snakemake"]
-        per_pair = stages / n_pairs
-        print(f"projection: 1,000 clips = 999,000 ordered pairs x {per_pair:.2f} CPU-s a pair = "
-              f"{999000 * per_pair / 3600:,.0f} CPU-hours ({999000 * per_pair / 3600 / 2:,.0f} h on these 2 "
-              f"cores, {999000 * per_pair / 3600 / 200:,.1f} h on 200 cluster cores)")
+        per_pair = 2 * wall / n_pairs          # CPU-s a pair, all costs in (2 cores busy throughout)
+        hours = 999000 * per_pair / 3600
+        print(f"projection: 1,000 clips = 999,000 ordered pairs x {per_pair:.1f} CPU-s a pair (Snakemake, "
+              f"measured above) = {hours:,.0f} CPU-hours: {hours / 2:,.0f} h on these 2 cores, "
+              f"{hours / 200:,.1f} h on 200 cluster cores; the stages alone take {stages / n_pairs:.1f} CPU-s a pair")
     return 0
 
 
