@@ -32,13 +32,15 @@ def test_batch_runs_in_parallel_then_has_nothing_to_do(tmp_path):
     pairs = read_pairs(REPO / "data_samples" / "pairs.txt")
     assert first.count("export") == len(pairs)
     assert first.count("ingest") == 3                      # each clip ingested once
+    assert first.count("table") == 1                       # and the transition table at the end
     outputs = sorted((tmp_path / "out" / "batch").glob("*.bvh"))
     assert len(outputs) == len(pairs)
+    assert (tmp_path / "out" / "batch" / "transitions.csv").read_text().count("\n") == len(pairs) + 1
     assert _make(tmp_path, config) == []                     # second run: nothing to do
     # An edit to the solve section reruns solve and what follows it, nothing before.
     config.write_text("fit:\n  max_iter: 60\nrefit:\n  max_iter: 20\nsolve:\n  frames: 10\n")
     third = _make(tmp_path, config)
-    assert sorted(set(third)) == ["export", "refit", "solve"]
+    assert sorted(set(third)) == ["export", "refit", "solve", "table"]
     assert third.count("solve") == len(pairs)
 
 
