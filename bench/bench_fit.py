@@ -16,7 +16,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from lsopa_cli.config import load_config  # noqa: E402  (pins BLAS to one thread first)
 from lsopa_cli.evaluation.runner import fit_model, transition_for  # noqa: E402
-from lsopa_cli.stages.ingest import motion_from_group, ingest  # noqa: E402
+from lsopa_cli.stage_data import motion_from_group  # noqa: E402
+from lsopa_cli.stages.ingest import ingest  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CMU = ROOT.parent / "shared" / "data" / "cmu"

@@ -11,7 +11,8 @@ import numpy as np
 from ..motion_ops import heading
 from ..skeleton import global_transforms
 from ..stages.export import decode_transition
-from ..stages.ingest import ingest, motion_from_group
+from ..stage_data import motion_from_group
+from ..stages.ingest import ingest
 from .figures import filmstrip_figure, latent_figure
 from ..transition import methods as registry
 from ..transition.gap import blend_gap, transition_frame_count

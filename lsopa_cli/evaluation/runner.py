@@ -22,7 +22,8 @@ from ..motion_ops import heading, leading_setup_frames
 from ..skeleton import Motion, global_transforms
 from ..stages.export import decode_transition
 from ..stages.fit import fit
-from ..stages.ingest import clip_group, read_clip, slice_motion
+from ..stage_data import clip_group, slice_motion
+from ..stages.ingest import read_clip
 from ..stages.init import init
 from ..stages.refit import refit
 from ..stages.solve import solve

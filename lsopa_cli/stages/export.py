@@ -31,8 +31,8 @@ from ..formats.bvh import channels_from_motion
 from ..motion_ops import heading
 from ..skeleton import Motion
 from ..transition.gap import blend_gap, transition_frame_count
-from .fit import pose_map
-from .ingest import motion_from_group
+from ..stage_data import pose_map
+from ..stage_data import motion_from_group
 
 
 def seam_correction(s: np.ndarray, decoded: np.ndarray, end_a: np.ndarray, end_b: np.ndarray,

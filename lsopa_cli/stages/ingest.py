@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -13,7 +12,8 @@ from ..fileio import display_path, sha256_file
 from ..formats import MAX_FPS, MIN_FPS, asfamc, bvh
 from ..formats.cmu_rates import amc_rate, cmu_trial
 from ..motion_ops import leading_setup_frames
-from ..skeleton import Motion, Skeleton, joint_positions
+from ..skeleton import Motion, joint_positions
+from ..stage_data import clip_group, slice_motion
 
 
 
@@ -113,43 +113,3 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     if "asf_path" in info:
         inputs.append((info["asf_path"], info["asf_sha256"]))
     return {"clip": group}, inputs
-
-
-def slice_motion(motion: Motion, start: int, end: int) -> Motion:
-    values = None if motion.channel_values is None else motion.channel_values[start:end]
-    return Motion(motion.skeleton, motion.rotations[start:end], motion.root_positions[start:end],
-                  motion.fps, values)
-
-
-def clip_group(motion: Motion) -> dict:
-    sk = motion.skeleton
-    ends = sorted(sk.end_sites)
-    group = {
-        "joint_names": json.dumps(sk.names),
-        "channels": json.dumps([list(c) for c in sk.channels]),
-        "parents": np.asarray(sk.parents, dtype=np.int64),
-        "offsets": np.asarray(sk.offsets, dtype=float),
-        "end_site_joints": np.asarray(ends, dtype=np.int64),
-        "end_site_offsets": np.asarray([sk.end_sites[j] for j in ends], dtype=float).reshape(-1, 3),
-        "unit_cm": float(sk.unit_cm),
-        "fps": float(motion.fps),
-        "rotations": np.ascontiguousarray(motion.rotations, dtype=float),
-        "root_positions": np.asarray(motion.root_positions, dtype=float),
-    }
-    if motion.channel_values is not None:
-        group["channel_values"] = np.asarray(motion.channel_values, dtype=float)
-    return group
-
-
-def motion_from_group(group: dict) -> Motion:
-    ends = group["end_site_joints"]
-    skeleton = Skeleton(
-        names=json.loads(group["joint_names"]),
-        parents=np.asarray(group["parents"]),
-        offsets=np.asarray(group["offsets"]),
-        channels=[tuple(c) for c in json.loads(group["channels"])],
-        end_sites={int(j): group["end_site_offsets"][k] for k, j in enumerate(ends)},
-        unit_cm=float(group["unit_cm"]),
-    )
-    return Motion(skeleton, group["rotations"], group["root_positions"], float(group["fps"]),
-                  group.get("channel_values"))

@@ -8,7 +8,7 @@ from ..errors import InputError
 from ..features import fit_spec, raw_features, reference_rotations, standardise
 from ..models.pca import PCA
 from ..motion_ops import sample
-from .ingest import motion_from_group
+from ..stage_data import motion_from_group
 
 
 def window_times(n_frames: int, fps: float, context: int, model_fps: float, at_end: bool) -> np.ndarray:

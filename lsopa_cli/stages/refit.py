@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .fit import gpdm_options, run_fit
+from ..stage_data import gpdm_options, run_fit
 
 
 def refit(transition_art, config: dict, progress=None) -> dict:

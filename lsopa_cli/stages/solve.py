@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from ..transition import methods
 from ..transition.gap import blend_gap, transition_frame_count
-from .fit import pose_map
-from .ingest import motion_from_group
+from ..stage_data import pose_map
+from ..stage_data import motion_from_group
 
 
 def solve(model_art, config: dict) -> dict:
