@@ -1,4 +1,4 @@
-"""Continuous pose features for the GPDM (METHOD.md section 5), and the way back to poses.
+"""Continuous pose features for the GPDM (docs/method.md sections 1 and 5), and the way back to poses.
 
 One feature row per frame (``raw`` layout, length 4 + 3 J):
 

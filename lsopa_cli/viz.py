@@ -57,25 +57,3 @@ def filmstrip(rows: list[tuple[str, np.ndarray]], parents, path, frames: int = 8
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
-
-
-def trajectory(positions: np.ndarray, parents, path, every: int = 8, marks=(), view_deg: float = 60.0,
-               title: str | None = None) -> None:
-    """The whole motion in one picture, in world space: a stick figure every `every` frames,
-    coloured by time; frames listed in `marks` (e.g. the seams) drawn in black."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(12, 4))
-    p2 = project(positions, view_deg)
-    cmap = plt.get_cmap("viridis")
-    n = len(positions)
-    for f in list(range(0, n, every)) + list(marks):
-        color = "k" if f in marks else cmap(f / max(n - 1, 1))
-        for j, parent in enumerate(parents):
-            if parent >= 0:
-                ax.plot(p2[f, [parent, j], 0], p2[f, [parent, j], 1], "-", color=color, lw=0.8)
-    ax.set_aspect("equal")
-    if title:
-        ax.set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)

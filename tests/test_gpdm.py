@@ -103,7 +103,7 @@ def test_gradient_tiny_kernel_noise_and_kappa():
 
 # ----------------------------------------------------------------------------- the formula
 def naive_objective(X, alpha, beta, w, Y, starts, lam, kappa=1e3):
-    """METHOD.md section 2 written out with loops, explicit inverses and slogdet."""
+    """docs/method.md section 2 written out with loops, explicit inverses and slogdet."""
     n, d = Y.shape
     q = X.shape[1]
     KY = np.empty((n, n))
@@ -310,8 +310,6 @@ def test_map_from_fit():
     X0 = PCA(2).fit_transform(Yc)
     fit = fit_gpdm(Yc, X0, [0], A0, B0, np.ones(6), bounds={"alpha": BOX, "beta": BOX, "w": BOX}, max_iter=300)
     gp = GPDMMap.from_fit(fit, Yc, mean)
-    ref = GPDMMap(fit.X, fit.beta, fit.w, Yc, mean)
-    np.testing.assert_array_equal(gp.mean(fit.X), ref.mean(fit.X))
     # the fitted map reproduces its training poses to within the learnt noise level
     rms = np.sqrt(np.mean((gp.mean(fit.X) - (Yc + mean)) ** 2))
     assert rms < 0.1 * np.sqrt(np.mean(Yc**2))

@@ -20,11 +20,15 @@ def test_inverse_transform_recovers_data_at_full_rank():
     np.testing.assert_allclose(pca.explained_variance_ratio_.sum(), 1.0, atol=1e-12)
 
 
-def test_fit_returns_self_and_fit_transform_matches():
+def test_fit_returns_self_and_two_components_are_the_best_rank_2_fit():
     Y = low_rank()
     pca = PCA(2)
     assert pca.fit(Y) is pca
-    np.testing.assert_allclose(PCA(2).fit_transform(Y), pca.transform(Y), atol=1e-12)
+    # Eckart-Young: the rank-2 reconstruction misses exactly the smallest singular value's energy
+    centred = Y - Y.mean(axis=0)
+    s = np.linalg.svd(centred, compute_uv=False)
+    miss = np.sum((pca.inverse_transform(pca.fit_transform(Y)) - Y) ** 2)
+    np.testing.assert_allclose(miss, np.sum(s[2:] ** 2), rtol=1e-9)
 
 
 def test_explained_variance_sorted_and_equals_covariance_eigenvalues():

@@ -1,4 +1,4 @@
-"""GPDM: MAP objective and gradient, L-BFGS-B fit, and the latent-to-pose map (METHOD.md sec. 2).
+"""GPDM: MAP objective and gradient, L-BFGS-B fit, and the latent-to-pose map (docs/method.md section 2).
 
 Shapes: Y [N, D] mean-centred poses, X [N, q] latents, alpha [4], beta [2], w [D] (W = diag w).
 ``starts`` are the sorted first rows of the sequences stacked in Y (e.g. [0, N1] for clips A, B).

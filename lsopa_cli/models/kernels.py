@@ -1,4 +1,4 @@
-"""The two GPDM kernels (METHOD.md section 2) and the pieces their gradients need.
+"""The two GPDM kernels (docs/method.md section 2) and the pieces their gradients need.
 
 Observation kernel on the latents X [N, q], hyperparameters beta = (beta_1, beta_2):
 
@@ -122,14 +122,6 @@ def dyn_kernel(X_in: np.ndarray, alpha, out=None) -> tuple[np.ndarray, ...]:
 def obs_cross(X: np.ndarray, Xnew: np.ndarray, beta) -> np.ndarray:
     """k_Y(X, Xnew) = exp(-beta_1/2 |x_i - x*_j|^2): X [N, q], Xnew [M, q] -> [N, M]."""
     return rbf(sq_dists(X, Xnew), beta[0])
-
-
-def dyn_cross(X_in: np.ndarray, Xnew: np.ndarray, alpha) -> np.ndarray:
-    """k_X(X_in, Xnew) = alpha_1 exp(-alpha_2/2 r2) + alpha_3 x_i^T x*_j: [M, q], [P, q] -> [M, P].
-
-    Predicts the next latent, E[x_{t+1} | x_t = x*] = k_X^T K_X^-1 X_out.
-    """
-    return alpha[0] * rbf(sq_dists(X_in, Xnew), alpha[1]) + alpha[2] * matmul(X_in, Xnew.T)
 
 
 def rbf_grad_x(X: np.ndarray, GE: np.ndarray, gamma: float) -> np.ndarray:

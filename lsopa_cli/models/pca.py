@@ -1,4 +1,4 @@
-"""PCA for the initial GPDM latents (METHOD.md section 1, step 1), sklearn-style.
+"""PCA for the initial GPDM latents (docs/method.md section 1), sklearn-style.
 
     Y [N, D]  ->  Z = (Y - mean_) components_^T  [N, q]      (transform)
     Z [N, q]  ->  Z components_ + mean_          [N, D]      (inverse_transform)

@@ -1,6 +1,6 @@
 """Stage 6, export: A as it came in, the decoded transition, then B re-placed -> BVH channel rows.
 
-How the transition is made into frames at A's frame rate (METHOD.md section 5):
+How the transition is made into frames at A's frame rate (docs/method.md section 5):
 
 1. The latent path [a, x'_1..x'_N', b] of the refitted model (model frames 0..N'+1) is
    interpolated in time with a cubic spline and decoded by the refitted pose map at every output

@@ -1,4 +1,4 @@
-"""Stage 3, fit: GPDM MAP on the two context windows (two sequences, METHOD.md section 2)."""
+"""Stage 3, fit: GPDM MAP on the two context windows (two sequences, docs/method.md section 2)."""
 
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ In a gap longer than ``LONG_GAP_S`` (longer than any the gap-filling suite measu
 planar velocity fades with time constant ``CARRY_FADE_S`` (``carry``), the same profile the pose
 methods use there for the joints, so a walk into a 4 s transition slows to a stand with its legs
 instead of gliding 3 m on a frozen stride. Each end's yaw rate fades from the start over
-``TURN_FADE_S`` in every gap, so the body turns at most what the two ends' own turning carries
+``TURN_FADE_S`` (an exponential time constant) in every gap, so the body turns at most what the two ends' own turning carries
 over that time and never spins. Speeds stay within the clips' own; nothing is extrapolated.
 """
 
@@ -22,7 +22,7 @@ from ..errors import InputError
 from ..motion_ops import heading, replace_rigidly, sample, yaw_matrix
 from ..skeleton import Motion, Skeleton, foot_joints, global_transforms
 
-TURN_FADE_S = 0.5     # how long an end's yaw rate is carried into the transition
+TURN_FADE_S = 0.5     # time constant of the exponential fade of an end's yaw rate into the transition
 LONG_GAP_S = 1.5      # above this, end velocities fade instead of being carried across the gap
 CARRY_FADE_S = 0.25   # ... with this time constant
 VELOCITY_S = 0.1      # window over which the exit and entry velocities are measured

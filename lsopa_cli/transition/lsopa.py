@@ -2,7 +2,7 @@
 
 With d = b - a, e = d/|d|, P = I - e e^T (projection onto omega, the hyperplane through a
 perpendicular to d), t_i = i/(N'+1) and r_i = l(i)|d|/(N'+1), frame i = 1..N' solves
-(Li et al. 2019, eqs. 19-22; METHOD.md section 3)
+(Li et al. 2019, eqs. 19-22; docs/method.md section 3)
 
     minimise    |f(x'_i) - f(x'_{i-1})|^2            x'_0 = a, f = the decoder  [q] -> [D]
     subject to  (x'_i - a)^T e = t_i |d|                                              (19)
@@ -359,7 +359,7 @@ def _cap_samples(g: _Geometry, half: float, per_side: int = 12, n_dirs: int = 16
     if q == 2:
         return np.array([c, -c] if half >= np.pi else [c])
     if q == 3:
-        # phi = half k/6, k = 0, -1, 1, ..., -6, 6 — built from integers, not sorted floats, so
+        # phi = half k/per_side, k = 0, -1, 1, ..., -per_side, per_side — built from integers, not sorted floats, so
         # row j is the same k for every half (_start_direction relies on that).
         k = np.arange(1, per_side + 1)
         ks = np.r_[0, np.column_stack([-k, k]).ravel()]

@@ -1,6 +1,6 @@
 """The LSOPA presets: the bow schedule l(i), the cone schedule theta(i) and the bow direction C.
 
-For frames i = 1..N' of the transition (METHOD.md section 3):
+For frames i = 1..N' of the transition (docs/method.md section 3):
 
 * l(i) >= 0 sets how far frame i bows out from the straight line a -> b, in units of one step
   |d|/(N'+1) (constraint (20): |B'_i| = l(i) |d| / (N'+1)).

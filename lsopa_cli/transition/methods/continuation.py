@@ -21,8 +21,9 @@ SIGMA_CM was chosen on the CMU gap-filling suite (the README says so next to its
 
 Gaps longer than transition.gap.LONG_GAP_S (longer than any the suite measures) are filled
 differently (`_long_fill`): A eases into the pose the clips stand best in (`rest_frame`), stays,
-and eases out into B, each part along the faded curve of hermite.faded (the joints' end
-velocities fade as the blend's root rule fades the root's), so a 2-4 s transition neither swings
+and eases out into B, each part along the curve of hermite.faded (which fades a part's end
+velocities only when the part itself is longer than LONG_GAP_S, and carries them otherwise;
+the rest pose's side has none), so a 2-4 s transition neither swings
 through a pose in neither clip, nor holds one halfway between a stride and a kick, nor glides.
 """
 
