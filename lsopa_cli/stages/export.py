@@ -13,7 +13,8 @@ How the transition is made into frames at A's frame rate (docs/method.md section
 3. The root is integrated from A's last frame (planar velocity and yaw rate, trapezoidal).
 4. B is placed by the root rule of transition.gap (planar velocity carried from A's exit and
    blended to B's entry, turning that fades out), and what the integrated root misses of B's
-   first frame is spread over the transition, so the root lands on B.
+   placed first frame (position, height and heading) is spread over the transition, so the root
+   lands on B.
 
 A pose method's transition (kind = poses) is already frames at A's rate: export writes them
 between A and the same placement of B.
@@ -78,9 +79,10 @@ def decode_transition(art, fps: float, start_position, start_heading, b_position
     raw += seam_correction(s, raw, real[n_a - 1], real[n_a], *rates)
     pos, psi = integrate_root(raw, 1.0 / fps, np.asarray(start_position, float), float(start_heading))
     if b_position is not None:
-        # Fixed placement: spread what the integration misses of B's real root over the frames.
+        # Fixed placement: spread what the integration misses of B's placed root over the
+        # frames, its height included (B re-placed on A's ground stands higher or lower than
+        # the height the model learnt from B's own file, which the decoded root ends on).
         miss_pos = np.asarray(b_position, float) - pos[-1]
-        miss_pos[1] = 0.0
         pos += s[:, None] * miss_pos
         miss_psi = np.angle(np.exp(1j * (b_heading - psi[-1])))
         psi = psi + s * miss_psi
