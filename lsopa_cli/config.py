@@ -85,7 +85,6 @@ STAGE_SECTIONS = {
 
 KERNEL_MODES = ("fixed", "map")
 SEAMS = ("velocity", "linear")
-SCHEDULES = {"constant": ("value",), "sine": ("peak",)}
 
 
 def read_yaml(path: str, what: str = "config"):
@@ -236,25 +235,14 @@ def validate(config: dict, path: str | None = None) -> None:
 
 
 def _schedule(value, dotted: str, n_frames: int, path: str | None) -> None:
-    if isinstance(value, list):
-        vals = _vector(value, dotted, n_frames, path)
-        if any(v < 0 for v in vals):
-            raise InputError(f"config key '{dotted}' values must be >= 0", path)
-        return
-    if not isinstance(value, dict) or value.get("schedule") not in SCHEDULES:
-        raise InputError(
-            f"config key '{dotted}' must be a list of {n_frames} numbers or a schedule "
-            f"{{schedule: {'|'.join(SCHEDULES)}, ...}}",
-            path,
-        )
-    params = SCHEDULES[value["schedule"]]
-    extra = set(value) - {"schedule", *params}
-    if extra:
-        raise InputError(f"unknown config key '{dotted}.{sorted(extra)[0]}'", path)
-    for p in params:
-        v = value.get(p)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v) or v < 0:
-            raise InputError(f"config key '{dotted}.{p}' must be a number >= 0, got {v!r}", path)
+    """solve.l / solve.theta, checked by the very functions that expand them at solve time
+    (transition.schedules), so the config and the solver accept exactly the same schedules."""
+    from .transition.schedules import expand_l, expand_theta
+
+    try:
+        (expand_theta if dotted.endswith("theta") else expand_l)(value, n_frames)
+    except ValueError as e:
+        raise InputError(f"config key '{dotted}': {e}", path) from None
 
 
 def with_frames(config: dict, frames: int | None) -> dict:

@@ -80,3 +80,21 @@ def test_transition_length_is_limited_to_ten_seconds():
     assert with_frames(load_config(None), 300)["solve"]["frames"] == 300      # 10 s at 30 fps
     with pytest.raises(InputError, match=r"2000 is 66.7 s .* 10 s limit \(300 frames\).* at least 3 min"):
         with_frames(load_config(None), 2000)
+
+
+def test_schedules_are_checked_by_the_solver_rules_one_spelling():
+    import copy
+
+    from lsopa_cli.config import validate
+
+    config = load_config(None)
+    bad = copy.deepcopy(config)
+    bad["solve"]["theta"] = {"schedule": "constant", "value": 0}       # a cone of 0 degrees
+    with pytest.raises(InputError, match=r"solve.theta.*must be > 0"):
+        validate(bad, "c.yaml")
+    bad["solve"]["theta"] = {"name": "constant", "value": 45}          # the old spelling
+    with pytest.raises(InputError, match=r"solve.theta.*unknown schedule name"):
+        validate(bad, "c.yaml")
+    ok = copy.deepcopy(config)
+    ok["solve"]["theta"] = {"schedule": "constant", "value": 1.0, "unit": "rad"}
+    validate(ok, "c.yaml")

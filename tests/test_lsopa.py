@@ -32,8 +32,8 @@ def problem(seed, q=3):
     rng = np.random.default_rng(1000 + seed)
     a = rng.standard_normal(q)
     b = a + rng.uniform(0.8, 2.0) * rng.standard_normal(q)
-    l = expand_l({"name": "sine", "peak": rng.uniform(1.0, 4.0)}, N)
-    theta = expand_theta({"name": "constant", "value": rng.uniform(30.0, 120.0)}, N)
+    l = expand_l({"schedule": "sine", "peak": rng.uniform(1.0, 4.0)}, N)
+    theta = expand_theta({"schedule": "constant", "value": rng.uniform(30.0, 120.0)}, N)
     decode, jac = tanh_decoder(seed, q)
     return a, b, decode, jac, l, theta, rng.standard_normal(q)
 
@@ -137,7 +137,7 @@ def test_zero_bow_is_exactly_the_linear_path(solver):
     assert np.array_equal(res.latents, linear_path(a, b, N))
     assert res.status == ["linear: l = 0"] * N and res.max_residual == 0.0
     # Zero only on some frames: those frames are LI's latents, the others bow.
-    l = expand_l({"name": "sine", "peak": 2.0}, N)
+    l = expand_l({"schedule": "sine", "peak": 2.0}, N)
     l[[0, 7, 14]] = 0.0
     res = solve_lsopa(a, b, decode, l, theta, C, decode_jacobian=jac, solver=solver)
     lin = linear_path(a, b, N)

@@ -7,13 +7,13 @@ from lsopa_cli.transition.schedules import expand_l, expand_theta, resolve_direc
 
 
 def test_constant_and_list():
-    assert np.array_equal(expand_l({"name": "constant", "value": 1.5}, 4), np.full(4, 1.5))
+    assert np.array_equal(expand_l({"schedule": "constant", "value": 1.5}, 4), np.full(4, 1.5))
     assert np.array_equal(expand_l([0, 1, 2], 3), [0.0, 1.0, 2.0])
 
 
 def test_sine_zero_bow_at_ends_peak_in_middle():
     n = 15
-    l = expand_l({"name": "sine", "peak": 2.0}, n)
+    l = expand_l({"schedule": "sine", "peak": 2.0}, n)
     i = np.arange(1, n + 1)
     assert np.allclose(l, 2.0 * np.sin(np.pi * i / (n + 1)))
     assert np.argmax(l) == n // 2 and np.isclose(l.max(), 2.0)
@@ -22,8 +22,8 @@ def test_sine_zero_bow_at_ends_peak_in_middle():
 
 
 def test_theta_units():
-    assert np.allclose(expand_theta({"name": "constant", "value": 90}, 2), np.pi / 2)
-    assert np.allclose(expand_theta({"name": "constant", "value": 1.0, "unit": "rad"}, 2), 1.0)
+    assert np.allclose(expand_theta({"schedule": "constant", "value": 90}, 2), np.pi / 2)
+    assert np.allclose(expand_theta({"schedule": "constant", "value": 1.0, "unit": "rad"}, 2), 1.0)
     assert np.allclose(expand_theta([45, 180, 270], 3), np.deg2rad([45, 180, 270]))
     assert np.allclose(expand_theta([0.5], 1, unit="rad"), 0.5)
 
@@ -32,13 +32,13 @@ def test_theta_units():
     (lambda: expand_l([1, 2], 3), r"l: the list has 2 values but N' = 3"),
     (lambda: expand_theta([10, 20, 30, 40], 3), r"theta: the list has 4 values but N' = 3"),
     (lambda: expand_l([1, -0.5, 2], 3), r"l: must be >= 0, but l\(2\) = -0.5"),
-    (lambda: expand_theta({"name": "constant", "value": 0}, 3), r"theta: must be > 0"),
-    (lambda: expand_l({"name": "cubic", "value": 1}, 3), r"unknown schedule name 'cubic'"),
-    (lambda: expand_l({"name": "sine"}, 3), r"'sine' needs key\(s\) peak"),
-    (lambda: expand_l({"name": "sine", "peak": 1, "pek": 2}, 3), r"unknown key\(s\) pek"),
-    (lambda: expand_l({"name": "constant", "value": "x"}, 3), r"l.value: expected a number"),
+    (lambda: expand_theta({"schedule": "constant", "value": 0}, 3), r"theta: must be > 0"),
+    (lambda: expand_l({"schedule": "cubic", "value": 1}, 3), r"unknown schedule name 'cubic'"),
+    (lambda: expand_l({"schedule": "sine"}, 3), r"'sine' needs key\(s\) peak"),
+    (lambda: expand_l({"schedule": "sine", "peak": 1, "pek": 2}, 3), r"unknown key\(s\) pek"),
+    (lambda: expand_l({"schedule": "constant", "value": "x"}, 3), r"l.value: expected a number"),
     (lambda: expand_l([1, float("nan")], 2), r"l\[1\]: must be finite"),
-    (lambda: expand_theta({"name": "constant", "value": 1, "unit": "grad"}, 3), r"unit must be"),
+    (lambda: expand_theta({"schedule": "constant", "value": 1, "unit": "grad"}, 3), r"unit must be"),
     (lambda: expand_l("1 2 3", 3), r"expected a list of 3 numbers"),
     (lambda: expand_l([1], 0), r"N' must be an integer >= 1"),
 ])

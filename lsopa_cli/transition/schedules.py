@@ -10,8 +10,8 @@ For frames i = 1..N' of the transition (docs/method.md section 3):
 
 A schedule is either an explicit list of N' numbers or a named dict:
 
-    {"name": "constant", "value": v}     l(i) = v
-    {"name": "sine", "peak": p}          l(i) = p sin(pi i / (N'+1))   (zero at both ends,
+    {"schedule": "constant", "value": v}     l(i) = v
+    {"schedule": "sine", "peak": p}          l(i) = p sin(pi i / (N'+1))   (zero at both ends,
                                                                         p in the middle)
 
 theta schedules take the same forms plus an optional ``"unit": "deg" | "rad"`` key (a list
@@ -27,7 +27,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-_NAMED_KEYS = {"constant": {"value"}, "sine": {"peak"}}
+SCHEDULES = {"constant": {"value"}, "sine": {"peak"}}   # schedule name -> its keys
 
 
 def _check_n(n: int) -> int:
@@ -39,15 +39,15 @@ def _check_n(n: int) -> int:
 def _expand(spec, n: int, what: str, extra_keys: set[str] = frozenset()) -> np.ndarray:
     """Turn a list or named-schedule dict into an array [n] (no range checks yet)."""
     if isinstance(spec, Mapping):
-        name = spec.get("name")
-        if name not in _NAMED_KEYS:
+        name = spec.get("schedule")
+        if name not in SCHEDULES:
             raise ValueError(f"{what}: unknown schedule name {name!r} "
-                             f"(known: {', '.join(sorted(_NAMED_KEYS))})")
-        need = _NAMED_KEYS[name]
+                             f"(known: {', '.join(sorted(SCHEDULES))})")
+        need = SCHEDULES[name]
         missing = need - set(spec)
         if missing:
             raise ValueError(f"{what}: schedule {name!r} needs key(s) {', '.join(sorted(missing))}")
-        unknown = set(spec) - need - {"name"} - set(extra_keys)
+        unknown = set(spec) - need - {"schedule"} - set(extra_keys)
         if unknown:
             raise ValueError(f"{what}: schedule {name!r} has unknown key(s) "
                              f"{', '.join(sorted(map(str, unknown)))}")

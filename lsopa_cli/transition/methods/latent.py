@@ -18,13 +18,6 @@ from ..schedules import expand_l, expand_theta, resolve_direction
 from .base import LatentMethod
 
 
-def _schedule(spec):
-    """Config form {schedule: name, ...} -> the schedules module's {name: ..., ...}."""
-    if isinstance(spec, dict):
-        spec = {("name" if k == "schedule" else k): v for k, v in spec.items()}
-    return spec
-
-
 def presets(config: dict, a, b, a_prev, b_next):
     """(l [N'], theta [N'] radians, unit direction C [q] or None) from the solve config.
 
@@ -33,8 +26,8 @@ def presets(config: dict, a, b, a_prev, b_next):
     cfg = config["solve"]
     n = int(cfg["frames"])
     try:
-        l = expand_l(_schedule(cfg["l"]), n)
-        theta = expand_theta(_schedule(cfg["theta"]), n)
+        l = expand_l(cfg["l"], n)
+        theta = expand_theta(cfg["theta"], n)
     except ValueError as err:
         raise InputError(f"config key 'solve': {err}") from None
     c = None
