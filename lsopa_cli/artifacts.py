@@ -28,25 +28,14 @@ from .config import canonical_json, config_sha256
 from .artifact_layout import check_groups
 from .errors import InputError
 from .fileio import atomic_path
+from .stage_table import STAGES
 
 SCHEMA_VERSION = 2   # 2: a content checksum (content_sha256) over everything else
-SCHEMAS = {
-    "ingest": "lsopa.clip",
-    "init": "lsopa.init",
-    "fit": "lsopa.model",
-    "solve": "lsopa.transition",
-    "refit": "lsopa.refit",
-}
+SCHEMAS = {s.name: s.schema for s in STAGES if s.schema}
 # What each stage produces, for messages that tell the user which command makes what.
 PRODUCED_BY = {schema: stage for stage, schema in SCHEMAS.items()}
 # The groups each kind of artifact must hold.
-REQUIRED_GROUPS = {
-    "lsopa.clip": ("clip",),
-    "lsopa.init": ("clip_a", "clip_b", "init"),
-    "lsopa.model": ("clip_a", "clip_b", "init", "model"),
-    "lsopa.transition": ("clip_a", "clip_b", "init", "model", "transition"),
-    "lsopa.refit": ("clip_a", "clip_b", "init", "model", "transition", "refit"),
-}
+REQUIRED_GROUPS = {s.schema: s.groups for s in STAGES if s.schema}
 
 
 class Artifact:

@@ -23,8 +23,9 @@ from pathlib import Path
 
 from .errors import InputError
 from .formats.asfamc import default_asf_path
+from .stage_table import STAGES as STAGE_TABLE
 
-STAGES = ("ingest", "init", "fit", "solve", "refit", "export")
+STAGES = tuple(s.name for s in STAGE_TABLE)
 
 
 def read_pairs(path: str) -> list[tuple[str, str]]:

@@ -17,6 +17,7 @@ from pathlib import Path
 import yaml
 
 from .errors import InputError
+from .stage_table import STAGES
 from .transition.methods import NAMES as METHODS
 
 E = math.e
@@ -74,14 +75,7 @@ def _lsopa_estimate_s(n_frames: int) -> float:
     return 0.1 * n_frames
 
 
-STAGE_SECTIONS = {
-    "ingest": ("ingest",),
-    "init": ("init",),
-    "fit": ("fit",),
-    "solve": ("solve",),
-    "refit": ("fit", "refit"),
-    "export": ("export",),
-}
+STAGE_SECTIONS = {s.name: s.sections for s in STAGES}
 
 KERNEL_MODES = ("fixed", "map")
 SEAMS = ("velocity", "linear")

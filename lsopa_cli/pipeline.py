@@ -18,14 +18,9 @@ import numpy as np
 from .artifacts import read_artifact, write_artifact
 from .config import stage_config
 from .errors import InputError
+from .stage_table import BY_NAME as STAGE
 from .fileio import check_input, check_output, display_path, same_file, sha256_file
 from .formats.bvh import write_bvh
-from .stages.export import export
-from .stages.fit import fit
-from .stages.ingest import ingest
-from .stages.init import init
-from .stages.refit import refit
-from .stages.solve import solve
 
 
 def _say(message: str) -> None:
@@ -56,7 +51,7 @@ def _check_output(out, *inputs) -> None:
 
 def run_ingest(clip, out, config, asf=None, fps=None, frames=None, keep_tpose=None) -> None:
     _check_output(out, clip, *([asf] if asf else []))
-    groups, inputs = ingest(str(clip), config, asf=asf, fps=fps, frames=frames, keep_tpose=keep_tpose)
+    groups, inputs = STAGE["ingest"].run(str(clip), config, asf=asf, fps=fps, frames=frames, keep_tpose=keep_tpose)
     write_artifact(out, "ingest", groups, stage_config(config, "ingest"), inputs)
 
 
@@ -64,14 +59,14 @@ def run_init(clip_a, clip_b, out, config) -> None:
     _check_output(out, clip_a, clip_b)
     a = read_artifact(clip_a, "ingest", "init")
     b = read_artifact(clip_b, "ingest", "init")
-    groups = init(a, b, config, warn=lambda msg: _say(f"warning: {msg}"))
+    groups = STAGE["init"].run(a, b, config, warn=lambda msg: _say(f"warning: {msg}"))
     write_artifact(out, "init", groups, stage_config(config, "init"), _inputs(clip_a, clip_b))
 
 
 def run_fit(init_file, out, config, quiet=False) -> None:
     _check_output(out, init_file)
     art = read_artifact(init_file, "init", "fit")
-    groups = fit(art, config, progress=None if quiet else progress_printer("fit"))
+    groups = STAGE["fit"].run(art, config, progress=None if quiet else progress_printer("fit"))
     model = groups["model"]
     if not quiet:
         _say(f"fit: stopped after {model['n_iter']} iterations ({model['stop_reason']}), "
@@ -87,7 +82,7 @@ VARIANCE_WARNING = 0.5
 def run_solve(model_file, out, config) -> None:
     _check_output(out, model_file)
     art = read_artifact(model_file, "fit", "solve")
-    groups = solve(art, config)
+    groups = STAGE["solve"].run(art, config)
     variance = groups["transition"].get("variance")
     if variance is not None and variance.max() > VARIANCE_WARNING:
         far = np.flatnonzero(variance > VARIANCE_WARNING) + 1
@@ -112,7 +107,7 @@ def _ranges(frames) -> str:
 def run_refit(transition_file, out, config, quiet=False) -> None:
     _check_output(out, transition_file)
     art = read_artifact(transition_file, "solve", "refit")
-    groups = refit(art, config, progress=None if quiet else progress_printer("refit"))
+    groups = STAGE["refit"].run(art, config, progress=None if quiet else progress_printer("refit"))
     m = groups["refit"]
     if not quiet and m["skipped"]:
         _say(f"refit: skipped ({m['reason']})")
@@ -124,7 +119,7 @@ def run_refit(transition_file, out, config, quiet=False) -> None:
 def run_export(refit_file, out, config, transition_only=False) -> dict:
     _check_output(out, refit_file)
     art = read_artifact(refit_file, "refit", "export")
-    skeleton, values, fps, counts = export(art, transition_only=transition_only, seam=config["export"]["seam"],
+    skeleton, values, fps, counts = STAGE["export"].run(art, transition_only=transition_only, seam=config["export"]["seam"],
                                            feet=config["export"]["feet"])
     write_bvh(out, skeleton, values, fps, precision=int(config["export"]["precision"]))
     return counts

@@ -27,3 +27,22 @@ def test_package_data_entries_are_real_files():
     for package, files in data.items():
         for name in files:
             assert list((PKG.parent / package.replace(".", "/")).glob(name)), f"{package}: {name} does not exist"
+
+
+def test_the_stage_table_names_every_stage_module_and_its_function():
+    from lsopa_cli.stage_table import STAGES
+
+    modules = {p.stem for p in (PKG / "stages").glob("*.py") if p.stem != "__init__"}
+    assert {s.name for s in STAGES} == modules == STAGES_SET
+    for stage in STAGES:
+        module, name = stage.function.split(":")
+        assert module == f".stages.{stage.name}" and name == stage.name
+        import importlib
+        assert callable(getattr(importlib.import_module(f"lsopa_cli.stages.{stage.name}"), name))
+    # every artifact-writing stage's groups include the previous stage's (artifacts accumulate)
+    written = [s for s in STAGES if s.schema]
+    for before, after in zip(written, written[1:]):
+        assert set(before.groups) - {"clip"} <= set(after.groups)
+
+
+STAGES_SET = {"ingest", "init", "fit", "solve", "refit", "export"}
