@@ -49,11 +49,29 @@ def test_stages_by_hand_give_the_same_bytes_as_blend(blended, tmp_path):
     assert run("refit", d / "transition.h5", "-o", d / "refit.h5", "--quiet").exit_code == 0
     assert run("export", d / "refit.h5", "-o", d / "out.bvh").exit_code == 0
     assert (d / "out.bvh").read_bytes() == (blended / "out.bvh").read_bytes()
-    # The artifacts themselves are reproducible too (same inputs and config -> same model).
-    for name in ("model.h5", "refit.h5"):
-        mine = read_artifact(d / name, ("fit", "refit"), "test")
-        theirs = read_artifact(blended / "art" / name, ("fit", "refit"), "test")
-        np.testing.assert_array_equal(mine["model"]["X"], theirs["model"]["X"])
+    # The artifacts themselves are reproducible too: every group of each (the refit group
+    # included, here the record of a skipped refit) holds the same arrays and attributes.
+    for name, stage in (("model.h5", "fit"), ("transition.h5", "solve"), ("refit.h5", "refit")):
+        mine = read_artifact(d / name, stage, "test")
+        theirs = read_artifact(blended / "art" / name, stage, "test")
+        assert set(mine.groups) == set(theirs.groups)
+        for group in mine.groups:
+            _same(mine[group], theirs[group], f"{name}/{group}")
+    refit = read_artifact(d / "refit.h5", "refit", "test")["refit"]
+    assert refit["skipped"] == 1 and "poses" in refit["reason"]
+
+
+def _same(a: dict, b: dict, where: str) -> None:
+    assert set(a) == set(b), where
+    for key in a:
+        if key == "source_path":            # where the file was read from differs, by design
+            continue
+        if isinstance(a[key], dict):
+            _same(a[key], b[key], f"{where}/{key}")
+        elif isinstance(a[key], np.ndarray):
+            np.testing.assert_array_equal(a[key], b[key], err_msg=f"{where}/{key}")
+        else:
+            assert a[key] == b[key], f"{where}/{key}"
 
 
 def test_export_reads_back_in_bvhio_with_our_joint_positions(blended):
