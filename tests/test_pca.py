@@ -63,3 +63,12 @@ def test_bad_n_components(q):
 def test_bad_input_shape():
     with pytest.raises(ValueError):
         PCA(1).fit(np.ones(5))
+
+
+def test_transform_before_fit_is_a_clear_error():
+    from lsopa_cli.models.pca import NotFittedError
+
+    with pytest.raises(NotFittedError, match="not fitted"):
+        PCA(2).transform(low_rank())
+    with pytest.raises(NotFittedError):
+        PCA(2).inverse_transform(np.zeros((3, 2)))

@@ -14,6 +14,16 @@ from __future__ import annotations
 import numpy as np
 
 
+class NotFittedError(RuntimeError):
+    """A model's learned state was asked for before fit."""
+
+
+def check_is_fitted(model, attribute: str = "components_") -> None:
+    """NotFittedError unless `model` has been fitted (has its learned `attribute`)."""
+    if not hasattr(model, attribute):
+        raise NotFittedError(f"this {type(model).__name__} is not fitted yet: call fit first")
+
+
 class PCA:
     """Principal component analysis by SVD.
 
@@ -52,6 +62,7 @@ class PCA:
 
     def transform(self, Y: np.ndarray) -> np.ndarray:
         """Y [M, D] -> latents [M, q]."""
+        check_is_fitted(self)
         return (np.asarray(Y, dtype=np.float64) - self.mean_) @ self.components_.T
 
     def fit_transform(self, Y: np.ndarray) -> np.ndarray:
@@ -60,4 +71,5 @@ class PCA:
 
     def inverse_transform(self, Z: np.ndarray) -> np.ndarray:
         """Latents Z [M, q] -> Y [M, D] (exact when q equals the rank of the centred data)."""
+        check_is_fitted(self)
         return np.asarray(Z, dtype=np.float64) @ self.components_ + self.mean_
