@@ -104,13 +104,13 @@ def _seconds(path: Path) -> float | None:
         return None
 
 
-def pair_row(a: str, b: str, build: Path, out: Path, key: dict, window_s: float = 2.0) -> dict:
+def pair_row(a: str, b: str, build: Path, out: Path, keys: dict, window_s: float = 2.0) -> dict:
     """One pair's row of the table, from its artifacts, BVH and stage times."""
-    name = f"{key[a]}--{key[b]}"
+    name = f"{keys[a]}--{keys[b]}"
     d = build / "pairs" / name
     bvh = out / f"{name}.bvh"
-    art = read_artifact(d / "refit.h5", "refit", "table")
-    model = read_artifact(d / "model.h5", "fit", "table")["model"]
+    art = read_artifact(d / "refit.h5", "refit", "table")         # holds every earlier group too
+    solve_cfg = json.loads(read_artifact(d / "transition.h5", "solve", "table").meta["stage_config"])["solve"]
     trans = art["transition"]
     n_a = len(art["clip_a"]["rotations"])
     if trans.get("kind", "latents") == "poses":
@@ -118,29 +118,27 @@ def pair_row(a: str, b: str, build: Path, out: Path, key: dict, window_s: float 
     else:
         k = transition_frame_count(int(art["refit"]["n_transition"]), float(art["init"]["model_fps"]),
                                    float(art["clip_a"]["fps"]))
-    figures = {key_: round(float(v), 4) for key_, v in measure_bvh(bvh, n_a, n_a + k, window_s).items()}
-    solve_cfg = json.loads(read_artifact(d / "transition.h5", "solve", "table").meta["stage_config"])["solve"]
+    figures = {f: round(float(v), 4) for f, v in measure_bvh(bvh, n_a, n_a + k, window_s).items()}
     n_frames = int(solve_cfg["frames"])
-    times = {"ingest_a": build / "clips" / f"{key[a]}.h5.time", "ingest_b": build / "clips" / f"{key[b]}.h5.time",
+    times = {"ingest_a": build / "clips" / f"{keys[a]}.h5.time", "ingest_b": build / "clips" / f"{keys[b]}.h5.time",
              "init": d / "init.h5.time", "fit": d / "model.h5.time", "solve": d / "transition.h5.time",
              "refit": d / "refit.h5.time", "export": out / f"{name}.bvh.time"}
     variance = trans.get("variance")
-    failed = [k_ for k_, ok in checks(figures, n_frames).items() if not ok]
     return {"a": a, "b": b, "frames": n_frames, "method": trans.get("method", solve_cfg["method"]),
             **{f"t_{s}_s": _seconds(p) for s, p in times.items()},
-            "fit_stop_reason": model.get("stop_reason"),
+            "fit_stop_reason": art["model"].get("stop_reason"),
             "max_variance": None if variance is None else round(float(np.max(variance)), 4),
             **figures,
             "skate_ratio": round(figures["skate_cm"] / max(figures["clips_skate_cm"], 1e-9), 3),
-            "failed_limits": failed, "bvh": str(bvh)}
+            "failed_limits": [c for c, ok in checks(figures, n_frames).items() if not ok], "bvh": str(bvh)}
 
 
 def transition_table(pairs_path: str, build: str, out: str) -> list[dict]:
     """Rows for every pair of the pairs file, worst first: most limits failed, then the largest
     skating and joint-speed ratios."""
     pairs = read_pairs(pairs_path)
-    key = clip_keys(sorted({c for pair in pairs for c in pair}))
-    rows = [pair_row(a, b, Path(build), Path(out), key) for a, b in pairs]
+    keys = clip_keys(sorted({c for pair in pairs for c in pair}))
+    rows = [pair_row(a, b, Path(build), Path(out), keys) for a, b in pairs]
     rows.sort(key=lambda r: (-len(r["failed_limits"]), -r["skate_ratio"], -r["speed_ratio"], r["a"], r["b"]))
     return rows
 
