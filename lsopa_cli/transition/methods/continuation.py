@@ -97,6 +97,7 @@ def continuations(gap):
 
 REST_S = 2.0              # how far into each clip a pose to rest in is looked for
 REST_SPEED_S = 0.02       # weight of the joint speed (cm/s) against the feet's height (cm)
+REST_NEAR = 0.5           # weight of the distance (cm) to the nearer end pose
 REST_AT = 0.35            # a long transition reaches its rest pose at this fraction, and leaves
                           # it at 1 - REST_AT
 
@@ -104,7 +105,8 @@ REST_AT = 0.35            # a long transition reaches its rest pose at this frac
 def rest_frame(gap):
     """(rotations [J, 3, 3], root [3]) of the frame in A's last and B's first REST_S seconds
     that stands best: both feet lowest (the higher of the two legs' lowest foot points over the
-    ground) and the body slowest (RMS joint speed, weighted by REST_SPEED_S)."""
+    ground), the body slowest (RMS joint speed, weighted by REST_SPEED_S) and the pose nearest
+    A's last or B's first (weighted by REST_NEAR)."""
     sk, fps = gap.skeleton, gap.fps
     n = int(round(REST_S * fps))
     rot = np.concatenate([gap.a_rotations[-n:], gap.b_rotations[:n]])
@@ -116,9 +118,16 @@ def rest_frame(gap):
     standing = pts.min(axis=2).max(axis=1) - pts.min()                     # [F]
     rel, vel = _pose_features(sk, rot, root, fps)
     speed = np.sqrt((vel ** 2).sum(-1).mean(-1))
+    n_a = len(gap.a_rotations[-n:])
     # A's and B's frames are separate clips: their joint frame's speed across is not a speed.
-    speed[len(gap.a_rotations[-n:]) - 1: len(gap.a_rotations[-n:]) + 1] = np.inf
-    best = int(np.argmin(standing + REST_SPEED_S * speed))
+    speed[n_a - 1: n_a + 1] = np.inf
+    # ... and a rest pose is near the poses the transition leaves and enters (a deep squat two
+    # seconds before A's end stands well, but is not where a standing A goes to rest): the RMS
+    # joint distance (root-relative, cm) plus the root-height difference to the nearer end.
+    unit = sk.unit_cm
+    away = np.minimum(*(np.sqrt(((rel - rel[e]) ** 2).sum(-1).mean(-1)) + np.abs(root[:, 1] - root[e, 1]) * unit
+                        for e in (n_a - 1, n_a)))
+    best = int(np.argmin(standing + REST_SPEED_S * speed + REST_NEAR * away))
     return rot[best], root[best]
 
 
