@@ -18,7 +18,7 @@ from .artifacts import describe
 from .batch import make_rules
 from .config import canonical_json, load_config, stage_config, with_frames, STAGE_SECTIONS
 from .errors import InputError, Terminated
-from .fileio import atomic_write
+from .fileio import atomic_write, check_output
 from .transition.methods import NAMES as METHOD_NAMES
 from . import pipeline
 
@@ -264,7 +264,7 @@ def pairs_cmd(folder, all_pairs, clip_from, to, subject, output):
     if len(modes) != 1:
         raise InputError("give one of --all, --from A --to DIR, --within SUBJECT")
     pairs = make_pairs(folder, modes[0], clip_from, to, subject, warn=lambda m: click.echo(f"warning: {m}", err=True))
-    pipeline.check_output(output)
+    check_output(output)
     with atomic_write(output) as fh:
         fh.write(pairs_text(pairs, f"lsopa pairs {folder} --{modes[0]}: {len(pairs)} pairs"))
     click.echo(f"wrote {output}: {len(pairs)} pairs", err=True)

@@ -6,6 +6,7 @@ import contextlib
 import errno
 import glob
 import hashlib
+import json
 import os
 import stat
 import tempfile
@@ -148,3 +149,11 @@ def atomic_write(path: str | os.PathLike, mode: str = "w"):
             yield f
             f.flush()
             os.fsync(f.fileno())
+
+
+def write_json(path: str | os.PathLike, obj) -> None:
+    """`obj` as JSON, atomically (keys sorted, one-space indent, a final newline: the same
+    bytes for the same content)."""
+    with atomic_write(path) as fh:
+        json.dump(obj, fh, indent=1, sort_keys=True)
+        fh.write("\n")

@@ -26,7 +26,7 @@ from .artifacts import read_artifact
 from .batch import clip_keys, read_pairs
 from .errors import InputError
 from .evaluation.pairs import LIMITS, checks, measure_bvh
-from .fileio import atomic_write, read_text
+from .fileio import atomic_write, read_text, write_json
 from .formats.asfamc import asf_skeleton, default_asf_path, parse_asf
 from .formats.bvh import _validate
 from .formats.cmu_rates import cmu_trial
@@ -159,7 +159,5 @@ def write_table(rows: list[dict], csv_path: str) -> tuple[str, str]:
     with atomic_write(csv_path) as fh:
         fh.write(buf.getvalue())
     json_path = str(Path(csv_path).with_suffix(".json"))
-    with atomic_write(json_path) as fh:
-        json.dump({"limits": LIMITS, "rows": rows}, fh, indent=1, sort_keys=True)
-        fh.write("\n")
+    write_json(json_path, {"limits": LIMITS, "rows": rows})
     return csv_path, json_path

@@ -11,7 +11,6 @@ against the limits below (the acceptance limits of a transition a person would k
 from __future__ import annotations
 
 import copy
-import json
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,7 +19,7 @@ import numpy as np
 
 from ..config import read_yaml
 from ..errors import InputError
-from ..fileio import atomic_write
+from ..fileio import atomic_write, write_json
 from ..formats.bvh import read_bvh
 from ..motion_ops import heading
 from ..skeleton import foot_joints, global_transforms
@@ -161,14 +160,15 @@ def run_pairs(suite: dict, config: dict, out_dir, progress=None) -> dict:
                     figures = measure_bvh(d / "out.bvh", t0, t0 + counts["transition"], suite["window"])
                     figures = {k: round(float(v), 4) for k, v in figures.items()}
                     row["methods"][method] = {**figures, "checks": checks(figures, n)}
-                _json(out / "cases" / row["name"] / "metrics.json", row)
+                (out / "cases" / row["name"]).mkdir(parents=True, exist_ok=True)
+                write_json(out / "cases" / row["name"] / "metrics.json", row)
                 rows.append(row)
                 done += 1
     if progress:
         progress(len(jobs), len(jobs), "done")
     summary = {"kind": "pairs", "cases": rows, "limits": LIMITS, "long_frames": LONG_FRAMES,
                "methods": summarise_pairs(rows, suite["methods"])}
-    _json(out / "summary.json", summary)
+    write_json(out / "summary.json", summary)
     with atomic_write(out / "summary.md") as fh:
         fh.write(pairs_markdown(summary, suite["methods"]))
     return summary
@@ -214,10 +214,3 @@ def pairs_markdown(summary: dict, methods) -> str:
         s = summary["methods"][m]
         lines.append(f"| {m} | {s['passed']}/{s['cases']} | " + " | ".join(str(s["failures"][k]) for k in LIMITS) + " |")
     return "\n".join(lines) + "\n"
-
-
-def _json(path: Path, obj) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_write(path) as fh:
-        json.dump(obj, fh, indent=1, sort_keys=True)
-        fh.write("\n")

@@ -4,26 +4,19 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import statistics
 from pathlib import Path
 
-from ..fileio import atomic_write
+from ..fileio import atomic_write, write_json
 from ..stages.ingest import read_clip
 from .cases import Case
 from .runner import evaluate_case
 
 
-def _json(path: Path, obj) -> None:
-    with atomic_write(path) as fh:
-        json.dump(obj, fh, indent=1, sort_keys=True)
-        fh.write("\n")
-
-
 def write_case(result, out_dir, figures: bool = True) -> None:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    _json(out / "metrics.json", result.metrics)
+    write_json(out / "metrics.json", result.metrics)
     methods = list(result.metrics["methods"])
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
@@ -63,7 +56,7 @@ def run_suite(suite: dict, config: dict, out_dir, progress=None) -> dict:
     summary = {"cases": rows, "methods": summarise(rows, methods),
                "truth": {"foot_skate_cm": _mean(r["truth"]["foot_skate_cm"] for r in rows),
                          "penetration_cm": max(r["truth"]["penetration_cm"] for r in rows)}}
-    _json(out / "summary.json", summary)
+    write_json(out / "summary.json", summary)
     with atomic_write(out / "summary.md") as fh:
         fh.write(summary_markdown(summary, methods))
     return summary
