@@ -57,7 +57,7 @@ fit:
   gtol: 1.0e-3
 
 solve:
-  # N': transition frames at model_fps (15 at 30 fps = 0.5 s). --frames overrides it.
+  # N': transition frames at model_fps (15 at 30 fps = 0.5 s), at most 10 s. --frames overrides it.
   frames: 15
   # The transition method (every one is listed by `lsopa blend --help`):
   #   continuation  (default) velocity-matched Hermite bent toward a phase-aligned continuation
@@ -94,10 +94,11 @@ export:
   # at both ends (this tool's addition: on the CMU gap-filling suite it cuts LSOPA's mean error
   # by a fifth); linear = only the positions, blended linearly.
   seam: velocity
-  # Finish every method's transition on the feet: a foot planted at A's end stays put until it
-  # must lift, a foot planted at B's start lands where B has it, contacts inside the transition
-  # are held still (two-bone leg IK, the foot keeping its orientation, smooth release), and no
-  # foot point goes under A's ground. false writes the method's frames as they are.
+  # Finish every method's transition (in blend and in evaluate): joints kept within the clips'
+  # range, a floating body lowered onto its feet, a foot planted at A's end kept until it must
+  # lift, a foot planted at B's start landed where B has it, contacts inside the transition held
+  # still (two-bone leg IK, smooth release), gliding feet lifted into steps, and no foot point
+  # under A's ground. false writes the method's frames as they are.
   feet: true
-  # Decimal places of the BVH channel values written.
+  # Decimal places of the BVH channel values written (1 to 10).
   precision: 6
