@@ -56,9 +56,22 @@ REACH_MARGIN = 1e-4             # a lock needs the ankle within (1 - this) of th
 SOFT_REACH = 0.02                # the last 2% of a leg's reach is approached softly (ik.two_bone_ik)
 STEP_CM = 5.0                   # a foot whose A and B plants lie further apart takes a step
 STEP_LIFT = (6.0, 12.0, 0.3)    # a step's lift: 0.3 x its length, within 6..12 cm
+STEP_STRAIGHT_CM = 2.0         # a step rises and lands straight up and down over its lowest 2 cm
+PLANT_EDGE_S = 0.05             # a contact this near A's last (B's first) frame is a plant on it
 
 
-def _step_windows(contacts_a, contacts_b, low, pts, t0: int, t1: int) -> dict:
+def _edge_plants(contacts: np.ndarray | None, fps: float, last: bool) -> np.ndarray | None:
+    """[L, 2] points planted on the clip's edge frame (A's last when `last`, else B's first):
+    in contact on one of its frames within PLANT_EDGE_S of that edge. The contact detector
+    judges an edge frame's speed from one side only, so a foot that lands on B's second frame
+    (or lifts on A's second-to-last) would otherwise count as moving, get no lock, and glide."""
+    if contacts is None:
+        return None
+    k = max(1, int(round(PLANT_EDGE_S * fps)))
+    return (contacts[-k:] if last else contacts[:k]).any(axis=0)
+
+
+def _step_windows(plants_a, plants_b, low, pts, t0: int, t1: int) -> dict:
     """{leg: (start, end)}: the frames in which each leg that must step swings.
 
     A leg must step when it is planted on A's last and on B's first frame, its decoded foot never
@@ -66,13 +79,13 @@ def _step_windows(contacts_a, contacts_b, low, pts, t0: int, t1: int) -> dict:
     every other leg's decoded foot is down (the longest such run of the transition, or all of it
     when there is none), and legs that both must step share that run in turns, in leg order, so
     one foot is always on the ground."""
-    if contacts_a is None or contacts_b is None or t1 <= t0:
+    if plants_a is None or plants_b is None or t1 <= t0:
         return {}
     steppers = []
     for li in range(low.shape[1]):
-        if not (contacts_a[-1, li].any() and contacts_b[0, li].any()):
+        if not (plants_a[li].any() and plants_b[li].any()):
             continue
-        p = 1 if contacts_a[-1, li, 1] else 0
+        p = 1 if plants_a[li, 1] else 0
         apart = np.linalg.norm((pts[t1, li, p] - pts[t0 - 1, li, p])[[0, 2]])
         if low[t0:t1, li, p].all() and apart > STEP_CM:
             steppers.append(li)
@@ -94,11 +107,15 @@ def _lift(length_cm: float) -> float:
 
 def _step(pa: np.ndarray, pb: np.ndarray, t0: int, t1: int, start: float, end: float) -> np.ndarray:
     """[t1 - t0, 3] positions of a foot point stepping from pa to pb over frames t0..t1-1:
-    planted on pa until frame `start`, swinging until `end`, then planted on pb. The swing moves
-    along the ground with a smoothstep and lifts by STEP_LIFT on a half sine."""
+    planted on pa until frame `start`, swinging until `end`, then planted on pb. The swing lifts
+    by STEP_LIFT on a half sine; it moves along the ground with a smoothstep that runs only while
+    the foot is over STEP_STRAIGHT_CM up, so it leaves and lands straight up and down instead of
+    gliding its last centimetres over the floor."""
     lift = _lift(float(np.linalg.norm((pb - pa)[[0, 2]])))
     u = np.clip((np.arange(t0, t1) + 1.0 - start) / max(end - start, 1.0), 0.0, 1.0)   # 1 on end - 1
-    pos = pa[None] + smoothstep(u)[:, None] * (pb - pa)[None]
+    straight = np.arcsin(min(1.0, STEP_STRAIGHT_CM / lift)) / np.pi     # where sin lifts it that high
+    along = np.clip((u - straight) / (1.0 - 2.0 * straight), 0.0, 1.0)
+    pos = pa[None] + smoothstep(along)[:, None] * (pb - pa)[None]
     pos[:, 1] += lift * np.sin(np.pi * u)
     return pos
 
@@ -215,7 +232,8 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
     for k in ([t0 - 1] if t0 > 0 else []) + ([t1] if t1 < n_frames else []):
         floor = np.minimum(floor, pts[k, :, :, 1])
 
-    windows = _step_windows(contacts_a, contacts_b, low, pts, t0, t1)
+    plants_a, plants_b = _edge_plants(contacts_a, fps, True), _edge_plants(contacts_b, fps, False)
+    windows = _step_windows(plants_a, plants_b, low, pts, t0, t1)
 
     for li, leg in enumerate(leg_list):
         reach = (np.linalg.norm(skeleton.offsets[leg.knee]) + np.linalg.norm(skeleton.offsets[leg.ankle])) \
@@ -237,15 +255,15 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
 
         locks: list[Lock] = []
         lock_a = lock_b = None
-        if contacts_a is not None and contacts_a[-1, li].any():
-            p = 1 if contacts_a[-1, li, 1] else 0
+        if plants_a is not None and plants_a[li].any():
+            p = 1 if plants_a[li, 1] else 0
             pos = pts[t0 - 1, li, p]
             e = t0
             while e < t1 and low[e, li, p] and reachable(p, pos, np.array([e]))[0]:
                 e += 1
             lock_a = Lock(li, p, t0, e, np.repeat(pos[None], max(e - t0, 1), axis=0), "a")
-        if contacts_b is not None and contacts_b[0, li].any():
-            p = 1 if contacts_b[0, li, 1] else 0
+        if plants_b is not None and plants_b[li].any():
+            p = 1 if plants_b[li, 1] else 0
             pos = pts[t1, li, p]
             s = t1
             while s > t0 and low[s - 1, li, p] and reachable(p, pos, np.array([s - 1]))[0]:
