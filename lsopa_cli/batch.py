@@ -22,7 +22,7 @@ import hashlib
 from pathlib import Path
 
 from .errors import InputError
-from .formats.asfamc import default_asf_path
+from .formats import format_of
 from .stage_table import STAGES as STAGE_TABLE
 
 STAGES = tuple(s.name for s in STAGE_TABLE)
@@ -76,8 +76,9 @@ def make_rules(pairs_path: str, config: str, build: str = "build", out: str = "o
         if " " in clip:
             raise InputError(f"clip path {clip!r} contains a space (make cannot handle it)", pairs_path)
         deps = [clip]
-        if clip.lower().endswith(".amc"):
-            deps.append(str(default_asf_path(clip)))
+        companion = format_of(clip).companion
+        if companion is not None:
+            deps.append(str(companion.find(clip)))
         lines += [f"{build}/clips/{key[clip]}.h5: {' '.join(deps)} {cfg}/ingest.json",
                   "\t@mkdir -p $(@D)",
                   f"\t{lsopa} ingest {clip} -o $@ --config {config} --time-file $@.time", ""]

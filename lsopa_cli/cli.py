@@ -19,6 +19,7 @@ from .batch import make_rules
 from .config import canonical_json, load_config, stage_config, with_frames, STAGE_SECTIONS
 from .errors import InputError, Terminated
 from .fileio import atomic_write, check_output
+from . import formats
 from .transition.methods import NAMES as METHOD_NAMES
 from . import pipeline
 
@@ -95,7 +96,7 @@ def main():
     """
 
 
-@main.command("ingest")
+@main.command("ingest", help=f"Read CLIP ({formats.kinds(labels=True)}) into a clip artifact.")
 @click.argument("clip", type=click.Path())
 @output_option
 @click.option("--asf", type=click.Path(), default=None,
@@ -110,7 +111,7 @@ def main():
 @_clean_errors
 @_timed
 def ingest_cmd(clip, output, asf, fps, frame_range, keep_tpose, config_path):
-    """Read CLIP (.bvh, or CMU .amc with its .asf) into a clip artifact."""
+    # The help (above) lists the kinds from the format registry, not by hand.
     pipeline.run_ingest(clip, output, _config(config_path), asf=asf, fps=fps, frames=frame_range,
                         keep_tpose=keep_tpose)
 

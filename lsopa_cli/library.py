@@ -1,10 +1,10 @@
 """A motion library's transitions: the pairs file of a folder of clips, and the transition table.
 
-`lsopa pairs DIR` lists the clips of a folder (``.bvh``, and ``.amc`` whose ASF is where ingest
-finds it) and writes the pairs to blend: all ordered pairs of clips that share a skeleton
-(``--all``), one clip into every clip of a folder (``--from A --to DIR2``), or all pairs within
-one CMU subject (``--within 05``). The pairs file is what `make batch` and the Snakemake
-workflow read.
+`lsopa pairs DIR` lists the clips of a folder (the files of every format registered in
+:mod:`lsopa_cli.formats`; an ``.amc`` only if its ASF is where ingest finds it) and writes the
+pairs to blend: all ordered pairs of clips that share a skeleton (``--all``), one clip into
+every clip of a folder (``--from A --to DIR2``), or all pairs within one CMU subject
+(``--within 05``). The pairs file is what `make batch` and the Snakemake workflow read.
 
 `lsopa table PAIRS` reads what a batch run left (the stage artifacts under BUILD, the BVHs
 under OUT and the ``.time`` files the stage commands wrote) and makes one row per pair: the
@@ -26,10 +26,10 @@ from .artifacts import read_artifact
 from .batch import clip_keys, read_pairs
 from .errors import InputError
 from .evaluation.pairs import LIMITS, checks, measure_bvh
-from .fileio import atomic_write, read_text, write_json
-from .formats.asfamc import asf_skeleton, default_asf_path, parse_asf
-from .formats.bvh import _validate
+from .fileio import atomic_write, write_json
+from . import formats
 from .formats.cmu_rates import cmu_trial
+from .stages.ingest import read_clip
 from .transition.gap import transition_frame_count
 
 TIMED_STAGES = ("ingest_a", "ingest_b", "init", "fit", "solve", "refit", "export")
@@ -38,28 +38,31 @@ TIMED_STAGES = ("ingest_a", "ingest_b", "init", "fit", "solve", "refit", "export
 # --- pairs ---------------------------------------------------------------------------------------
 
 def library_clips(folder: str, warn=None) -> list[str]:
-    """The clips under `folder` (recursively), sorted: BVHs, and AMCs with their ASF."""
+    """The clips under `folder` (recursively), sorted: every file of a registered format, those
+    that need a companion file (an AMC's ASF) only where ingest finds it."""
     root = Path(folder)
     if not root.is_dir():
         raise InputError("not a folder of clips", folder)
+    known = formats.suffixes()
     clips = []
-    for path in sorted(p for p in root.rglob("*") if p.suffix.lower() in (".bvh", ".amc") and p.is_file()):
-        if path.suffix.lower() == ".amc" and not default_asf_path(path).is_file():
+    for path in sorted(p for p in root.rglob("*") if p.suffix.lower() in known and p.is_file()):
+        companion = formats.format_of(path).companion
+        if companion is not None and not companion.find(path).is_file():
             if warn:
-                warn(f"{path}: left out, no {default_asf_path(path).name} next to it")
+                warn(f"{path}: left out, no {companion.find(path).name} next to it")
             continue
         clips.append(str(path))
     return clips
 
 
 def skeleton_signature(clip: str) -> tuple:
-    """The parents list of a clip's skeleton (joint order as ingest makes it), from the BVH's
-    header or the AMC's ASF: two clips with the same signature have the same topology, which is
-    what a blend needs (Skeleton.same_topology)."""
-    if clip.lower().endswith(".bvh"):
-        text, _ = read_text(clip, "BVH file")
-        return tuple(_validate(text.splitlines(), clip).parents)
-    return tuple(int(p) for p in asf_skeleton(parse_asf(default_asf_path(clip))).parents)
+    """The parents list of a clip's skeleton (joint order as ingest makes it), read as cheaply
+    as its format allows (a BVH's header, an AMC's ASF): two clips with the same signature have
+    the same topology, which is what a blend needs (Skeleton.same_topology)."""
+    fmt = formats.format_of(clip)
+    if fmt.parents is not None:
+        return tuple(fmt.parents(clip))
+    return tuple(int(p) for p in read_clip(clip)[0].skeleton.parents)
 
 
 def make_pairs(folder: str, mode: str, clip_from: str | None = None, to: str | None = None,

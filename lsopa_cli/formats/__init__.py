@@ -1,4 +1,73 @@
-"""Clip file formats (BVH; CMU ASF/AMC) and the bounds every number read from them must keep."""
+"""Clip file formats (BVH; CMU ASF/AMC), the registry that picks a file's reader, and the bounds
+every number read from them must keep.
+
+An input format is a module here with a reader, plus one :class:`Format` line in ``FORMATS``:
+ingest (``read_clip``), ``lsopa pairs`` and the messages listing the supported kinds all ask
+the registry, never the file name themselves.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable, NamedTuple
+
+from ..errors import InputError
 
 MIN_FPS, MAX_FPS = 1.0, 1000.0   # a frame rate outside this is a damaged header or a wrong --fps
 MAX_VALUE = 1e6                  # no offset, position (file units) or angle (degrees) is larger
+
+
+class Companion(NamedTuple):
+    """A second file a clip needs (an AMC's ASF skeleton). Given with ``--asf``, else found by
+    ``find(clip path) -> Path``; ingest records it as ``<suffix without dot>_path``/``_sha256``."""
+    suffix: str
+    find: Callable
+
+
+class Format(NamedTuple):
+    """One input format. ``read(path, *, companion=None, fps=None) -> (Motion, info)``: the
+    companion path (None: the reader finds it, or the format has none) and a frame rate that
+    overrides the file's; ``info`` holds ``notes`` (warnings for the user) and any facts to keep
+    in the clip artifact.
+    ``parents(path)``: the skeleton's parents list read cheaply (header only) for ``lsopa pairs``;
+    None reads the whole clip."""
+    name: str                        # recorded as the clip artifact's source_format
+    suffixes: tuple[str, ...]        # lower case, with the dot, as Path.suffix gives them
+    read: Callable
+    companion: Companion | None = None
+    parents: Callable | None = None
+    label: str = ""                  # who names files this way, in the CLI help ("CMU")
+
+
+def format_of(path) -> Format:
+    """The registered format of a clip, by its (case-insensitive) suffix; InputError if none."""
+    suffix = Path(path).suffix.lower()
+    for fmt in FORMATS:
+        if suffix in fmt.suffixes:
+            return fmt
+    raise InputError(f"unknown clip type '{suffix}' (expected {kinds()})", str(path))
+
+
+def suffixes() -> tuple[str, ...]:
+    """Every registered clip suffix."""
+    return tuple(s for fmt in FORMATS for s in fmt.suffixes)
+
+
+def kinds(labels: bool = False) -> str:
+    """The supported kinds in words, e.g. '.bvh, or .amc with its .asf' (``labels``: as the help
+    names them, e.g. 'CMU .amc')."""
+    words = []
+    for fmt in FORMATS:
+        word = "/".join(fmt.suffixes) + (f" with its {fmt.companion.suffix}" if fmt.companion else "")
+        words.append(f"{fmt.label} {word}" if labels and fmt.label else word)
+    return ", or ".join(words)
+
+
+# Imported after the bounds above, which the readers import from this package.
+from . import asfamc, bvh  # noqa: E402
+
+FORMATS: tuple[Format, ...] = (
+    Format("bvh", (".bvh",), bvh.read, parents=bvh.read_parents),
+    Format("asf/amc", (".amc",), asfamc.read, Companion(".asf", asfamc.default_asf_path),
+           asfamc.read_parents, label="CMU"),
+)

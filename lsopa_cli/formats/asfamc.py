@@ -20,6 +20,7 @@ from scipy.spatial.transform import Rotation
 from ..errors import InputError
 from ..fileio import read_text
 from . import MAX_VALUE
+from .cmu_rates import amc_rate
 from ..skeleton import Motion, Skeleton
 
 ROOT_CHANNELS = ("Xposition", "Yposition", "Zposition", "Zrotation", "Yrotation", "Xrotation")
@@ -237,6 +238,21 @@ def load_asfamc(amc_path: str | Path, asf_path: str | Path | None = None, fps: f
     values, amc_deg = _parse_amc(amc_path, asf)
     rotations, root_positions = _amc_rotations(asf, skeleton, values, amc_deg)
     return Motion(skeleton, rotations, root_positions, float(fps))
+
+
+def read(path: str, *, companion: str | None = None, fps: float | None = None) -> tuple[Motion, dict]:
+    """The registry's reader (:class:`lsopa_cli.formats.Format`): the AMC with its ASF
+    (``companion``, default :func:`default_asf_path`); without ``fps``, the CMU rate of the trial."""
+    notes = []
+    if fps is None:
+        fps, note = amc_rate(path)
+        notes.append(note)
+    return load_asfamc(path, companion, fps=fps), {"notes": notes}
+
+
+def read_parents(path: str) -> tuple[int, ...]:
+    """The skeleton's parents list from the ASF next to the AMC alone."""
+    return tuple(int(p) for p in asf_skeleton(parse_asf(default_asf_path(path))).parents)
 
 
 def _parse_amc(path: Path, asf: Asf) -> tuple[dict[str, np.ndarray], bool]:

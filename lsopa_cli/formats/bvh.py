@@ -28,6 +28,7 @@ with warnings.catch_warnings():   # bvhio's own 'import glm' deprecation notice 
 from ..errors import InputError
 from ..fileio import atomic_write, read_text
 from . import MAX_FPS, MAX_VALUE, MIN_FPS
+from .cmu_rates import amc_rate, cmu_trial
 from ..skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Motion, Skeleton, global_transforms
 
 CHANNEL_NAMES = POSITION_CHANNELS + ROTATION_CHANNELS
@@ -281,6 +282,23 @@ def read_bvh(path: str | Path, fps: float | None = None, unit_cm: float | None =
         raise InputError(f"fps must be positive, got {fps}", str(path))
     rotations, root_positions = motion_from_channels(skeleton, values)
     return Motion(skeleton, rotations, root_positions, float(fps), channel_values=values)
+
+
+def read(path: str, *, companion: str | None = None, fps: float | None = None) -> tuple[Motion, dict]:
+    """The registry's reader (:class:`lsopa_cli.formats.Format`); a BVH has no companion file."""
+    motion = read_bvh(path, fps=fps)
+    notes = []
+    listed, _ = amc_rate(path)
+    if fps is None and cmu_trial(path) is not None and listed == 60.0 and abs(motion.fps - 60.0) > 0.5:
+        notes.append(f"the header says {motion.fps:g} fps but CMU recorded trial {Path(path).stem} at "
+                     f"60 fps: it will play at {motion.fps / 60:g}x speed unless you give --fps 60")
+    return motion, {"notes": notes}
+
+
+def read_parents(path: str) -> tuple[int, ...]:
+    """The skeleton's parents list from the hierarchy alone (the MOTION block is not parsed)."""
+    text, _ = read_text(path, "BVH file")
+    return tuple(_validate(text.splitlines(), path).parents)
 
 
 def _columns(skeleton: Skeleton) -> list[int]:

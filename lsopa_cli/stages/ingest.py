@@ -1,4 +1,5 @@
-"""Stage 1, ingest: a BVH or CMU ASF/AMC clip -> a clip artifact (skeleton + per-frame arrays)."""
+"""Stage 1, ingest: a clip of any format in the registry of :mod:`lsopa_cli.formats` (BVH, CMU
+ASF/AMC) -> a clip artifact (skeleton + per-frame arrays)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..fileio import display_path, sha256_file
-from ..formats import MAX_FPS, MIN_FPS, asfamc, bvh
-from ..formats.cmu_rates import amc_rate, cmu_trial
+from .. import formats
+from ..formats import MAX_FPS, MIN_FPS
 from ..motion_ops import leading_setup_frames
 from ..skeleton import Motion, joint_positions
 from ..stage_data import clip_group, slice_motion
@@ -50,31 +51,25 @@ MAX_JOINTS = 500   # deeper or larger hierarchies are refused at ingest, not hal
 
 
 def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tuple[Motion, dict]:
-    """Read a clip file into a Motion, and provenance facts about it."""
+    """Read a clip file into a Motion, and provenance facts about it. The reader is the one the
+    format registry names for the file's suffix; `asf` is the clip's companion file, if its
+    format has one."""
     if not Path(path).is_file():
         raise InputError("no such file", path)
-    suffix = Path(path).suffix.lower()
     if fps is not None and not (np.isfinite(fps) and MIN_FPS <= fps <= MAX_FPS):
         raise InputError(f"--fps must be a frame rate from {MIN_FPS:g} to {MAX_FPS:g}, got {fps}")
-    notes = []
-    if suffix == ".bvh":
-        if asf is not None:
-            raise InputError("--asf applies to .amc clips only", path)
-        motion = bvh.read_bvh(path, fps=fps)
-        info = {"source_format": "bvh"}
-        listed, _ = amc_rate(path)
-        if fps is None and cmu_trial(path) is not None and listed == 60.0 and abs(motion.fps - 60.0) > 0.5:
-            notes.append(f"the header says {motion.fps:g} fps but CMU recorded trial {Path(path).stem} at "
-                         f"60 fps: it will play at {motion.fps / 60:g}x speed unless you give --fps 60")
-    elif suffix == ".amc":
-        asf_path = str(asf) if asf is not None else str(asfamc.default_asf_path(path))
-        if fps is None:
-            fps, note = amc_rate(path)
-            notes.append(note)
-        motion = asfamc.load_asfamc(path, asf, fps=fps)
-        info = {"source_format": "asf/amc", "asf_path": display_path(asf_path), "asf_sha256": sha256_file(asf_path)}
-    else:
-        raise InputError(f"unknown clip type '{suffix}' (expected .bvh, or .amc with its .asf)", path)
+    fmt = formats.format_of(path)
+    info = {"source_format": fmt.name}
+    if fmt.companion is None and asf is not None:
+        takes = ", ".join(s for f in formats.FORMATS if f.companion for s in f.suffixes)
+        raise InputError(f"--asf applies to {takes} clips only", path)
+    motion, read_info = fmt.read(path, companion=asf, fps=fps)
+    notes = read_info.pop("notes")
+    if fmt.companion is not None:
+        key = fmt.companion.suffix.lstrip(".")
+        other = str(asf) if asf is not None else str(fmt.companion.find(path))
+        info.update({f"{key}_path": display_path(other), f"{key}_sha256": sha256_file(other)})
+    info.update(read_info)
     if motion.skeleton.n_joints > MAX_JOINTS:
         raise InputError(f"the skeleton has {motion.skeleton.n_joints} joints; lsopa handles at most "
                          f"{MAX_JOINTS} (real capture skeletons, fingers included, have under 200)", path)
@@ -110,6 +105,8 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     group = clip_group(motion)
     group.update(info, first_frame=start, setup_frames_dropped=first)
     inputs = [(info["source_path"], info["source_sha256"])]
-    if "asf_path" in info:
-        inputs.append((info["asf_path"], info["asf_sha256"]))
+    companion = formats.format_of(path).companion
+    if companion is not None:
+        key = companion.suffix.lstrip(".")
+        inputs.append((info[f"{key}_path"], info[f"{key}_sha256"]))
     return {"clip": group}, inputs
