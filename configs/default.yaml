@@ -24,10 +24,18 @@ fit:
   # Weight of the dynamics term: a number (1 = plain GPDM), or balanced (= D/q, Wang et al.'s
   # B-GPDM, smoother latent trajectories).
   lambda: 1.0
-  # Kernel presets (initial values). Dynamics kernel
+  # The two kernels, by name (docs/method.md section 2):
+  #   rbf         exp(-p1/2 |x-x'|^2) + delta/p2                       2 parameters
+  #   rbf_linear  p1 exp(-p2/2 |x-x'|^2) + p3 x^T x' + delta/p4        4 parameters
+  # dynamics_kernel is K_X (the latent dynamics x_t -> x_t+1, parameters alpha), observation_kernel
+  # is K_Y (the pose map, parameters beta); alpha and beta must list that kernel's parameters.
+  # A model fitted with other kernels than these defaults records them in its artifact.
+  dynamics_kernel: rbf_linear
+  observation_kernel: rbf
+  # Kernel presets (initial values). Dynamics kernel (rbf_linear)
   #   K_X = alpha1 exp(-alpha2/2 |x-x'|^2) + alpha3 x^T x' + delta/alpha4
   alpha: [0.9, 1.0, 0.1, 2.718281828459045]
-  # Pose-map kernel  K_Y = exp(-beta1/2 |x-x'|^2) + delta/beta2
+  # Pose-map kernel (rbf)  K_Y = exp(-beta1/2 |x-x'|^2) + delta/beta2
   beta: [1.0, 2.718281828459045]
   # Initial per-feature scale w_m, and the width kappa of its Gaussian prior.
   w: 1.0

@@ -14,6 +14,7 @@ import re
 import numpy as np
 
 from .errors import InputError
+from .models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNELS
 
 CLIP = {
     "joint_names": "str", "channels": "str", "unit_cm": "num+", "fps": "num+",
@@ -24,15 +25,18 @@ GROUPS = {
     "clip": CLIP, "clip_a": CLIP, "clip_b": CLIP,
     "init": {"X0": "f[N,Q]", "Y": "f[N,D]", "raw": "f[N,R]", "starts": "i[2]", "model_fps": "num+",
              "spec": {"keep": "i[R]", "mean": "f[R]", "scale": "f[R]", "reference": "f[J,3,3]"}},
-    "model": {"X": "f[N,Q]", "Y": "f[N,D]", "alpha": "f[4]", "beta": "f[2]", "mean": "f[D]", "w": "f[D]",
-              "starts": "i[S]"},
+    # alpha [A] and beta [B]: as many as their kernels have parameters (_check_kernels).
+    "model": {"X": "f[N,Q]", "Y": "f[N,D]", "alpha": "f[A]", "beta": "f[B]", "mean": "f[D]", "w": "f[D]",
+              "starts": "i[S]", "dynamics_kernel?": "str", "observation_kernel?": "str"},
 }
 TRANSITION = {
     "latents": {"latents": "f[T,Q]", "features": "f[T,D]", "variance": "f[T]"},
     "poses": {"rotations": "f[K,J,3,3]", "root_positions": "f[K,3]"},
 }
-REFIT = {"X": "f[M,Q]", "Y": "f[M,D]", "alpha": "f[4]", "beta": "f[2]", "mean": "f[D]", "w": "f[D]",
-         "n_a": "int", "n_transition": "int"}
+REFIT = {"X": "f[M,Q]", "Y": "f[M,D]", "alpha": "f[A]", "beta": "f[B]", "mean": "f[D]", "w": "f[D]",
+         "n_a": "int", "n_transition": "int", "dynamics_kernel?": "str", "observation_kernel?": "str"}
+# A model group names its kernels only when they are not these (see stage_data.DEFAULT_KERNELS).
+KERNEL_PARAMS = {"dynamics_kernel": ("alpha", DEFAULT_DYNAMICS), "observation_kernel": ("beta", DEFAULT_OBSERVATION)}
 
 _ARRAY = re.compile(r"([fi])\[(.*)\]")
 
@@ -43,6 +47,8 @@ def check_groups(groups: dict, path: str) -> None:
     for name, content in groups.items():
         if name in GROUPS:
             _check(content, GROUPS[name], name, path, {})
+            if name == "model":
+                _check_kernels(content, name, path)
     if "transition" in groups:
         kind = groups["transition"].get("kind", "latents")
         if kind not in TRANSITION:
@@ -50,12 +56,25 @@ def check_groups(groups: dict, path: str) -> None:
         _check(groups["transition"], TRANSITION[kind], "transition", path, {})
     if "refit" in groups and not groups["refit"].get("skipped", 0):
         _check(groups["refit"], REFIT, "refit", path, {})
+        _check_kernels(groups["refit"], "refit", path)
     for name in ("clip", "clip_a", "clip_b"):
         if name in groups:
             parents = groups[name]["parents"]
             if parents[0] != -1 or np.any(parents[1:] < 0) or np.any(parents[1:] >= np.arange(1, len(parents))):
                 raise InputError(f"damaged artifact: {name}/parents is not a hierarchy (root first, "
                                  "parents before children)", path)
+
+
+def _check_kernels(content: dict, where: str, path: str) -> None:
+    """The model's kernels are registered and alpha / beta hold as many values as they have parameters."""
+    for key, (group, default) in KERNEL_PARAMS.items():
+        name = content.get(key, default)
+        if name not in KERNELS:
+            raise InputError(f"damaged artifact: {where}/{key} is {name!r}, not one of {', '.join(KERNELS)}", path)
+        n = KERNELS[name].n_params
+        if content[group].shape != (n,):
+            raise InputError(f"damaged artifact: {where}/{group} has shape {list(content[group].shape)}, "
+                             f"expected [{n}] (the {name} kernel's parameters)", path)
 
 
 def _check(content: dict, spec: dict, where: str, path: str, sizes: dict) -> None:

@@ -17,6 +17,7 @@ from pathlib import Path
 import yaml
 
 from .errors import InputError
+from .models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNELS
 from .stage_table import STAGES
 from .transition.methods import NAMES as METHODS
 
@@ -34,6 +35,8 @@ DEFAULTS: dict = {
     },
     "fit": {
         "lambda": 1.0,
+        "dynamics_kernel": DEFAULT_DYNAMICS,
+        "observation_kernel": DEFAULT_OBSERVATION,
         "alpha": [0.9, 1.0, 0.1, E],
         "beta": [1.0, E],
         "w": 1.0,
@@ -154,13 +157,13 @@ def _finite(value) -> bool:
         return False
 
 
-def _vector(value, dotted: str, length: int | None, path: str | None, positive=False):
+def _vector(value, dotted: str, length: int | None, path: str | None, positive=False, why: str = ""):
     if not isinstance(value, list) or not all(
         isinstance(v, (int, float)) and not isinstance(v, bool) and _finite(v) for v in value
     ):
         raise InputError(f"config key '{dotted}' must be a list of numbers, got {value!r}", path)
     if length is not None and len(value) != length:
-        raise InputError(f"config key '{dotted}' must have {length} values, got {len(value)}", path)
+        raise InputError(f"config key '{dotted}' must have {length} values{why}, got {len(value)}", path)
     if positive and any(v <= 0 for v in value):
         raise InputError(f"config key '{dotted}' values must be > 0, got {value!r}", path)
     return value
@@ -180,8 +183,13 @@ def validate(config: dict, path: str | None = None) -> None:
         if isinstance(fit["lambda"], str):
             raise InputError("config key 'fit.lambda' must be a number or 'balanced'", path)
         _number(config, "fit.lambda", path)
-    _vector(fit["alpha"], "fit.alpha", 4, path, positive=True)
-    _vector(fit["beta"], "fit.beta", 2, path, positive=True)
+    # alpha and beta are the chosen kernels' parameters, so their lengths come from the kernels.
+    for key, group in (("dynamics_kernel", "alpha"), ("observation_kernel", "beta")):
+        name = fit[key]
+        if not isinstance(name, str) or name not in KERNELS:
+            raise InputError(f"config key 'fit.{key}' must be one of {', '.join(KERNELS)}, got {name!r}", path)
+        _vector(fit[group], f"fit.{group}", KERNELS[name].n_params, path, positive=True,
+                why=f" (the parameters of fit.{key} {name}: {', '.join(KERNELS[name].param_names)})")
     _number(config, "fit.w", path)
     _number(config, "fit.kappa", path)
     for group in ("alpha", "beta", "w"):
@@ -190,7 +198,7 @@ def validate(config: dict, path: str | None = None) -> None:
             raise InputError(f"config key 'fit.bounds.{group}' must be [low, high] with low < high", path)
     if fit["kernels"] not in KERNEL_MODES:
         raise InputError(f"config key 'fit.kernels' must be one of {', '.join(KERNEL_MODES)}", path)
-    for group, n in (("alpha", 4), ("beta", 2)):
+    for group in ("alpha", "beta"):
         lo, hi = fit["bounds"][group]
         if fit["kernels"] == "map" and not all(lo <= v <= hi for v in fit[group]):
             raise InputError(f"config key 'fit.{group}' must lie within fit.bounds.{group} {lo:g}..{hi:g}, "

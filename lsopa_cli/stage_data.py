@@ -8,7 +8,8 @@ import json
 
 import numpy as np
 
-from .models.gpdm import GPDMMap, fit_gpdm
+from .models.gpdm import GPDM, GPDMMap
+from .models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION
 from .skeleton import Motion, Skeleton
 
 # --- the clip group (lsopa.clip, and clip_a / clip_b of every later artifact) --------------------
@@ -56,9 +57,14 @@ def motion_from_group(group: dict) -> Motion:
 
 # --- the model group (lsopa.model; the refit group has the same layout) ---------------------------
 
+# The kernel names a model group records, and the kernels meant when it records none. They are
+# written only when they differ from these defaults, so a default fit's group holds exactly what
+# it held before the kernels could be chosen.
+DEFAULT_KERNELS = {"dynamics_kernel": DEFAULT_DYNAMICS, "observation_kernel": DEFAULT_OBSERVATION}
+
 
 def gpdm_options(config: dict, n_features: int, q: int) -> dict:
-    """fit_gpdm keyword arguments from the `fit` config section (lambda 'balanced' = D/q)."""
+    """GPDM constructor arguments but max_iter from the `fit` config section (lambda 'balanced' = D/q)."""
     cfg = config["fit"]
     lam = n_features / q if cfg["lambda"] == "balanced" else float(cfg["lambda"])
     return {
@@ -69,30 +75,42 @@ def gpdm_options(config: dict, n_features: int, q: int) -> dict:
         # Stop on the projected gradient (or the cap) only, not on a small relative decrease.
         "ftol": 0.0,
         "fixed_kernels": cfg["kernels"] == "fixed",
+        **{key: cfg[key] for key in DEFAULT_KERNELS},
     }
+
+
+def model_kernels(model: dict) -> dict:
+    """{"dynamics_kernel": name, "observation_kernel": name} of a stored model group."""
+    return {key: model.get(key, default) for key, default in DEFAULT_KERNELS.items()}
 
 
 def run_fit(Y, X0, starts, alpha0, beta0, w0, options: dict, max_iter: int, progress=None) -> dict:
-    """Fit and return the model group: centres Y itself and keeps the mean for the pose map."""
-    mean = Y.mean(axis=0)
-    result = fit_gpdm(Y - mean, X0, starts, alpha0, beta0, w0, max_iter=max_iter,
-                      progress=progress, **options)
-    return {
-        "X": result.X,
-        "alpha": result.alpha,
-        "beta": result.beta,
-        "w": result.w,
+    """Fit and return the model group (the GPDM centres Y itself and keeps the mean for the map)."""
+    gp = GPDM(max_iter=max_iter, **options).fit(Y, X0, starts, alpha0, beta0, w0, progress=progress)
+    group = {
+        "X": gp.X_,
+        "alpha": gp.alpha_,
+        "beta": gp.beta_,
+        "w": gp.w_,
         "Y": np.asarray(Y, dtype=float),
-        "mean": mean,
+        "mean": gp.mean_,
         "starts": np.asarray(starts, dtype=np.int64),
-        "objective_trace": np.asarray(result.objective_trace, dtype=float),
-        "objective": float(result.objective),
-        "stop_reason": result.stop_reason,
-        "n_iter": int(result.n_iter),
+        "objective_trace": np.asarray(gp.objective_trace_, dtype=float),
+        "objective": float(gp.objective_),
+        "stop_reason": gp.stop_reason_,
+        "n_iter": int(gp.n_iter_),
         "lambda": float(options["lam"]),
     }
+    group.update({key: options[key] for key, default in DEFAULT_KERNELS.items() if options[key] != default})
+    return group
+
+
+def fitted_gpdm(model: dict) -> GPDM:
+    """The fitted GPDM of a stored model group, rebuilt from its arrays (no refit)."""
+    return GPDM.from_fitted(model["X"], model["alpha"], model["beta"], model["w"], model["Y"],
+                            model["mean"], starts=model["starts"], **model_kernels(model))
 
 
 def pose_map(model: dict) -> GPDMMap:
-    """The latent -> feature map of a stored model group."""
-    return GPDMMap(model["X"], model["beta"], model["w"], model["Y"] - model["mean"], model["mean"])
+    """The latent -> feature map of a stored model group (f.mean, f.variance, f.mean_jacobian)."""
+    return GPDMMap.of(fitted_gpdm(model))

@@ -13,15 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .validation import NotFittedError, check_is_fitted
 
-class NotFittedError(RuntimeError):
-    """A model's learned state was asked for before fit."""
-
-
-def check_is_fitted(model, attribute: str = "components_") -> None:
-    """NotFittedError unless `model` has been fitted (has its learned `attribute`)."""
-    if not hasattr(model, attribute):
-        raise NotFittedError(f"this {type(model).__name__} is not fitted yet: call fit first")
+__all__ = ["PCA", "NotFittedError", "check_is_fitted"]
 
 
 class PCA:

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..stage_data import gpdm_options, run_fit
+from ..errors import InputError
+from ..stage_data import gpdm_options, model_kernels, run_fit
 
 
 def refit(transition_art, config: dict, progress=None) -> dict:
@@ -21,6 +22,11 @@ def refit(transition_art, config: dict, progress=None) -> dict:
     Y_new = np.concatenate([Y[:n_a], trans["features"], Y[n_a:]])
     X_new = np.concatenate([X[:n_a], trans["latents"], X[n_a:]])
     options = gpdm_options(config, Y.shape[1], X.shape[1])
+    # The fitted hyperparameters the refit starts from belong to the model's kernels.
+    for key, name in model_kernels(model).items():
+        if options[key] != name:
+            raise InputError(f"config key 'fit.{key}' is {options[key]}, but the model was fitted with "
+                             f"{name}: run fit again with this config")
     # Start from the fitted hyperparameters: the new model extends the old one.
     refit_model = run_fit(Y_new, X_new, [0], model["alpha"], model["beta"], model["w"], options,
                           int(config["refit"]["max_iter"]), progress)

@@ -1,23 +1,13 @@
-"""The two GPDM kernels (docs/method.md section 2) and the pieces their gradients need.
-
-Observation kernel on the latents X [N, q], hyperparameters beta = (beta_1, beta_2):
-
-    K_Y[i, j] = exp(-beta_1/2 |x_i - x_j|^2) + delta_ij / beta_2
-
-Dynamics kernel on the predecessors X_in [M, q], hyperparameters alpha = (alpha_1..alpha_4):
-
-    K_X[i, j] = alpha_1 exp(-alpha_2/2 |x_i - x_j|^2) + alpha_3 x_i^T x_j + delta_ij / alpha_4
-
-The gradient code needs the noise-free parts too (RBF factor, squared distances, Gram matrix),
-so the builders return them next to the kernel instead of recomputing. ``out`` buffers let the
-objective reuse its [N, N] work arrays: a fresh 0.5 MB array per step costs page faults that,
-at N = 240, are as expensive as the arithmetic. Cross-kernels have no noise term (noise belongs
-to a training point, not to a pair of points) and serve prediction.
+"""What every GPDM kernel shares: the BLAS helpers of the fit's hot loop and the Kernel interface.
 
 Products go through ``matmul``/``inner`` (scipy's BLAS), not numpy's ``@``: numpy and scipy
 wheels ship separate OpenBLAS copies with separate thread pools, and alternating them (scipy's
 Cholesky, then numpy's GEMM) makes the idle pool spin against the busy one; on a 2-core machine
 that cost ~8 ms per switch. One library for all BLAS/LAPACK in the loop avoids it.
+
+``out`` buffers let the objective reuse its [N, N] work arrays: a fresh 0.5 MB array per step
+costs page faults that, at N = 240, are as expensive as the arithmetic. A kernel says which
+buffers it wants (``Kernel.buffers``) and fills them in ``Kernel.K``.
 """
 
 from __future__ import annotations
@@ -86,44 +76,6 @@ def add_diag(K: np.ndarray, value: float) -> np.ndarray:
     return K
 
 
-def obs_kernel(X: np.ndarray, beta, out=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """K_Y for latents X [N, q] -> (K_Y, E, r2), each [N, N].
-
-    E = exp(-beta_1/2 r2), so dK_Y/dbeta_1 = -r2/2 * E and dK_Y/dbeta_2 = -I / beta_2^2.
-    out: optional (K, E, r2) buffers [N, N].
-    """
-    Kb, Eb, rb = out if out is not None else (None, None, None)
-    r2 = sq_dists(X, out=rb)
-    E = rbf(r2, beta[0], out=Eb)
-    if Kb is None:
-        K = E.copy()
-    else:
-        K = Kb
-        np.copyto(K, E)
-    return add_diag(K, 1.0 / beta[1]), E, r2
-
-
-def dyn_kernel(X_in: np.ndarray, alpha, out=None) -> tuple[np.ndarray, ...]:
-    """K_X for the dynamics inputs X_in [M, q] -> (K_X, E, r2, lin), each [M, M].
-
-    E = exp(-alpha_2/2 r2) (without alpha_1), lin = X_in X_in^T, so dK/dalpha_1 = E,
-    dK/dalpha_2 = -alpha_1 r2/2 * E, dK/dalpha_3 = lin, dK/dalpha_4 = -I / alpha_4^2.
-    out: optional (K, E, r2, lin, scratch) buffers [M, M].
-    """
-    Kb, Eb, rb, lb, sb = out if out is not None else (None,) * 5
-    lin = matmul(X_in, X_in.T, out=lb)
-    r2 = sq_dists(X_in, out=rb)
-    E = rbf(r2, alpha[1], out=Eb)
-    K = np.multiply(E, alpha[0], out=Kb)
-    K += np.multiply(lin, alpha[2], out=sb)
-    return add_diag(K, 1.0 / alpha[3]), E, r2, lin
-
-
-def obs_cross(X: np.ndarray, Xnew: np.ndarray, beta) -> np.ndarray:
-    """k_Y(X, Xnew) = exp(-beta_1/2 |x_i - x*_j|^2): X [N, q], Xnew [M, q] -> [N, M]."""
-    return rbf(sq_dists(X, Xnew), beta[0])
-
-
 def rbf_grad_x(X: np.ndarray, GE: np.ndarray, gamma: float) -> np.ndarray:
     """d/dX of sum_ij G_ij E_ij for E = exp(-gamma/2 r2) on X [N, q], G symmetric -> [N, q].
 
@@ -133,3 +85,59 @@ def rbf_grad_x(X: np.ndarray, GE: np.ndarray, gamma: float) -> np.ndarray:
     O(N^2 q): one row sum and one [N, N] x [N, q] product, no [N, N, q] array.
     """
     return -2.0 * gamma * (GE.sum(axis=1)[:, None] * X - matmul(GE, X))
+
+
+class Kernel:
+    """A GPDM covariance k(x, x'; params) + delta / noise precision, with its gradients.
+
+    Subclasses set ``name`` (the registry key), ``param_names`` (``n_params`` follows) and
+    ``buffer_names`` (the [n, n] work arrays ``K`` may fill), and implement the methods below.
+    All parameters are positive (the fit works on their logs). Kernels hold no state: the
+    parameters are passed in, so one instance serves every model.
+    """
+
+    name: str = ""
+    param_names: tuple[str, ...] = ()
+    n_params: int = 0
+    buffer_names: tuple[str, ...] = ("K",)
+    default_bounds: tuple[float, float] = (1e-6, 1e6)  # the reference code's box, natural units
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        cls.n_params = len(cls.param_names)
+
+    def buffers(self, n: int) -> dict[str, np.ndarray]:
+        """Work arrays for ``K(X [n, q], ..., out=...)``, allocated once per objective."""
+        return {k: np.empty((n, n)) for k in self.buffer_names}
+
+    def K(self, X, params, out: dict | None = None) -> tuple[np.ndarray, dict]:
+        """(K [n, n] with the noise on its diagonal, cache for the gradients) on X [n, q]."""
+        raise NotImplementedError
+
+    def cross(self, X, Xnew, params) -> np.ndarray:
+        """Noise-free k(X [n, q], Xnew [m, q]) -> [n, m] (noise belongs to a training point)."""
+        raise NotImplementedError
+
+    def diag(self, Xnew, params) -> np.ndarray:
+        """Noise-free k(x, x) for every row of Xnew [m, q] -> [m]."""
+        raise NotImplementedError
+
+    def diag_grad_x(self, x, params) -> np.ndarray:
+        """d k(x, x)/dx for one point x [q] -> [q]."""
+        raise NotImplementedError
+
+    def noise_variance(self, params) -> float:
+        """The variance added on the diagonal of K (the reciprocal noise precision)."""
+        raise NotImplementedError
+
+    def param_grad(self, G, cache: dict, params) -> np.ndarray:
+        """sum_ij G_ij dK_ij/dparams -> [n_params], for G = dL/dK symmetric [n, n]."""
+        raise NotImplementedError
+
+    def x_grad(self, G, cache: dict, params, X) -> np.ndarray:
+        """sum_ij G_ij dK_ij/dX -> [n, q], for G = dL/dK symmetric [n, n]."""
+        raise NotImplementedError
+
+    def cross_grad_x(self, X, x, params, k=None) -> np.ndarray:
+        """d k(x_i, x)/dx for one point x [q] -> [n, q]; k = cross(X, x[None]) if known."""
+        raise NotImplementedError

@@ -1,0 +1,61 @@
+"""The GPDM kernels (docs/method.md section 2), by name.
+
+``KERNELS`` maps a config name (``fit.observation_kernel``, ``fit.dynamics_kernel``) to a
+``Kernel`` subclass (the interface is in ``base``). Adding a kernel = one module here with its
+class and one line in ``KERNELS``; the objective, the config check and the tests in
+tests/models read the registry, so nothing else changes.
+
+``obs_kernel``, ``dyn_kernel`` and ``obs_cross`` are the earlier functional forms of the two
+default kernels, kept for callers that build a single kernel matrix.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Kernel, add_diag, inner, matmul, rbf, rbf_grad_x, sq_dists
+from .rbf import RBF
+from .rbf_linear import RBFLinear
+
+KERNELS: dict[str, type[Kernel]] = {
+    RBF.name: RBF,
+    RBFLinear.name: RBFLinear,
+}
+
+DEFAULT_OBSERVATION = RBF.name      # K_Y: beta = (beta_1, beta_2)
+DEFAULT_DYNAMICS = RBFLinear.name   # K_X: alpha = (alpha_1..alpha_4)
+
+__all__ = ["KERNELS", "DEFAULT_DYNAMICS", "DEFAULT_OBSERVATION", "Kernel", "RBF", "RBFLinear",
+           "add_diag", "dyn_kernel", "get_kernel", "inner", "matmul", "obs_cross", "obs_kernel",
+           "rbf", "rbf_grad_x", "sq_dists"]
+
+
+def get_kernel(kernel: str | Kernel) -> Kernel:
+    """The kernel registered as `kernel` (an instance is returned as it is); ValueError if none."""
+    if isinstance(kernel, Kernel):
+        return kernel
+    try:
+        return KERNELS[kernel]()
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown kernel {kernel!r} (known: {', '.join(KERNELS)})") from None
+
+
+def obs_kernel(X: np.ndarray, beta, out=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The default K_Y on X [N, q] -> (K_Y, E, r2), each [N, N]; out: optional (K, E, r2) buffers."""
+    K, cache = RBF().K(X, beta, out=None if out is None else dict(zip(("K", "E", "r2"), out)))
+    return K, cache["E"], cache["r2"]
+
+
+def dyn_kernel(X_in: np.ndarray, alpha, out=None) -> tuple[np.ndarray, ...]:
+    """The default K_X on X_in [M, q] -> (K_X, E, r2, lin), each [M, M].
+
+    out: optional (K, E, r2, lin, scratch) buffers [M, M].
+    """
+    names = ("K", "E", "r2", "lin", "tmp")
+    K, cache = RBFLinear().K(X_in, alpha, out=None if out is None else dict(zip(names, out)))
+    return K, cache["E"], cache["r2"], cache["lin"]
+
+
+def obs_cross(X: np.ndarray, Xnew: np.ndarray, beta) -> np.ndarray:
+    """The default k_Y(X [N, q], Xnew [M, q]) -> [N, M], noise-free."""
+    return RBF().cross(X, Xnew, beta)

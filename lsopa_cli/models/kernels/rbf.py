@@ -1,0 +1,58 @@
+"""The GPDM's observation kernel (docs/method.md section 2), beta = (beta_1, beta_2):
+
+    k(x, x') = exp(-beta_1/2 |x - x'|^2)        K[i, j] = k(x_i, x_j) + delta_ij / beta_2
+
+so dK/dbeta_1 = -r2/2 * E (E the RBF factor, r2 the squared distances) and dK/dbeta_2 = -I / beta_2^2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Kernel, add_diag, inner, rbf, rbf_grad_x, sq_dists
+
+
+class RBF(Kernel):
+    """Unit-amplitude RBF plus white noise: k(x, x) = 1."""
+
+    name = "rbf"
+    param_names = ("inverse_width", "noise_precision")
+    buffer_names = ("K", "E", "r2", "GE")
+
+    def K(self, X, params, out=None):
+        """(K, {"E", "r2", "GE"}): E and r2 [n, n] are what the gradients need, GE a buffer."""
+        out = out or {}
+        r2 = sq_dists(X, out=out.get("r2"))
+        E = rbf(r2, params[0], out=out.get("E"))
+        K = out.get("K")
+        if K is None:
+            K = E.copy()
+        else:
+            np.copyto(K, E)
+        return add_diag(K, 1.0 / params[1]), {"E": E, "r2": r2, "GE": out.get("GE")}
+
+    def cross(self, X, Xnew, params):
+        return rbf(sq_dists(X, Xnew), params[0])
+
+    def diag(self, Xnew, params):
+        return np.ones(len(Xnew))
+
+    def diag_grad_x(self, x, params):
+        return np.zeros_like(x)
+
+    def noise_variance(self, params):
+        return 1.0 / params[1]
+
+    def param_grad(self, G, cache, params):
+        GE = np.multiply(cache["E"], G, out=cache["GE"])
+        return np.array([-0.5 * inner(GE, cache["r2"]), -np.trace(G) / params[1] ** 2])
+
+    def x_grad(self, G, cache, params, X):
+        # G * E is formed again (not kept from param_grad) so the two calls stay independent.
+        return rbf_grad_x(X, np.multiply(cache["E"], G, out=cache["GE"]), params[0])
+
+    def cross_grad_x(self, X, x, params, k=None):
+        # dk_i/dx = -beta_1 (x - x_i) k_i
+        if k is None:
+            k = self.cross(X, x[None, :], params)
+        return (-params[0] * np.ravel(k))[:, None] * (x - X)
