@@ -57,6 +57,7 @@ SOFT_REACH = 0.02                # the last 2% of a leg's reach is approached so
 STEP_CM = 5.0                   # a foot whose A and B plants lie further apart takes a step
 STEP_LIFT = (6.0, 12.0, 0.3)    # a step's lift: 0.3 x its length, within 6..12 cm
 STEP_STRAIGHT_CM = 2.0         # a step rises and lands straight up and down over its lowest 2 cm
+STEP_SWING_S = 0.3              # a ramp that carries the foot over STEP_CM lasts at least this
 PLANT_EDGE_S = 0.05             # a contact this near A's last (B's first) frame is a plant on it
 
 
@@ -152,12 +153,16 @@ def _max_weight_step(n: int) -> float:
     return float(np.max(np.diff(w)))
 
 
-def _ramp_length(offset_cm: float, n_min: int, limit: int, bound: float) -> int | None:
+def _ramp_length(offset_cm: float, n_min: int, limit: int, bound: float, n_step: int = 0) -> int | None:
     """Frames to fade an offset of `offset_cm` in or out within `limit` frames, adding at most
     `bound` cm per frame: `n_min` when that is enough (or all there is), longer when the offset
-    needs it, None when it cannot fit. No offset needs no ramp."""
+    needs it, None when it cannot fit. No offset needs no ramp. An offset over STEP_CM is carried
+    as a step (the foot lifts on the way, see lock_feet), which takes at least `n_step` frames
+    where they fit: a lift squeezed into a fast ramp is a hop that jerks the knee."""
     if offset_cm <= 1e-9:
         return 0
+    if offset_cm > STEP_CM:
+        n_min = max(n_min, n_step)
     n = max(1, min(n_min, limit))
     while n <= limit:
         if _max_weight_step(n) * offset_cm <= bound + 1e-12:
@@ -226,6 +231,7 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
 
     bound = max_blend_speed_cm_s / fps
     n_min = max(2, int(round(blend_s * fps)))
+    n_step = int(round(STEP_SWING_S * fps))
     min_lock = max(1, int(round(kw.get("min_contact_s", MIN_CONTACT_S) * fps)))
 
     floor = np.full((len(leg_list), 2), float(ground_cm))
@@ -319,7 +325,7 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
                 a, b = s + best[0], s + best[1]
                 locks.append(Lock(li, p, a, b, np.repeat(pos[None], b - a, axis=0), "inner"))
             locks.sort(key=lambda lk: lk.start)
-            locks = _fit_ends(locks, offset, t0, t1, n_min, bound, min_lock)
+            locks = _fit_ends(locks, offset, t0, t1, n_min, bound, min_lock, n_step)
 
         # Combine. Inside a lock the correction holds the point on its position. In every gap
         # (between two locks, or between a lock and the transition's start or end, where the
@@ -334,7 +340,7 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
         bounds = [(t0, zero, None)] + [(lk.end, offset(lk, lk.end - 1), lk) for lk in locks]
         nexts = [(lk.start, offset(lk, lk.start), lk) for lk in locks] + [(t1, zero, None)]
         for (g0, d_left, lk_left), (g1, d_right, lk_right) in zip(bounds, nexts):
-            n_out, n_in = _fill_gap(correction, g0, g1, d_left, d_right, n_min, bound)
+            n_out, n_in = _fill_gap(correction, g0, g1, d_left, d_right, n_min, bound, n_step)
             if lk_left is not None:
                 lk_left.n_out = n_out
             if lk_right is not None:
@@ -440,15 +446,15 @@ def _steady_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.n
 
 
 def _fill_gap(correction: np.ndarray, g0: int, g1: int, d_left: np.ndarray, d_right: np.ndarray,
-              n_min: int, bound: float) -> tuple[int, int]:
+              n_min: int, bound: float, n_step: int = 0) -> tuple[int, int]:
     """Fill correction[g0:g1] between the offset `d_left` (on frame g0 - 1) and `d_right` (on
     frame g1): a ramp out of the one and a ramp into the other with nothing in between when both
     fit, else one crossfade over the whole gap. Returns the (out, in) ramp lengths."""
     gap = g1 - g0
     if gap <= 0:
         return 0, 0
-    n_out = _ramp_length(float(np.linalg.norm(d_left)), n_min, gap, bound)
-    n_in = _ramp_length(float(np.linalg.norm(d_right)), n_min, gap, bound)
+    n_out = _ramp_length(float(np.linalg.norm(d_left)), n_min, gap, bound, n_step)
+    n_in = _ramp_length(float(np.linalg.norm(d_right)), n_min, gap, bound, n_step)
     if n_out is not None and n_in is not None and n_out + n_in <= gap:
         if n_out:
             correction[g0:g0 + n_out] = _ramp_weights(n_out, False)[:, None] * d_left[None]
@@ -461,7 +467,7 @@ def _fill_gap(correction: np.ndarray, g0: int, g1: int, d_left: np.ndarray, d_ri
 
 
 def _fit_ends(locks: list[Lock], offset, t0: int, t1: int, n_min: int, bound: float,
-              min_lock: int) -> list[Lock]:
+              min_lock: int, n_step: int = 0) -> list[Lock]:
     """Shorten the first and last lock until their ramps fit inside the transition.
 
     Next to A's frames (before the first lock) and B's (after the last) the correction must be
@@ -477,7 +483,7 @@ def _fit_ends(locks: list[Lock], offset, t0: int, t1: int, n_min: int, bound: fl
         lk = locks[0]
         last = lk.end if lk.kind == "b" else lk.end - min_lock
         s = lk.start
-        while s <= last and _ramp_length(float(np.linalg.norm(offset(lk, s))), n_min, s - t0, bound) is None:
+        while s <= last and _ramp_length(float(np.linalg.norm(offset(lk, s))), n_min, s - t0, bound, n_step) is None:
             s += 1
         if s > last:
             locks.pop(0)
@@ -489,7 +495,7 @@ def _fit_ends(locks: list[Lock], offset, t0: int, t1: int, n_min: int, bound: fl
         lk = locks[-1]
         first = lk.start if lk.kind == "a" else lk.start + min_lock
         e = lk.end
-        while e >= first and _ramp_length(float(np.linalg.norm(offset(lk, e - 1))), n_min, t1 - e, bound) is None:
+        while e >= first and _ramp_length(float(np.linalg.norm(offset(lk, e - 1))), n_min, t1 - e, bound, n_step) is None:
             e -= 1
         if e < first:
             locks.pop()
@@ -502,7 +508,7 @@ def _fit_ends(locks: list[Lock], offset, t0: int, t1: int, n_min: int, bound: fl
     for left, right in zip(locks[:-1], locks[1:]):
         while True:
             d_left, d_right = offset(left, left.end - 1), offset(right, right.start)
-            if _gap_ok(right.start - left.end, d_left, d_right, n_min, bound):
+            if _gap_ok(right.start - left.end, d_left, d_right, n_min, bound, n_step):
                 break
             can_left = (left.kind == "a" and left.end > t0) or \
                 (left.kind == "inner" and left.end - left.start > min_lock)
@@ -519,12 +525,13 @@ def _fit_ends(locks: list[Lock], offset, t0: int, t1: int, n_min: int, bound: fl
     return locks
 
 
-def _gap_ok(gap: int, d_left: np.ndarray, d_right: np.ndarray, n_min: int, bound: float) -> bool:
+def _gap_ok(gap: int, d_left: np.ndarray, d_right: np.ndarray, n_min: int, bound: float,
+            n_step: int = 0) -> bool:
     """Can _fill_gap bridge these offsets over `gap` frames within the speed bound?"""
     if gap <= 0:
         return bool(np.linalg.norm(d_right - d_left) <= bound)
-    n_out = _ramp_length(float(np.linalg.norm(d_left)), n_min, gap, bound)
-    n_in = _ramp_length(float(np.linalg.norm(d_right)), n_min, gap, bound)
+    n_out = _ramp_length(float(np.linalg.norm(d_left)), n_min, gap, bound, n_step)
+    n_in = _ramp_length(float(np.linalg.norm(d_right)), n_min, gap, bound, n_step)
     if n_out is not None and n_in is not None and n_out + n_in <= gap:
         return True
     return _max_weight_step(gap) * float(np.linalg.norm(d_right - d_left)) <= bound + 1e-12
