@@ -57,7 +57,8 @@ SOFT_REACH = 0.02                # the last 2% of a leg's reach is approached so
 STEP_CM = 5.0                   # a foot whose A and B plants lie further apart takes a step
 STEP_LIFT = (6.0, 12.0, 0.3)    # a step's lift: 0.3 x its length, within 6..12 cm
 STEP_STRAIGHT_CM = 2.0         # a step rises and lands straight up and down over its lowest 2 cm
-STEP_SWING_S = 0.3              # a ramp that carries the foot over STEP_CM lasts at least this
+STEP_SWING_S = 0.3              # a step's swing (or a ramp that carries the foot over STEP_CM) lasts this
+STEP_SPEED_CM_S = 150.0         # ... or longer, for a step too long to make at this mean speed
 PLANT_EDGE_S = 0.05             # a contact this near A's last (B's first) frame is a plant on it
 
 
@@ -72,17 +73,19 @@ def _edge_plants(contacts: np.ndarray | None, fps: float, last: bool) -> np.ndar
     return (contacts[-k:] if last else contacts[:k]).any(axis=0)
 
 
-def _step_windows(plants_a, plants_b, low, pts, t0: int, t1: int) -> dict:
+def _step_windows(plants_a, plants_b, low, pts, t0: int, t1: int, fps: float) -> dict:
     """{leg: (start, end)}: the frames in which each leg that must step swings.
 
     A leg must step when it is planted on A's last and on B's first frame, its decoded foot never
     lifts in between (the two locks join), and the plants lie over STEP_CM apart. It swings while
     every other leg's decoded foot is down (the longest such run of the transition, or all of it
-    when there is none), and legs that both must step share that run in turns, in leg order, so
-    one foot is always on the ground."""
+    when there is none), and legs that both must step take turns, in leg order, so one foot is
+    always on the ground. A swing lasts what a step of its length takes (_swing_frames), in the
+    middle of the run; only when the run is too short for them are the swings shortened to
+    share it (a swing stretched over a long run would hold the foot up for seconds)."""
     if plants_a is None or plants_b is None or t1 <= t0:
         return {}
-    steppers = []
+    steppers, swings = [], []
     for li in range(low.shape[1]):
         if not (plants_a[li].any() and plants_b[li].any()):
             continue
@@ -90,14 +93,22 @@ def _step_windows(plants_a, plants_b, low, pts, t0: int, t1: int) -> dict:
         apart = np.linalg.norm((pts[t1, li, p] - pts[t0 - 1, li, p])[[0, 2]])
         if low[t0:t1, li, p].all() and apart > STEP_CM:
             steppers.append(li)
+            swings.append(_swing_frames(float(apart), fps))
     if not steppers:
         return {}
     others = [li for li in range(low.shape[1]) if li not in steppers]
     down = low[t0:t1][:, others].any(axis=-1).all(axis=-1) if others else np.ones(t1 - t0, dtype=bool)
     run = max(((int(a), int(b)) for a, b in _runs(down)), key=lambda r: r[1] - r[0], default=None)
     start, end = (t0 + run[0], t0 + run[1]) if run is not None and run[1] - run[0] >= 2 else (t0, t1)
-    share = (end - start) / len(steppers)
-    return {li: (start + k * share, start + (k + 1) * share) for k, li in enumerate(steppers)}
+    swings = np.asarray(swings, dtype=float) * min(1.0, (end - start) / sum(swings))
+    edges = start + (end - start - swings.sum()) / 2.0 + np.concatenate([[0.0], np.cumsum(swings)])
+    return {li: (edges[k], edges[k + 1]) for k, li in enumerate(steppers)}
+
+
+def _swing_frames(length_cm: float, fps: float) -> float:
+    """Frames a step of this length swings: STEP_SWING_S, longer for a step too long to make in
+    it at STEP_SPEED_CM_S."""
+    return max(STEP_SWING_S, length_cm / STEP_SPEED_CM_S) * fps
 
 
 def _lift(length_cm: float) -> float:
@@ -239,7 +250,7 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
         floor = np.minimum(floor, pts[k, :, :, 1])
 
     plants_a, plants_b = _edge_plants(contacts_a, fps, True), _edge_plants(contacts_b, fps, False)
-    windows = _step_windows(plants_a, plants_b, low, pts, t0, t1)
+    windows = _step_windows(plants_a, plants_b, low, pts, t0, t1, fps)
 
     for li, leg in enumerate(leg_list):
         reach = (np.linalg.norm(skeleton.offsets[leg.knee]) + np.linalg.norm(skeleton.offsets[leg.ankle])) \
