@@ -170,14 +170,26 @@ def _vector(value, dotted: str, length: int | None, path: str | None, positive=F
 
 
 def validate(config: dict, path: str | None = None) -> None:
-    """Check types, ranges and list lengths; raise InputError naming the key."""
+    """Check types, ranges and list lengths, section by section (SECTION_CHECKS); raise
+    InputError naming the key."""
+    for check in SECTION_CHECKS.values():
+        check(config, path)
+
+
+def _check_ingest(config: dict, path: str | None) -> None:
     if not isinstance(config["ingest"]["keep_tpose"], bool):
         raise InputError("config key 'ingest.keep_tpose' must be true or false", path)
+
+
+def _check_init(config: dict, path: str | None) -> None:
     _number(config, "init.model_fps", path)
     _number(config, "init.context_a", path, integer=True, minimum=3)
     _number(config, "init.context_b", path, integer=True, minimum=3)
     _number(config, "init.q", path, integer=True, minimum=1)
 
+
+def _check_fit(config: dict, path: str | None) -> None:
+    """Kernel names, their parameters' counts, bounds and (for MAP) presets within them."""
     fit = config["fit"]
     if fit["lambda"] != "balanced":
         if isinstance(fit["lambda"], str):
@@ -208,8 +220,14 @@ def validate(config: dict, path: str | None = None) -> None:
         raise InputError(f"config key 'fit.w' must lie within fit.bounds.w {lo:g}..{hi:g}, got {fit['w']!r}", path)
     _number(config, "fit.max_iter", path, integer=True)
     _number(config, "fit.gtol", path)
+
+
+def _check_refit(config: dict, path: str | None) -> None:
     _number(config, "refit.max_iter", path, integer=True, positive=False, minimum=0)
 
+
+def _check_solve(config: dict, path: str | None) -> None:
+    """N' (in seconds at init.model_fps), the method, the schedules and C (q values)."""
     solve = config["solve"]
     n_frames = _number(config, "solve.frames", path, integer=True, positive=False, minimum=1)
     seconds = n_frames / float(config["init"]["model_fps"])
@@ -227,6 +245,9 @@ def validate(config: dict, path: str | None = None) -> None:
         _schedule(solve[key], f"solve.{key}", n_frames, path)
     if solve["C"] != "auto":
         _vector(solve["C"], "solve.C", config["init"]["q"], path)
+
+
+def _check_export(config: dict, path: str | None) -> None:
     if config["export"]["seam"] not in SEAMS:
         raise InputError(f"config key 'export.seam' must be one of {', '.join(SEAMS)}", path)
     if not isinstance(config["export"]["feet"], bool):
@@ -234,6 +255,12 @@ def validate(config: dict, path: str | None = None) -> None:
     precision = _number(config, "export.precision", path, integer=True, minimum=1)
     if precision > 10:
         raise InputError(f"config key 'export.precision' must be 1 to 10 decimals, got {precision}", path)
+
+
+# One check per config section, in the order the stages run (a section's check may read another
+# section it depends on, as solve reads init.model_fps and init.q).
+SECTION_CHECKS = {"ingest": _check_ingest, "init": _check_init, "fit": _check_fit, "refit": _check_refit,
+                  "solve": _check_solve, "export": _check_export}
 
 
 def _schedule(value, dotted: str, n_frames: int, path: str | None) -> None:

@@ -98,3 +98,29 @@ def test_schedules_are_checked_by_the_solver_rules_one_spelling():
     ok = copy.deepcopy(config)
     ok["solve"]["theta"] = {"schedule": "constant", "value": 1.0, "unit": "rad"}
     validate(ok, "c.yaml")
+
+
+def test_every_config_section_has_its_own_check_and_every_stage_section_is_checked():
+    from lsopa_cli.config import DEFAULTS, SECTION_CHECKS
+    from lsopa_cli.stage_table import STAGES
+
+    assert set(SECTION_CHECKS) == set(DEFAULTS)
+    assert {s for stage in STAGES for s in stage.sections} <= set(SECTION_CHECKS)
+
+
+def test_a_section_check_rejects_its_own_bad_key_alone():
+    import copy
+
+    import pytest
+
+    from lsopa_cli.config import DEFAULTS, SECTION_CHECKS
+    from lsopa_cli.errors import InputError
+
+    bad = copy.deepcopy(DEFAULTS)
+    bad["export"]["precision"] = 0
+    for name, check in SECTION_CHECKS.items():
+        if name == "export":
+            with pytest.raises(InputError, match="export.precision"):
+                check(bad, "x.yaml")
+        else:
+            check(bad, "x.yaml")   # the other sections do not look at export
