@@ -232,3 +232,66 @@ def test_real_walk_gap_filled_by_slerp(cmu):
 def _real_points(sk, rot, root):
     g_rot, g_pos = global_transforms(sk, rot, root)
     return foot_points(sk, g_rot, g_pos, legs(sk)) * sk.unit_cm
+
+
+def test_a_step_rises_and_lands_straight_over_its_lowest_centimetres():
+    from lsopa_cli.finishing.footlock import STEP_STRAIGHT_CM, _step
+
+    pa, pb = np.array([0.0, 1.0, 0.0]), np.array([40.0, 1.0, 10.0])
+    pos = _step(pa, pb, 0, 60, 10.0, 50.0)
+    lifted = pos[:, 1] - 1.0
+    moved = np.linalg.norm(pos[:, [0, 2]] - pa[[0, 2]], axis=1)
+    left = np.linalg.norm(pos[:, [0, 2]] - pb[[0, 2]], axis=1)
+    assert lifted.max() > 6.0 and np.allclose(pos[-1], pb)
+    rising = np.arange(60) < 30
+    # While the foot is under STEP_STRAIGHT_CM it is either still on A's spot or already on B's.
+    low = lifted < STEP_STRAIGHT_CM - 1e-9
+    assert np.all(moved[low & rising] < 1e-9)
+    assert np.all(left[low & ~rising] < 1e-9)
+
+
+def test_a_contact_starting_on_bs_second_frame_is_a_plant_on_its_first():
+    from lsopa_cli.finishing.footlock import PLANT_EDGE_S, _edge_plants
+
+    contacts = np.zeros((40, 2, 2), dtype=bool)
+    contacts[1:, 0, 1] = True                      # left toe lands on B's second frame
+    contacts[int(PLANT_EDGE_S * FPS) + 2:, 1, 0] = True   # right ankle lands later: not a plant
+    plants = _edge_plants(contacts, FPS, last=False)
+    assert plants[0, 1] and not plants[0, 0] and not plants[1].any()
+    a = contacts[::-1]                            # the same, at A's end
+    assert np.array_equal(_edge_plants(a, FPS, last=True), plants)
+
+
+def test_a_swing_lasts_a_steps_time_not_the_whole_run():
+    from lsopa_cli.finishing.footlock import STEP_SWING_S, _step_windows
+
+    n, t0, t1 = 400, 50, 350
+    low = np.ones((n, 2, 2), dtype=bool)          # both feet stay low: the other foot is down all along
+    pts = np.zeros((n, 2, 2, 3))
+    pts[t1:, 0, :, 0] = 20.0                       # the left foot's B plant is 20 cm on
+    plants = np.ones((2, 2), dtype=bool)
+    windows = _step_windows(plants, plants, low, pts, t0, t1, FPS)
+    assert set(windows) == {0}
+    start, end = windows[0]
+    assert end - start == pytest.approx(STEP_SWING_S * FPS)
+    assert start - t0 == pytest.approx(t1 - end)   # in the middle of the run
+
+
+def test_a_gliding_foot_is_lifted_fully_however_short_the_glide_and_rises_smoothly():
+    from lsopa_cli.finishing.footlock import SKIM_CM, SKIM_RISE_S, _skim_lift
+
+    n, t0, t1 = 200, 20, 180
+    target = np.zeros((n, 3))
+    target[:, 1] = 5.0
+    target[100:106, 0] = np.arange(6) * 1.0        # 6 frames gliding 120 cm/s at ankle height 5
+    target[106:, 0] = 5.0
+    rel = np.zeros((n, 2, 3))
+    rel[:, 1] = [0.0, -4.0, 8.0]                   # the toe point 4 cm under the ankle: 1 cm up
+    lift = _skim_lift(target, rel, np.zeros(2), [], t0, t1, FPS)
+    assert np.allclose(lift[101:106], SKIM_CM)
+    rise = SKIM_RISE_S * FPS
+    steps = np.abs(np.diff(lift))
+    assert steps.max() <= 1.5 * SKIM_CM / rise + 1e-9     # a smoothstep's steepest slope
+    first = np.flatnonzero(lift > 0)[0]
+    assert lift[first] < 0.05 * SKIM_CM                     # starts gently, no jump
+    assert lift[:t0].max() == 0.0 and lift[t1:].max() == 0.0

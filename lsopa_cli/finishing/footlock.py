@@ -39,7 +39,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.ndimage import uniform_filter1d
+from scipy.ndimage import distance_transform_edt, uniform_filter1d
 from scipy.spatial.transform import Rotation
 
 from ..skeleton import Skeleton, global_transforms
@@ -397,14 +397,14 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
 
 SKIM_CM = 4.0      # a free foot moving over the floor is lifted to at least this above it
 SKIM_SPEED_CM_S = 20.0   # ... when its points move faster than this (a contact's speed limit)
-SKIM_SMOOTH_S = 0.15     # ... smoothly, over this
+SKIM_RISE_S = 0.15       # ... rising (and coming down) smoothly over this
 
 
 def _skim_lift(target, rel, floor, locks, t0: int, t1: int, fps: float) -> np.ndarray:
     """[F] clearance (cm) for a free foot that would glide over the floor: outside its locks,
     where one of its points is under SKIM_CM above the floor and the foot moves faster than a
     planted one may, it is lifted to SKIM_CM (a shuffle on the spot becomes a small step). The
-    lift rises and falls over SKIM_SMOOTH_S."""
+    lift rises before the glide and falls after it, each smoothly over SKIM_RISE_S."""
     n = len(target)
     free = np.zeros(n, dtype=bool)
     free[t0:t1] = True
@@ -414,11 +414,14 @@ def _skim_lift(target, rel, floor, locks, t0: int, t1: int, fps: float) -> np.nd
     speed = np.zeros(n)
     speed[1:] = np.linalg.norm(np.diff(points[..., [0, 2]], axis=0), axis=2).max(axis=1) * fps
     low = (points[..., 1] - floor[None]).min(axis=1) < SKIM_CM
-    skim = (free & low & (speed > SKIM_SPEED_CM_S)).astype(float)
+    skim = free & low & (speed > SKIM_SPEED_CM_S)
     if not skim.any():
         return np.zeros(n)
-    width = max(3, int(round(SKIM_SMOOTH_S * fps)))
-    lift = SKIM_CM * np.clip(uniform_filter1d(skim, width, mode="constant") * 2.0, 0.0, 1.0)
+    # Full lift on every gliding frame, however short the glide; off it, the lift fades with the
+    # distance (frames) to the nearest gliding frame along a smoothstep, so the foot starts and
+    # stops rising gently (a sudden start jerks the knee of a straight leg).
+    rise = max(1.0, SKIM_RISE_S * fps)
+    lift = SKIM_CM * smoothstep(np.clip(1.0 - distance_transform_edt(~skim) / rise, 0.0, 1.0))
     lift[:t0] = 0.0
     lift[t1:] = 0.0
     return lift
