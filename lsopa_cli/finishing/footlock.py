@@ -43,7 +43,7 @@ from scipy.ndimage import distance_transform_edt, uniform_filter1d
 from scipy.spatial.transform import Rotation
 
 from ..skeleton import Skeleton, global_transforms
-from ..transition.gap import smoothstep
+from ..motion_ops import smoothstep
 from .contacts import (
     HEIGHT_OFF_CM, HEIGHT_ON_CM, MIN_CONTACT_S, _hysteresis, _runs, detect_point_contacts,
     foot_points, legs as find_legs, planted_clearance,

@@ -16,7 +16,7 @@ import numpy as np
 from scipy.ndimage import uniform_filter1d
 
 from ..skeleton import Skeleton
-from ..transition.gap import smoothstep
+from ..motion_ops import smoothstep
 from .contacts import legs as find_legs
 from .contacts import motion_foot_points_cm
 

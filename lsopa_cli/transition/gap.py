@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..motion_ops import heading, replace_rigidly, sample, yaw_matrix
+from ..motion_ops import heading, replace_rigidly, sample, smoothstep, yaw_matrix
 from ..skeleton import Motion, Skeleton, foot_joints, global_transforms
 
 TURN_FADE_S = 0.5     # time constant of the exponential fade of an end's yaw rate into the transition
@@ -54,12 +54,6 @@ class Gap:
     b_root: np.ndarray           # [Fb, 3]
     n_frames: int
     fps: float
-
-
-def smoothstep(s) -> np.ndarray:
-    """3s^2 - 2s^3 on s clipped to [0, 1]: 0 to 1 with zero slope at both ends."""
-    s = np.clip(s, 0.0, 1.0)
-    return s * s * (3.0 - 2.0 * s)
 
 
 def _end_rates(rotations, root, fps, at_end: bool):
