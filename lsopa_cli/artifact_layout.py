@@ -1,4 +1,5 @@
-"""What every group of an artifact must hold, checked when an artifact is read.
+"""What every group of an artifact must hold, checked when an artifact is read and again when a
+group is made into its stage data (the from_group of each class in stage_data).
 
 A spec per key: ``"f[F,J,3,3]"`` a float array of that shape, all finite; ``"i[J]"`` an integer
 array; ``"str"``, ``"int"``, ``"num+"`` (a finite number > 0) an attribute. Letters are sizes
@@ -35,34 +36,54 @@ TRANSITION = {
 }
 REFIT = {"X": "f[M,Q]", "Y": "f[M,D]", "alpha": "f[A]", "beta": "f[B]", "mean": "f[D]", "w": "f[D]",
          "n_a": "int", "n_transition": "int", "dynamics_kernel?": "str", "observation_kernel?": "str"}
-# A model group names its kernels only when they are not these (see stage_data.DEFAULT_KERNELS).
+# A model group names its kernels only when they are not these (see stage_data.model.DEFAULT_KERNELS).
 KERNEL_PARAMS = {"dynamics_kernel": ("alpha", DEFAULT_DYNAMICS), "observation_kernel": ("beta", DEFAULT_OBSERVATION)}
 
 _ARRAY = re.compile(r"([fi])\[(.*)\]")
 
 
+CLIPS = ("clip", "clip_a", "clip_b")
+
+
 def check_groups(groups: dict, path: str) -> None:
     """InputError naming the first key of `groups` that is missing, of the wrong kind or shape,
     or not finite; the transition and refit groups are checked by their kind."""
-    for name, content in groups.items():
-        if name in GROUPS:
-            _check(content, GROUPS[name], name, path, {})
-            if name == "model":
-                _check_kernels(content, name, path)
-    if "transition" in groups:
-        kind = groups["transition"].get("kind", "latents")
+    # Every group's keys before any clip's hierarchy, the clip and model groups first: of two
+    # damaged groups, the one named is the one it always was.
+    for name in [n for n in groups if n in GROUPS] + [n for n in ("transition", "refit") if n in groups]:
+        _check_layout(name, groups[name], path)
+    for name in CLIPS:
+        if name in groups:
+            _check_hierarchy(name, groups[name], path)
+
+
+def check_group(name: str, content: dict, path: str | None = None) -> None:
+    """One group as check_groups checks it in an artifact: `name` says which layout applies."""
+    _check_layout(name, content, path)
+    if name in CLIPS:
+        _check_hierarchy(name, content, path)
+
+
+def _check_layout(name: str, content: dict, path: str | None) -> None:
+    if name in GROUPS:
+        _check(content, GROUPS[name], name, path, {})
+        if name == "model":
+            _check_kernels(content, name, path)
+    elif name == "transition":
+        kind = content.get("kind", "latents")
         if kind not in TRANSITION:
             raise InputError(f"damaged artifact: transition/kind is {kind!r}, not latents or poses", path)
-        _check(groups["transition"], TRANSITION[kind], "transition", path, {})
-    if "refit" in groups and not groups["refit"].get("skipped", 0):
-        _check(groups["refit"], REFIT, "refit", path, {})
-        _check_kernels(groups["refit"], "refit", path)
-    for name in ("clip", "clip_a", "clip_b"):
-        if name in groups:
-            parents = groups[name]["parents"]
-            if parents[0] != -1 or np.any(parents[1:] < 0) or np.any(parents[1:] >= np.arange(1, len(parents))):
-                raise InputError(f"damaged artifact: {name}/parents is not a hierarchy (root first, "
-                                 "parents before children)", path)
+        _check(content, TRANSITION[kind], "transition", path, {})
+    elif name == "refit" and not content.get("skipped", 0):
+        _check(content, REFIT, "refit", path, {})
+        _check_kernels(content, "refit", path)
+
+
+def _check_hierarchy(name: str, content: dict, path: str | None) -> None:
+    parents = content["parents"]
+    if parents[0] != -1 or np.any(parents[1:] < 0) or np.any(parents[1:] >= np.arange(1, len(parents))):
+        raise InputError(f"damaged artifact: {name}/parents is not a hierarchy (root first, "
+                         "parents before children)", path)
 
 
 def _check_kernels(content: dict, where: str, path: str) -> None:

@@ -10,8 +10,9 @@ attributes). The root attributes say what the file is::
     inputs          JSON list of {"path", "sha256"} of the files the stage read
     content_sha256  checksum of all the above and every group (verified on read)
 
-Each stage copies the groups of its input artifact and adds its own, so the last artifact holds
-everything `export` needs (both clips, the features, both models, the transition).
+Each stage's step copies the groups of its input artifact as read and adds its own (the stage's
+output, written by its to_group: see stage_data), so the last artifact holds everything `export`
+needs (both clips, the features, both models, the transition).
 Nothing run-specific (time, host) is written, so the same inputs and config give the same bytes.
 """
 
@@ -56,7 +57,9 @@ class Artifact:
 
 
 def write_artifact(path, stage: str, groups: dict, stage_config: dict, inputs: list[tuple[str, str]]):
-    """Write groups atomically (temporary file, then rename) with the provenance attributes."""
+    """Write groups atomically (temporary file, then rename) with the provenance attributes. A
+    group is a dict as read, or stage data (anything with to_group, see stage_data)."""
+    groups = {name: g if isinstance(g, dict) else g.to_group() for name, g in groups.items()}
     meta = {"schema": SCHEMAS[stage], "schema_version": SCHEMA_VERSION, "tool_version": __version__,
             "stage_config": canonical_json(stage_config), "config_sha256": config_sha256(stage_config),
             "inputs": json.dumps([{"path": p, "sha256": s} for p, s in inputs])}

@@ -204,9 +204,9 @@ def export_cmd(refit_file, output, transition_only, config_path):
 def blend_cmd(clip_a, clip_b, output, config_path, frames, method, keep_artifacts, asf_a, asf_b,
               fps_a, fps_b, keep_tpose, quiet):
     """One BVH: CLIP_A, a generated transition, then CLIP_B continuing from where it ends."""
-    counts = pipeline.blend(clip_a, clip_b, output, _config(config_path, frames, method),
-                            keep_artifacts=keep_artifacts, asf_a=asf_a, asf_b=asf_b, fps_a=fps_a,
-                            fps_b=fps_b, keep_tpose=keep_tpose, quiet=quiet)
+    counts = pipeline.blend(pipeline.ClipInput(clip_a, asf_a, fps_a), pipeline.ClipInput(clip_b, asf_b, fps_b),
+                            output, _config(config_path, frames, method), keep_artifacts=keep_artifacts,
+                            keep_tpose=keep_tpose, quiet=quiet)
     _report(output, counts)
 
 

@@ -29,6 +29,7 @@ from .evaluation.pairs import LIMITS, checks, measure_bvh
 from .fileio import atomic_write, write_json
 from . import formats
 from .formats.cmu_rates import cmu_trial
+from .stage_data import LatentTransition, PoseTransition, from_artifact
 from .stages.ingest import read_clip
 from .transition.gap import transition_frame_count
 
@@ -114,22 +115,22 @@ def pair_row(a: str, b: str, build: Path, out: Path, keys: dict, window_s: float
     bvh = out / f"{name}.bvh"
     art = read_artifact(d / "refit.h5", "refit", "table")         # holds every earlier group too
     solve_cfg = json.loads(read_artifact(d / "transition.h5", "solve", "table").meta["stage_config"])["solve"]
-    trans = art["transition"]
-    n_a = len(art["clip_a"]["rotations"])
-    if trans.get("kind", "latents") == "poses":
-        k = len(trans["rotations"])
+    clip_a, init, model, trans, refit = from_artifact(art, "clip_a", "init", "model", "transition", "refit")
+    n_a = clip_a.motion.n_frames
+    if isinstance(trans, PoseTransition):
+        k = len(trans.rotations)
     else:
-        k = transition_frame_count(int(art["refit"]["n_transition"]), float(art["init"]["model_fps"]),
-                                   float(art["clip_a"]["fps"]))
+        k = transition_frame_count(int(refit.n_transition), float(init.model_fps), float(clip_a.motion.fps))
     figures = {f: round(float(v), 4) for f, v in measure_bvh(bvh, n_a, n_a + k, window_s).items()}
     n_frames = int(solve_cfg["frames"])
     times = {"ingest_a": build / "clips" / f"{keys[a]}.h5.time", "ingest_b": build / "clips" / f"{keys[b]}.h5.time",
              "init": d / "init.h5.time", "fit": d / "model.h5.time", "solve": d / "transition.h5.time",
              "refit": d / "refit.h5.time", "export": out / f"{name}.bvh.time"}
-    variance = trans.get("variance")
-    return {"a": a, "b": b, "frames": n_frames, "method": trans.get("method", solve_cfg["method"]),
+    variance = trans.variance if isinstance(trans, LatentTransition) else None
+    return {"a": a, "b": b, "frames": n_frames,
+            "method": solve_cfg["method"] if trans.method is None else trans.method,
             **{f"t_{s}_s": _seconds(p) for s, p in times.items()},
-            "fit_stop_reason": art["model"].get("stop_reason"),
+            "fit_stop_reason": model.stop_reason,
             "max_variance": None if variance is None else round(float(np.max(variance)), 4),
             **figures,
             "skate_ratio": round(figures["skate_cm"] / max(figures["clips_skate_cm"], 1e-9), 3),

@@ -32,15 +32,15 @@ def test_ingest_reads_the_60_fps_salsa_at_60_and_warns_on_its_bvh_header(cmu, tm
     from lsopa_cli.stages.ingest import ingest
 
     said = []
-    groups, _ = ingest(str(CMU / "60/60_12.amc"), load_config(None), warn=said.append)
-    assert groups["clip"]["fps"] == 60.0 and "60 fps" in said[0]
+    clip, _ = ingest(str(CMU / "60/60_12.amc"), load_config(None), warn=said.append)
+    assert clip.motion.fps == 60.0 and "60 fps" in said[0]
     said.clear()
-    groups, _ = ingest(str(CMU / "60/60_12.bvh"), load_config(None), warn=said.append)
-    assert groups["clip"]["fps"] == pytest.approx(120.0, rel=1e-3)      # the header, as the user gave it
+    clip, _ = ingest(str(CMU / "60/60_12.bvh"), load_config(None), warn=said.append)
+    assert clip.motion.fps == pytest.approx(120.0, rel=1e-3)      # the header, as the user gave it
     assert any("--fps 60" in s for s in said)
     said.clear()
-    groups, _ = ingest(str(CMU / "60/60_12.bvh"), load_config(None), fps=60.0, warn=said.append)
-    assert groups["clip"]["fps"] == 60.0 and not any("--fps 60" in s for s in said)
+    clip, _ = ingest(str(CMU / "60/60_12.bvh"), load_config(None), fps=60.0, warn=said.append)
+    assert clip.motion.fps == 60.0 and not any("--fps 60" in s for s in said)
 
 
 def test_a_clip_too_fast_for_its_stated_rate_is_flagged():

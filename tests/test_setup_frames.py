@@ -59,8 +59,8 @@ def test_daz_frame_rate_header_does_not_matter(cmu):
 
 def test_ingest_drops_the_daz_setup_frames(cmu):
     warnings = []
-    groups, _ = ingest(str(cmu / "10" / "10_01.bvh"), load_config(None), warn=warnings.append)
-    clip = groups["clip"]
+    data, _ = ingest(str(cmu / "10" / "10_01.bvh"), load_config(None), warn=warnings.append)
+    clip = data.to_group()
     assert clip["setup_frames_dropped"] == DAZ_SETUP and clip["first_frame"] == DAZ_SETUP
     assert clip["rotations"].shape[0] == read_bvh(cmu / "10" / "10_01.bvh").n_frames - DAZ_SETUP
     assert len(warnings) == 1 and "first 8 frame(s)" in warnings[0]

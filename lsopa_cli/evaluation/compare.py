@@ -11,35 +11,33 @@ import numpy as np
 from ..motion_ops import heading
 from ..skeleton import global_transforms
 from ..stages.export import decode_transition
-from ..stage_data import motion_from_group
 from ..stages.ingest import ingest
 from .figures import filmstrip_figure, latent_figure
 from ..transition import methods as registry
 from ..transition.gap import blend_gap, transition_frame_count
-from .runner import _art, fit_model, transition_for
+from .runner import fit_model, transition_for
 
 
 def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=None,
                   methods=("lsopa", "linear", "random"), fps_a=None, fps_b=None) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    ga, _ = ingest(str(clip_a), config, asf=asf_a, fps=fps_a, warn=warn)
-    gb, _ = ingest(str(clip_b), config, asf=asf_b, fps=fps_b, warn=warn)
-    a, b = motion_from_group(ga["clip"]), motion_from_group(gb["clip"])
-    model = fit_model(a, b, config)
+    a, b = (ingest(str(clip), config, asf=asf, fps=fps, warn=warn)[0].motion
+            for clip, asf, fps in ((clip_a, asf_a, fps_a), (clip_b, asf_b, fps_b)))
+    fitted = fit_model(a, b, config)
     paths, variances, rows = {}, {}, []
     k = transition_frame_count(int(config["solve"]["frames"]), float(config["init"]["model_fps"]), a.fps)
     gap = blend_gap(a, b, k)
     ends = (gap.a_rotations[-1:], gap.a_root[-1:]), (gap.b_rotations[:1], gap.b_root[:1])
     for method in methods:
         if registry.get(method).uses_model:
-            solved, refitted = transition_for(model, config, method)
-            rots, pos, _ = decode_transition(_art(refitted), a.fps, a.root_positions[-1],
+            solved, refitted = transition_for(fitted, config, method)
+            rots, pos, _ = decode_transition(fitted.init, refitted, a.fps, a.root_positions[-1],
                                              float(heading(a.rotations[-1, 0])), b_position=gap.b_root[0],
                                              b_heading=float(heading(gap.b_rotations[0, 0])),
                                              seam=config["export"]["seam"])
-            paths[method] = solved["transition"]["latents"]
-            variances[method] = solved["transition"]["variance"]
+            paths[method] = solved.latents
+            variances[method] = solved.variance
         else:
             rots, pos = registry.get(method).fill(gap)
             rots = np.concatenate([ends[0][0], rots, ends[1][0]])
@@ -48,7 +46,7 @@ def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=
         rows.append((method, p * a.skeleton.unit_cm))
     title = f"{Path(clip_a).name} -> {Path(clip_b).name}: A's last frame, transition, B's first frame"
     filmstrip_figure(rows, a.skeleton.parents, out / "filmstrip.png", title)
-    m = model["model"]
-    latent_figure(m["X"], int(m["starts"][1]), paths, out / "latent.png",
+    m = fitted.model
+    latent_figure(m.X, int(m.starts[1]), paths, out / "latent.png",
                   f"{Path(clip_a).name} -> {Path(clip_b).name}", variances)
     return [out / "filmstrip.png", out / "latent.png"]

@@ -15,14 +15,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..artifacts import Artifact
 from ..errors import InputError
 from ..finishing import finish_transition
 from ..motion_ops import heading, leading_setup_frames
 from ..skeleton import Motion, global_transforms
 from ..stages.export import decode_transition
 from ..stages.fit import fit
-from ..stage_data import clip_group, slice_motion
+from ..stage_data import Clip, InitData, Model, Refit, Transition, slice_motion
 from ..stages.ingest import read_clip
 from ..stages.init import init
 from ..stages.refit import refit
@@ -56,22 +55,28 @@ class CaseResult:
     metrics: dict = field(default_factory=dict)
 
 
-def _art(groups: dict) -> Artifact:
-    return Artifact("<memory>", "", {}, groups)
+@dataclass
+class FittedPair:
+    """What init and fit made of two clips: what solve and refit start from."""
+    clip_a: Clip
+    clip_b: Clip
+    init: InitData
+    model: Model
 
 
-def fit_model(clip_a: Motion, clip_b: Motion, config: dict) -> dict:
-    """init + fit in memory (the stage functions of `lsopa blend`): the model artifact's groups."""
-    clips = (_art({"clip": clip_group(clip_a)}), _art({"clip": clip_group(clip_b)}))
-    return fit(_art(init(*clips, config)), config)
+def fit_model(clip_a: Motion, clip_b: Motion, config: dict) -> FittedPair:
+    """init + fit in memory (the stage functions of `lsopa blend`)."""
+    a, b = Clip(clip_a), Clip(clip_b)
+    init_data = init(a, b, config)
+    return FittedPair(a, b, init_data, fit(init_data, config))
 
 
-def transition_for(model: dict, config: dict, method: str) -> tuple[dict, dict]:
-    """solve + refit in memory with one method: (transition groups, refit groups)."""
+def transition_for(fitted: FittedPair, config: dict, method: str) -> tuple[Transition, Refit]:
+    """solve + refit in memory with one method."""
     cfg = copy.deepcopy(config)
     cfg["solve"]["method"] = method
-    solved = solve(_art(model), cfg)
-    return solved, refit(_art(solved), cfg)
+    solved = solve(fitted.clip_a, fitted.clip_b, fitted.init, fitted.model, cfg)
+    return solved, refit(fitted.model, solved, cfg)
 
 
 def evaluate_case(case: Case, config: dict, methods, context_s: float | None = None,
@@ -120,21 +125,20 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
     model_methods = [m for m in methods if registry.get(m).uses_model]
     if model_methods:
         t0 = time.perf_counter()
-        model = fit_model(a, b, cfg)
+        fitted = fit_model(a, b, cfg)
         fit_s = time.perf_counter() - t0
-        result.model_latents = model["model"]["X"]
-        result.n_a = int(model["model"]["starts"][1])
+        result.model_latents = fitted.model.X
+        result.n_a = int(fitted.model.starts[1])
         for method in model_methods:
             t0 = time.perf_counter()
-            solved, refitted = transition_for(model, cfg, method)
+            trans, refitted = transition_for(fitted, cfg, method)
             rots, pos, _ = decode_transition(
-                _art(refitted), fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
+                fitted.init, refitted, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
                 b_position=b.root_positions[0], b_heading=float(heading(b.rotations[0, 0])),
                 seam=cfg["export"]["seam"])
-            trans = solved["transition"]
             result.methods[method] = _result(gap, rots[1:-1], pos[1:-1], feet_on, t0, fit_s,
-                                             trans["latents"], trans["variance"],
-                                             float(trans["residuals"].max()) if method == "lsopa" else None)
+                                             trans.latents, trans.variance,
+                                             float(trans.residuals.max()) if method == "lsopa" else None)
     for method in methods:
         if method in model_methods:
             continue

@@ -6,7 +6,9 @@
 
 Layout (GPflow-like): kernels live in ``kernels`` (a registry by name); ``objective`` holds the
 model objective (value and analytic gradient); ``GPDM`` is the optimisation and prediction.
-``fit_gpdm``/``GPDMFit`` and ``GPDMMap`` are the earlier functional forms, thin wrappers here.
+``fit_gpdm``/``GPDMFit`` and ``GPDMMap`` are the earlier functional forms, thin wrappers kept
+only for the finite-difference and naive-loop tests written against them; the pipeline calls
+GPDM itself.
 """
 
 from __future__ import annotations
@@ -306,21 +308,13 @@ def fit_gpdm(Y, X0, starts, alpha0, beta0, w0, lam=1.0, kappa=1e3, bounds=None, 
 
 
 class GPDMMap:
-    """A fitted GPDM's latent-to-pose map under the names the transition code calls it by:
-    mean = GPDM.predict, variance = predict_var, mean_jacobian = jacobian, variance_grad =
-    predict_var_grad. ``model`` is the GPDM."""
+    """A fitted GPDM's latent-to-pose map under its earlier names: mean = GPDM.predict,
+    variance = predict_var, mean_jacobian = jacobian, variance_grad = predict_var_grad.
+    ``model`` is the GPDM."""
 
     def __init__(self, X, beta, w, Y, mean, observation_kernel: str = DEFAULT_OBSERVATION):
         """X [N, q], beta and w of a fit, Y [N, D] the centred poses it was fitted on, mean [D]."""
         self.model = GPDM(observation_kernel=observation_kernel)._set_fitted(X, None, beta, w, Y, mean)
-
-    @classmethod
-    def of(cls, model: GPDM) -> "GPDMMap":
-        """The map of a fitted GPDM (shares its state)."""
-        check_is_fitted(model, "X_")
-        view = cls.__new__(cls)
-        view.model = model
-        return view
 
     @classmethod
     def from_fit(cls, fit: GPDMFit, Y, mean) -> "GPDMMap":

@@ -27,13 +27,12 @@ from scipy.interpolate import CubicSpline
 
 from ..errors import InputError
 from ..finishing import finish_transition
-from ..features import FeatureSpec, integrate_root, local_rotations, unstandardise
+from ..features import integrate_root, local_rotations, unstandardise
 from ..formats.bvh import channels_from_motion
 from ..motion_ops import heading
 from ..skeleton import Motion
 from ..transition.gap import blend_gap, transition_frame_count
-from ..stage_data import pose_map
-from ..stage_data import motion_from_group
+from ..stage_data import Clip, InitData, PoseTransition, Refit, Transition
 
 
 def seam_correction(s: np.ndarray, decoded: np.ndarray, end_a: np.ndarray, end_b: np.ndarray,
@@ -55,23 +54,22 @@ def seam_correction(s: np.ndarray, decoded: np.ndarray, end_a: np.ndarray, end_b
     return h00 * miss_a + h10 * slip_a + h01 * miss_b + h11 * slip_b
 
 
-def decode_transition(art, fps: float, start_position, start_heading, b_position=None, b_heading=None,
-                      seam: str = "linear"):
+def decode_transition(init: InitData, refit: Refit, fps: float, start_position, start_heading,
+                      b_position=None, b_heading=None, seam: str = "linear"):
     """Local rotations [K+2, J, 3, 3], root positions [K+2, 3] and headings [K+2] from A's last
-    frame (index 0) to B's first (index K+1) at `fps`. With b_position/b_heading given (fixed
-    placement) the root arrives exactly there."""
-    init, refit = art["init"], art["refit"]
-    spec = FeatureSpec.from_group(init["spec"])
-    n_a, n_t = int(refit["n_a"]), int(refit["n_transition"])
-    path = refit["X"][n_a - 1: n_a + n_t + 1]
-    k = transition_frame_count(n_t, float(init["model_fps"]), fps)
+    frame (index 0) to B's first (index K+1) at `fps`, decoded by the refitted model (not
+    skipped). With b_position/b_heading given (fixed placement) the root arrives exactly there."""
+    spec = init.spec
+    n_a, n_t = int(refit.n_a), int(refit.n_transition)
+    path = refit.model.X[n_a - 1: n_a + n_t + 1]
+    k = transition_frame_count(n_t, float(init.model_fps), fps)
     if k == 0:
-        raise InputError(f"{n_t} transition frame(s) at {init['model_fps']:g} fps make no frame at "
+        raise InputError(f"{n_t} transition frame(s) at {init.model_fps:g} fps make no frame at "
                          f"{fps:g} fps; raise solve.frames")
     s = np.arange(k + 2) / (k + 1)
     latents = CubicSpline(np.arange(n_t + 2), path, axis=0)(s * (n_t + 1))
-    raw = unstandardise(pose_map(refit).mean(latents), spec)
-    real = init["raw"]
+    raw = unstandardise(refit.model.gpdm().predict(latents), spec)
+    real = init.raw
     rates = (None, None)
     if seam == "velocity":
         # One model frame is 1/(N'+1) of s.
@@ -89,22 +87,21 @@ def decode_transition(art, fps: float, start_position, start_heading, b_position
     return local_rotations(raw, spec.reference, psi), pos, psi
 
 
-def export(art, transition_only: bool = False, seam: str = "velocity", feet: bool = True):
+def export(clip_a: Clip, clip_b: Clip, init: InitData, transition: Transition, refit: Refit,
+           transition_only: bool = False, seam: str = "velocity", feet: bool = True):
     """(skeleton, channel rows [F, C], fps, frame counts {a, transition, b}) for the output BVH."""
-    a = motion_from_group(art["clip_a"])
-    b = motion_from_group(art["clip_b"])
+    a, b = clip_a.motion, clip_b.motion
     fps = a.fps
     a_values = a.channel_values if a.channel_values is not None else channels_from_motion(
         a.skeleton, a.rotations, a.root_positions)
 
-    trans = art["transition"]
-    if trans.get("kind", "latents") == "poses":
-        rots, pos = trans["rotations"], trans["root_positions"]
+    if isinstance(transition, PoseTransition):
+        rots, pos = transition.rotations, transition.root_positions
         gap = blend_gap(a, b, len(rots))
     else:
-        n_t = int(art["refit"]["n_transition"])
-        gap = blend_gap(a, b, transition_frame_count(n_t, float(art["init"]["model_fps"]), fps))
-        rots, pos, _ = decode_transition(art, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
+        n_t = int(refit.n_transition)
+        gap = blend_gap(a, b, transition_frame_count(n_t, float(init.model_fps), fps))
+        rots, pos, _ = decode_transition(init, refit, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
                                          b_position=gap.b_root[0], b_heading=float(heading(gap.b_rotations[0, 0])),
                                          seam=seam)
         rots, pos = rots[1:-1], pos[1:-1]

@@ -1,5 +1,5 @@
 """Stage 1, ingest: a clip of any format in the registry of :mod:`lsopa_cli.formats` (BVH, CMU
-ASF/AMC) -> a clip artifact (skeleton + per-frame arrays)."""
+ASF/AMC) -> a Clip (skeleton and per-frame arrays, and the files they came from)."""
 
 from __future__ import annotations
 
@@ -14,8 +14,7 @@ from .. import formats
 from ..formats import MAX_FPS, MIN_FPS
 from ..motion_ops import leading_setup_frames
 from ..skeleton import Motion, joint_positions
-from ..stage_data import clip_group, slice_motion
-
+from ..stage_data import Clip, slice_motion
 
 
 def parse_frame_range(text: str | None) -> tuple[int | None, int | None]:
@@ -78,8 +77,8 @@ def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tu
 
 
 def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = None,
-           frames: str | None = None, keep_tpose: bool | None = None, warn=None) -> tuple[dict, list]:
-    """The clip artifact's groups and its inputs [(path, sha256)]."""
+           frames: str | None = None, keep_tpose: bool | None = None, warn=None) -> tuple[Clip, list]:
+    """The clip and the files it was read from [(path, sha256)]."""
     warn = warn or (lambda msg: print(f"warning: {msg}", file=sys.stderr))
     motion, info = read_clip(path, asf, fps)
     for note in info.pop("notes"):
@@ -102,11 +101,10 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
         warn(f"{path}: its joints move at {speed:.1f} m/s (99th percentile) at {motion.fps:g} fps, over twice "
              f"the fastest typical human motion (about {FAST_M_S / 2:g} m/s): is the frame rate right? "
              "(give --fps if not)")
-    group = clip_group(motion)
-    group.update(info, first_frame=start, setup_frames_dropped=first)
+    clip = Clip(motion, {**info, "first_frame": start, "setup_frames_dropped": first})
     inputs = [(info["source_path"], info["source_sha256"])]
     companion = formats.format_of(path).companion
     if companion is not None:
         key = companion.suffix.lstrip(".")
         inputs.append((info[f"{key}_path"], info[f"{key}_sha256"]))
-    return {"clip": group}, inputs
+    return clip, inputs

@@ -8,7 +8,7 @@ from ..errors import InputError
 from ..features import fit_spec, raw_features, reference_rotations, standardise
 from ..models.pca import PCA
 from ..motion_ops import sample
-from ..stage_data import motion_from_group
+from ..stage_data import Clip, InitData
 
 
 def window_times(n_frames: int, fps: float, context: int, model_fps: float, at_end: bool) -> np.ndarray:
@@ -20,16 +20,16 @@ def window_times(n_frames: int, fps: float, context: int, model_fps: float, at_e
     return steps
 
 
-def init(clip_a, clip_b, config: dict, warn=None) -> dict:
-    """The init artifact's groups from the two clip artifacts."""
+def init(clip_a: Clip, clip_b: Clip, config: dict, warn=None) -> InitData:
+    """The features and starting latents of A's and B's context windows."""
     cfg = config["init"]
-    a, b = motion_from_group(clip_a["clip"]), motion_from_group(clip_b["clip"])
+    a, b = clip_a.motion, clip_b.motion
     if not a.skeleton.same_topology(b.skeleton):
         raise InputError(
             f"A and B have different skeletons ({a.skeleton.n_joints} joints, root "
             f"'{a.skeleton.names[0]}' vs {b.skeleton.n_joints} joints, root '{b.skeleton.names[0]}'); "
             "lsopa blends clips of one skeleton topology (no retargeting)",
-            clip_b["clip"].get("source_path", clip_b.path),
+            clip_b.where,
         )
     renamed = [(x, y) for x, y in zip(a.skeleton.names, b.skeleton.names) if x != y]
     if renamed and warn is not None:
@@ -38,8 +38,8 @@ def init(clip_a, clip_b, config: dict, warn=None) -> dict:
              "their place in it")
     model_fps = float(cfg["model_fps"])
     windows = []
-    for name, art, motion, context, at_end in (("A", clip_a, a, cfg["context_a"], True),
-                                               ("B", clip_b, b, cfg["context_b"], False)):
+    for name, clip, motion, context, at_end in (("A", clip_a, a, cfg["context_a"], True),
+                                                ("B", clip_b, b, cfg["context_b"], False)):
         needed = (context - 1) / model_fps
         have = (motion.n_frames - 1) / motion.fps
         if have + 1e-9 < needed:
@@ -48,7 +48,7 @@ def init(clip_a, clip_b, config: dict, warn=None) -> dict:
                 f"clip {name} is shorter than its context window: {motion.n_frames} frames at "
                 f"{motion.fps:g} fps ({have:.2f} s) but {key} = {context} frames at {model_fps:g} fps "
                 f"needs {needed:.2f} s; lower {key}",
-                art["clip"].get("source_path", art.path),
+                clip.where,
             )
         times = window_times(motion.n_frames, motion.fps, context, model_fps, at_end)
         rot, pos = sample(motion.rotations, motion.root_positions, motion.fps, times)
@@ -67,16 +67,5 @@ def init(clip_a, clip_b, config: dict, warn=None) -> dict:
     # then start at a sensible scale whatever D is.
     X0 = pca.transform(Y) / np.sqrt(pca.explained_variance_[0])
     n_a = len(windows[0][0])
-    return {
-        "clip_a": clip_a["clip"],
-        "clip_b": clip_b["clip"],
-        "init": {
-            "Y": Y,
-            "raw": raw,
-            "X0": X0,
-            "starts": np.array([0, n_a], dtype=np.int64),
-            "spec": spec.as_group(),
-            "model_fps": model_fps,
-            "pca_explained_variance": pca.explained_variance_,
-        },
-    }
+    return InitData(Y=Y, raw=raw, X0=X0, starts=np.array([0, n_a], dtype=np.int64), spec=spec,
+                    model_fps=model_fps, pca_explained_variance=pca.explained_variance_)

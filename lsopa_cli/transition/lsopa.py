@@ -464,9 +464,12 @@ def solve_lsopa(a, b, decode: Decode, l, theta, C="auto", *, decode_jacobian: De
         if degenerate is not None:
             notes.append(degenerate[1])
             status = [f"degenerate: {degenerate[0]}"] * n
-        obj = _objective(decode, a, x)
-        return LsopaResult(x, obj, zeros, zeros, zeros, zeros, zeros, zeros, np.zeros(n, int),
-                           np.zeros(n, int), status, np.ones(n, bool), solver, None, False, notes)
+        return LsopaResult(latents=x, objective=_objective(decode, a, x),
+                           residual_19=zeros, residual_20=zeros, residual_21=zeros,
+                           raw_residual_19=zeros, raw_residual_20=zeros, raw_residual_21=zeros,
+                           iterations=np.zeros(n, int), evaluations=np.zeros(n, int), status=status,
+                           success=np.ones(n, bool), solver=solver, direction=None, projected=False,
+                           notes=notes)
 
     c = resolve_direction(C, a, b, a_prev=a_prev, b_next=b_next)
     g = _geometry(a, b, c)
@@ -498,8 +501,11 @@ def solve_lsopa(a, b, decode: Decode, l, theta, C="auto", *, decode_jacobian: De
         f_prev = np.asarray(decode(x[i]), float)
     if np.any(theta[l > 0] >= np.pi):
         notes.append("theta >= 180 deg on some frames: (21) void there, any direction allowed")
-    return LsopaResult(x, _objective(decode, a, x), *fin.T, *raw.T, nit, nfev, status, ok, solver,
-                       c, solver == "trust-constr", notes)
+    return LsopaResult(latents=x, objective=_objective(decode, a, x),
+                       residual_19=fin[:, 0], residual_20=fin[:, 1], residual_21=fin[:, 2],
+                       raw_residual_19=raw[:, 0], raw_residual_20=raw[:, 1], raw_residual_21=raw[:, 2],
+                       iterations=nit, evaluations=nfev, status=status, success=ok, solver=solver,
+                       direction=c, projected=solver == "trust-constr", notes=notes)
 
 
 def _start_direction(g, base, r, theta, decode, f_prev, start):

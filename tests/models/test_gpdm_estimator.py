@@ -95,7 +95,7 @@ def test_model_group_round_trip_through_stage_data(dyn, obs):
     Y, X0 = data()
     options = {"lam": 1.0, "kappa": 1e3, "bounds": {"alpha": BOX, "beta": BOX, "w": BOX}, "gtol": 1e-3,
                "ftol": 0.0, "fixed_kernels": True, "dynamics_kernel": dyn, "observation_kernel": obs}
-    group = stage_data.run_fit(Y, X0, np.array([0, 8]), presets(dyn), presets(obs), np.ones(4), options, 10)
+    group = stage_data.run_fit(Y, X0, np.array([0, 8]), presets(dyn), presets(obs), np.ones(4), options, 10).to_group()
     # a default model's group holds no kernel names (so it is what it was before kernels could
     # be chosen); another kernel is recorded, so the stages after fit use the same one
     assert group.get("dynamics_kernel") == (None if dyn == DEFAULT_DYNAMICS else dyn)
@@ -103,10 +103,10 @@ def test_model_group_round_trip_through_stage_data(dyn, obs):
     check_groups({"model": group}, "model.h5")
     gp = GPDM(max_iter=10, **options).fit(Y, X0, [0, 8], presets(dyn), presets(obs), np.ones(4))
     xs = np.random.default_rng(2).standard_normal((4, 2))
-    f = stage_data.pose_map(group)
-    np.testing.assert_array_equal(f.mean(xs), gp.predict(xs))
-    np.testing.assert_array_equal(f.variance(xs), gp.predict_var(xs))
-    np.testing.assert_array_equal(f.mean_jacobian(xs[0]), gp.jacobian(xs[0]))
+    f = stage_data.Model.from_group(group).gpdm()
+    np.testing.assert_array_equal(f.predict(xs), gp.predict(xs))
+    np.testing.assert_array_equal(f.predict_var(xs), gp.predict_var(xs))
+    np.testing.assert_array_equal(f.jacobian(xs[0]), gp.jacobian(xs[0]))
 
 
 def test_layout_rejects_parameters_that_do_not_fit_the_kernel():
@@ -115,7 +115,7 @@ def test_layout_rejects_parameters_that_do_not_fit_the_kernel():
                                                "kernels": "fixed", "dynamics_kernel": "rbf",
                                                "observation_kernel": DEFAULT_OBSERVATION}}, 4, 2)
     group = stage_data.run_fit(Y, X0, np.array([0, 8]), presets("rbf"), presets(DEFAULT_OBSERVATION),
-                               np.ones(4), options, 2)
+                               np.ones(4), options, 2).to_group()
     check_groups({"model": group}, "model.h5")
     for edit, why in ((lambda g: g.pop("dynamics_kernel"), "model/alpha has shape [2], expected [4]"),
                       (lambda g: g.update(dynamics_kernel="nope"), "model/dynamics_kernel is 'nope'")):

@@ -6,6 +6,7 @@ import pytest
 
 from lsopa_cli.config import DEFAULTS, load_config
 from lsopa_cli.errors import InputError
+from lsopa_cli.stage_data import LatentTransition, Model
 from lsopa_cli.stages.refit import refit
 
 
@@ -44,20 +45,13 @@ def test_another_kernel_with_its_own_presets_is_accepted(tmp_path):
     assert cfg["fit"]["beta"] == [1.0, 1.0, 0.1, 100.0]
 
 
-class _Art:
-    def __init__(self, groups):
-        self.groups = groups
-
-    def __getitem__(self, name):
-        return self.groups[name]
-
-
 def test_refit_refuses_a_config_whose_kernels_differ_from_the_model():
     rng = np.random.default_rng(0)
     model = {"X": rng.standard_normal((6, 2)), "Y": rng.standard_normal((6, 3)), "alpha": np.ones(2),
              "beta": np.ones(2), "w": np.ones(3), "mean": np.zeros(3), "starts": np.array([0, 3]),
              "dynamics_kernel": "rbf"}
-    trans = {"kind": "latents", "latents": rng.standard_normal((2, 2)), "features": rng.standard_normal((2, 3))}
+    trans = LatentTransition(latents=rng.standard_normal((2, 2)), features=rng.standard_normal((2, 3)),
+                             variance=np.zeros(2))
     config = {k: dict(v) for k, v in DEFAULTS.items()}
     with pytest.raises(InputError, match="fit.dynamics_kernel' is rbf_linear, but the model was fitted with rbf"):
-        refit(_Art({"model": model, "transition": trans}), config)
+        refit(Model(**model), trans, config)

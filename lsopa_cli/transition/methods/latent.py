@@ -55,17 +55,18 @@ def _group(latents, residuals, status, l, theta, c) -> dict:
     return group
 
 
-def solve_lsopa_path(X, n_a, f, config) -> dict:
+def solve_lsopa_path(X, n_a, gp, config) -> dict:
+    """gp: the fitted GPDM, whose predict decodes a latent and jacobian differentiates that."""
     a, b, a_prev, b_next = _ends(X, n_a)
     l, theta, c = presets(config, a, b, a_prev, b_next)
-    result = solve_lsopa(a, b, f.mean, l, theta, c if c is not None else "auto",
-                         decode_jacobian=f.mean_jacobian, a_prev=a_prev, b_next=b_next)
+    result = solve_lsopa(a, b, gp.predict, l, theta, c if c is not None else "auto",
+                         decode_jacobian=gp.jacobian, a_prev=a_prev, b_next=b_next)
     residuals = np.stack([result.residual_19, result.residual_20, result.residual_21], axis=1)
     return _group(result.latents, residuals, ";".join(result.status), l, theta, c)
 
 
 def _baseline(make_path):
-    def solve(X, n_a, f, config) -> dict:
+    def solve(X, n_a, gp, config) -> dict:
         a, b, a_prev, b_next = _ends(X, n_a)
         l, theta, c = presets(config, a, b, a_prev, b_next)
         latents = make_path(a, b, int(config["solve"]["frames"]), config)
