@@ -16,7 +16,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from lsopa_cli.config import load_config  # noqa: E402  (pins BLAS to one thread first)
 from lsopa_cli.evaluation.runner import fit_model, transition_for  # noqa: E402
-from lsopa_cli.stage_data import motion_from_group  # noqa: E402
 from lsopa_cli.stages.ingest import ingest  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -36,8 +35,8 @@ def main() -> None:
         if not (a_path.exists() and b_path.exists()):
             print(f"{name:24s} skipped (no CMU data)")
             continue
-        a = motion_from_group(ingest(str(a_path), default, warn=quiet)[0]["clip"])
-        b = motion_from_group(ingest(str(b_path), default, warn=quiet)[0]["clip"])
+        a = ingest(str(a_path), default, warn=quiet)[0].motion
+        b = ingest(str(b_path), default, warn=quiet)[0].motion
         for label, cfg in (("converged (fit.kernels fixed)", default), ("before: capped plain MAP", before)):
             cfg = copy.deepcopy(cfg)
             t0 = time.perf_counter()
@@ -46,9 +45,9 @@ def main() -> None:
             t0 = time.perf_counter()
             _, refitted = transition_for(model, cfg, "lsopa")
             t_refit = time.perf_counter() - t0
-            m, r = model["model"], refitted["refit"]
-            print(f"{name:24s} {label:28s} {t_fit:6.2f} {m['n_iter']:6d} {m['stop_reason']:>10s} "
-                  f"{t_refit:8.2f} {r['n_iter']:6d} {r['stop_reason']:>10s}")
+            m, r = model.model, refitted.model
+            print(f"{name:24s} {label:28s} {t_fit:6.2f} {m.n_iter:6d} {m.stop_reason:>10s} "
+                  f"{t_refit:8.2f} {r.n_iter:6d} {r.stop_reason:>10s}")
 
 
 if __name__ == "__main__":

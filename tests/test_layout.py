@@ -1,5 +1,5 @@
 """The architecture's seams: no stage module imports another (what they share lives in
-lsopa_cli/stage_data.py), and the package installs no data file it does not have."""
+lsopa_cli/stage_data/), and the package installs no data file it does not have."""
 
 import ast
 from pathlib import Path

@@ -2,7 +2,7 @@
 
 * A LatentMethod makes the transition in the GPDM's latent space: ``solve(X, n_a, f, config)``
   returns the transition group (latents [N', q], constraint residuals, status, ...); the stage
-  chain decodes it with the pose map, refits and exports it.
+  chain decodes it with the GPDM's prediction (GPDM.predict), refits and exports it.
 * A PoseMethod needs no model: ``fill(gap)`` returns the local rotations [K, J, 3, 3] and root
   positions [K, 3] of the K frames strictly between A's last and B's first frame of a Gap. The
   refit is skipped for it.
