@@ -3,7 +3,9 @@
 A made pose can bend a joint further than either clip does there (a GP falling back to its mean,
 an extrapolating curve). Each joint's local rotations in A's last and B's first frames give a
 box in rotation-vector coordinates about their mean rotation; a transition frame's rotation is
-clipped into that box widened by ``MARGIN_DEG`` (clipping is continuous, so no frame jumps). The
+clipped into that box widened by ``MARGIN_DEG``. Clipping is continuous, so no frame jumps, once
+the frames' rotation vectors are made continuous too (``unwrap_rotvecs``: a rotation half a turn
+from the mean has two rotation vectors, and the plain one flips side between two frames). The
 root joint is left alone: its turning is the root rule's.
 """
 
@@ -21,6 +23,21 @@ def mean_rotation(rotations: np.ndarray) -> np.ndarray:
     u, _, vt = np.linalg.svd(rotations.sum(axis=0))
     d = np.sign(np.linalg.det(u @ vt))
     return u @ np.diag([1.0, 1.0, d]) @ vt
+
+
+def unwrap_rotvecs(v: np.ndarray) -> np.ndarray:
+    """Rotation vectors [F, 3] of the same rotations, continuous from frame to frame: each one is
+    the vector of its rotation (v, or v -/+ 2 pi v/|v|) nearest the previous frame's. Rotations
+    crossing half a turn from the reference otherwise flip from about +pi n to -pi n."""
+    out = np.array(v, dtype=float)
+    for t in range(1, len(out)):
+        n = np.linalg.norm(out[t])
+        if n < 1e-12:
+            continue
+        axis = out[t] / n
+        options = out[t][None] + np.outer([0.0, -2.0 * np.pi, 2.0 * np.pi], axis)
+        out[t] = options[np.argmin(np.linalg.norm(options - out[t - 1], axis=1))]
+    return out
 
 
 def clamp_to_clips(rotations: np.ndarray, t0: int, t1: int, fps: float,
@@ -41,7 +58,7 @@ def clamp_to_clips(rotations: np.ndarray, t0: int, t1: int, fps: float,
         mean = mean_rotation(clips[:, j])
         seen = Rotation.from_matrix(mean.T @ clips[:, j]).as_rotvec()
         lo, hi = seen.min(axis=0) - margin, seen.max(axis=0) + margin
-        made = Rotation.from_matrix(mean.T @ out[t0:t1, j]).as_rotvec()
+        made = unwrap_rotvecs(Rotation.from_matrix(mean.T @ out[t0:t1, j]).as_rotvec())
         clipped = np.clip(made, lo, hi)
         moved = np.any(clipped != made, axis=1)
         if moved.any():
