@@ -108,12 +108,17 @@ def local_rotations(raw: np.ndarray, reference: np.ndarray, heading: np.ndarray)
     return rots
 
 
-def integrate_root(raw: np.ndarray, dt: float, start_position: np.ndarray, start_heading: float):
+def integrate_root(raw: np.ndarray, dt: float, start_position: np.ndarray, start_heading: float,
+                   headings: np.ndarray | None = None):
     """Root positions [F, 3] and headings [F] by trapezoidal integration of the velocity and yaw
     rate columns, starting at frame 0 from the given position and heading; heights come from the
-    height column directly."""
+    height column directly. Given `headings` [F], those are the headings (the yaw-rate column is
+    not used) and the velocities are turned by them."""
     rate = raw[:, 3]
-    psi = start_heading + np.concatenate([[0.0], np.cumsum((rate[1:] + rate[:-1]) * dt / 2)])
+    if headings is not None:
+        psi = np.asarray(headings, dtype=float)
+    else:
+        psi = start_heading + np.concatenate([[0.0], np.cumsum((rate[1:] + rate[:-1]) * dt / 2)])
     local = np.zeros((raw.shape[0], 3))
     local[:, 0] = raw[:, 1]
     local[:, 2] = raw[:, 2]

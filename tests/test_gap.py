@@ -96,3 +96,12 @@ def test_a_walk_into_a_long_transition_slows_to_a_stand():
     assert travel <= 140.0 * CARRY_FADE_S * 1.001
     speeds = np.linalg.norm(np.diff(path[:, [0, 2]], axis=0), axis=1) * fps
     assert speeds[240:].max() < 5.0                    # standing for the second half
+
+
+def test_blend_gap_carries_the_root_rule_headings_from_a_to_b():
+    a = read_bvh(SAMPLES / "walk.bvh")
+    b = read_bvh(SAMPLES / "swing.bvh")
+    gap = blend_gap(a, b, 63)
+    assert gap.headings.shape == (65,)
+    assert abs(gap.headings[0] - heading(a.rotations[-1, 0])) < 1e-12
+    assert abs(np.angle(np.exp(1j * (gap.headings[-1] - heading(gap.b_rotations[0, 0]))))) < 1e-9

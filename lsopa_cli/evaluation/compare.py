@@ -35,7 +35,7 @@ def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=
             rots, pos, _ = decode_transition(fitted.init, refitted, a.fps, a.root_positions[-1],
                                              float(heading(a.rotations[-1, 0])), b_position=gap.b_root[0],
                                              b_heading=float(heading(gap.b_rotations[0, 0])),
-                                             seam=config["export"]["seam"])
+                                             seam=config["export"]["seam"], headings=gap.headings)
             paths[method] = solved.latents
             variances[method] = solved.variance
         else:

@@ -55,10 +55,14 @@ def seam_correction(s: np.ndarray, decoded: np.ndarray, end_a: np.ndarray, end_b
 
 
 def decode_transition(init: InitData, refit: Refit, fps: float, start_position, start_heading,
-                      b_position=None, b_heading=None, seam: str = "linear"):
+                      b_position=None, b_heading=None, seam: str = "linear", headings=None):
     """Local rotations [K+2, J, 3, 3], root positions [K+2, 3] and headings [K+2] from A's last
     frame (index 0) to B's first (index K+1) at `fps`, decoded by the refitted model (not
-    skipped). With b_position/b_heading given (fixed placement) the root arrives exactly there."""
+    skipped). With b_position/b_heading given (fixed placement) the root arrives exactly there.
+    With `headings` [K+2] (a blend's root rule, Gap.headings) the body turns along them rather
+    than along the decoded yaw rate, which nothing bounds: far from the data the GP's yaw rate
+    drifts, and 4 s transitions of the lsopa method turned 130-760 degrees where the clips needed
+    under 45; the decoded planar velocity is turned by them."""
     spec = init.spec
     n_a, n_t = int(refit.n_a), int(refit.n_transition)
     path = refit.model.X[n_a - 1: n_a + n_t + 1]
@@ -75,7 +79,7 @@ def decode_transition(init: InitData, refit: Refit, fps: float, start_position, 
         # One model frame is 1/(N'+1) of s.
         rates = ((real[n_a - 1] - real[n_a - 2]) * (n_t + 1), (real[n_a + 1] - real[n_a]) * (n_t + 1))
     raw += seam_correction(s, raw, real[n_a - 1], real[n_a], *rates)
-    pos, psi = integrate_root(raw, 1.0 / fps, np.asarray(start_position, float), float(start_heading))
+    pos, psi = integrate_root(raw, 1.0 / fps, np.asarray(start_position, float), float(start_heading), headings)
     if b_position is not None:
         # Fixed placement: spread what the integration misses of B's placed root over the
         # frames, its height included (B re-placed on A's ground stands higher or lower than
@@ -103,7 +107,7 @@ def export(clip_a: Clip, clip_b: Clip, init: InitData, transition: Transition, r
         gap = blend_gap(a, b, transition_frame_count(n_t, float(init.model_fps), fps))
         rots, pos, _ = decode_transition(init, refit, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
                                          b_position=gap.b_root[0], b_heading=float(heading(gap.b_rotations[0, 0])),
-                                         seam=seam)
+                                         seam=seam, headings=gap.headings)
         rots, pos = rots[1:-1], pos[1:-1]
     if feet:
         rots, pos = finish_transition(gap, rots, pos)

@@ -45,7 +45,9 @@ def carried(t, gap_s: float):
 @dataclass
 class Gap:
     """A's frames up to its last, B's from its first (placed), at one frame rate, one skeleton
-    (A's; lengths in A's file units). ``n_frames`` frames are to be made strictly between them."""
+    (A's; lengths in A's file units). ``n_frames`` frames are to be made strictly between them.
+    ``headings`` [n_frames + 2] is the root rule's heading from A's last frame to B's first in a
+    blend (None where B's placement is given, as in gap filling)."""
 
     skeleton: Skeleton
     a_rotations: np.ndarray      # [Fa, J, 3, 3] local rotations
@@ -54,6 +56,7 @@ class Gap:
     b_root: np.ndarray           # [Fb, 3]
     n_frames: int
     fps: float
+    headings: np.ndarray | None = None
 
 
 def _end_rates(rotations, root, fps, at_end: bool):
@@ -120,8 +123,8 @@ def blend_gap(a: Motion, b: Motion, n_frames: int) -> Gap:
     b_pos = b_pos.copy()
     b_pos[:, 1] += (ground_height(a.skeleton, a.rotations, a.root_positions)
                     - ground_height(a.skeleton, b_rot, b_pos))
-    b_rot, b_pos, _, _ = place_b(a, b_rot, b_pos, n_frames)
-    return Gap(a.skeleton, a.rotations, a.root_positions, b_rot, b_pos, n_frames, a.fps)
+    b_rot, b_pos, _, psi = place_b(a, b_rot, b_pos, n_frames)
+    return Gap(a.skeleton, a.rotations, a.root_positions, b_rot, b_pos, n_frames, a.fps, psi)
 
 
 def transition_frame_count(n_transition: int, model_fps: float, fps: float) -> int:

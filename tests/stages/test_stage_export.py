@@ -28,3 +28,20 @@ def test_decode_transition_starts_on_a(chain):
     assert len(rots) == transition_frame_count(5, 30.0, a.fps) + 2
     np.testing.assert_allclose(pos[0], a.root_positions[-1], atol=1e-9)
 
+
+
+def test_decoded_root_turns_along_the_given_headings_and_lands_on_b(chain):
+    from lsopa_cli.motion_ops import heading
+
+    a, init, refit = chain["clip_a"].motion, chain["init"], chain["latents"]["refit"]
+    k = transition_frame_count(5, 30.0, a.fps)
+    psi_a = float(heading(a.rotations[-1, 0]))
+    rule = psi_a + np.radians(30.0) * np.linspace(0.0, 1.0, k + 2) ** 2     # some smooth 30 degree turn
+    b_pos = a.root_positions[-1] + [50.0, 0.0, 20.0]
+    rots, pos, psi = decode_transition(init, refit, a.fps, a.root_positions[-1], psi_a, b_position=b_pos,
+                                       b_heading=rule[-1], seam="velocity", headings=rule)
+    np.testing.assert_allclose(psi, rule, atol=1e-12)
+    # The root's heading is the rule's, up to the small yaw the decoded body tilt itself carries.
+    np.testing.assert_allclose([heading(r) for r in rots[:, 0]], np.angle(np.exp(1j * rule)), atol=0.01)
+    np.testing.assert_allclose(pos[-1], b_pos, atol=1e-9)
+    np.testing.assert_allclose(pos[0], a.root_positions[-1], atol=1e-9)
