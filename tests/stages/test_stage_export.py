@@ -45,3 +45,19 @@ def test_decoded_root_turns_along_the_given_headings_and_lands_on_b(chain):
     np.testing.assert_allclose([heading(r) for r in rots[:, 0]], np.angle(np.exp(1j * rule)), atol=0.01)
     np.testing.assert_allclose(pos[-1], b_pos, atol=1e-9)
     np.testing.assert_allclose(pos[0], a.root_positions[-1], atol=1e-9)
+
+
+def test_seam_correction_meets_both_ends_and_their_rates():
+    from lsopa_cli.stages.export import seam_correction
+
+    s = np.linspace(0, 1, 201)
+    decoded = np.stack([np.sin(3 * s), s**2], axis=1)
+    end_a, end_b = np.array([0.5, -1.0]), np.array([2.0, 3.0])
+    rate_a, rate_b = np.array([1.0, 0.0]), np.array([-2.0, 4.0])
+    linear = decoded + seam_correction(s, decoded, end_a, end_b)
+    np.testing.assert_allclose(linear[[0, -1]], [end_a, end_b])
+    matched = decoded + seam_correction(s, decoded, end_a, end_b, rate_a, rate_b)
+    np.testing.assert_allclose(matched[[0, -1]], [end_a, end_b])
+    ds = s[1] - s[0]
+    np.testing.assert_allclose((matched[1] - matched[0]) / ds, rate_a, atol=0.05)
+    np.testing.assert_allclose((matched[-1] - matched[-2]) / ds, rate_b, atol=0.05)

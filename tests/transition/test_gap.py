@@ -10,7 +10,7 @@ from lsopa_cli.motion_ops import heading, yaw_matrix
 from lsopa_cli.skeleton import Motion
 from lsopa_cli.transition.gap import CARRY_FADE_S, TURN_FADE_S, blend_gap, ground_height, place_b
 
-SAMPLES = Path(__file__).resolve().parents[1] / "data_samples"
+SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
 
 
 def straight_walk(n, fps, speed, yaw_rate=0.0, heading0=0.0):

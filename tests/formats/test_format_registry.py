@@ -16,7 +16,7 @@ from lsopa_cli.library import library_clips
 from lsopa_cli.skeleton import Motion, Skeleton
 from lsopa_cli.stages.ingest import read_clip
 
-SAMPLES = Path(__file__).resolve().parents[1] / "data_samples"
+SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
 ROOT_CH = ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")
 
 

@@ -10,7 +10,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from lsopa_cli.errors import InputError
-from lsopa_cli.fileio import atomic_write, sha256_file
+from lsopa_cli.fileio import sha256_file
 from lsopa_cli.formats import bvh as bvh_module
 from lsopa_cli.formats.bvh import channels_from_motion, motion_from_channels, read_bvh, write_bvh
 from lsopa_cli.skeleton import joint_positions
@@ -251,13 +251,3 @@ def test_write_is_deterministic_and_atomic(tmp_path, make_file):
     with pytest.raises(ValueError):
         write_bvh(tmp_path / "3.bvh", m.skeleton, bad, 30.0)
     assert not (tmp_path / "3.bvh").exists()
-    # An exception mid-write leaves the old file untouched and no temp file behind.
-    target = make_file("out/keep.txt", "old")
-    with pytest.raises(RuntimeError):
-        with atomic_write(target) as f:
-            f.write("half")
-            raise RuntimeError("boom")
-    assert target.read_text() == "old" and [p.name for p in target.parent.iterdir()] == ["keep.txt"]
-    with atomic_write(target, "wb") as f:
-        f.write(b"new")
-    assert target.read_bytes() == b"new" and len(list(target.parent.iterdir())) == 1

@@ -17,7 +17,7 @@ from lsopa_cli.formats.bvh import read_bvh
 from lsopa_cli.motion_ops import heading
 from lsopa_cli.transition import methods
 
-SAMPLES = Path(__file__).resolve().parents[1] / "data_samples"
+SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
 WALK, SWING = SAMPLES / "walk.bvh", SAMPLES / "swing.bvh"
 
 

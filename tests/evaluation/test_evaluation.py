@@ -17,7 +17,7 @@ from lsopa_cli.transition.methods.slerp import slerp
 from lsopa_cli.evaluation.cases import parse_gap, parse_methods
 from lsopa_cli.evaluation.report import summarise
 
-SAMPLES = Path(__file__).resolve().parents[1] / "data_samples"
+SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
 
 
 def _spinning(n, omega, axis=(0.3, 1.0, 0.2), joints=3):

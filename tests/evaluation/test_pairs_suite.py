@@ -12,7 +12,7 @@ from lsopa_cli.cli import main
 from lsopa_cli.errors import InputError
 from lsopa_cli.evaluation.pairs import LIMITS, checks, load_pairs, measure_bvh
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _suite(tmp_path, text):

@@ -8,7 +8,7 @@ import pytest
 
 from lsopa_cli.formats.cmu_rates import SIXTY_FPS, amc_rate, cmu_trial
 
-CMU = Path(__file__).resolve().parents[2] / "shared" / "data" / "cmu"
+CMU = Path(__file__).resolve().parents[3] / "shared" / "data" / "cmu"
 
 
 def test_table_facts_and_names():
@@ -47,7 +47,7 @@ def test_a_clip_too_fast_for_its_stated_rate_is_flagged():
     from lsopa_cli.config import load_config
     from lsopa_cli.stages.ingest import FAST_M_S, ingest, joint_speed_p99, read_clip
 
-    walk = Path(__file__).resolve().parents[1] / "data_samples" / "walk.bvh"
+    walk = Path(__file__).resolve().parents[2] / "data_samples" / "walk.bvh"
     motion, _ = read_clip(str(walk))
     speed = joint_speed_p99(motion)
     assert 0.5 < speed < FAST_M_S / 2                          # a walk at its own rate

@@ -1,0 +1,69 @@
+"""motion_ops: heading split, resampling, rigid re-placing and the set-up frame detector."""
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from lsopa_cli.motion_ops import heading, leading_setup_frames, replace_rigidly, sample, split_heading, yaw_matrix
+
+
+def _walk(n=90, fps=30.0, joints=5, seed=0):
+    """A synthetic clip: the root walks a curve while turning, joints swing smoothly."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / fps
+    psi = 0.8 * t + 0.3                       # turning left steadily
+    speed = 1.3
+    vel = speed * np.stack([np.sin(psi), np.zeros(n), np.cos(psi)], axis=1)
+    pos = np.cumsum(vel, axis=0) / fps + [0, 0.9, 0]
+    pos[:, 1] += 0.02 * np.sin(2 * np.pi * t)
+    rots = np.empty((n, joints, 3, 3))
+    rots[:, 0] = yaw_matrix(psi) @ Rotation.from_euler("x", 5 * np.sin(4 * t)[:, None], degrees=True).as_matrix()
+    axes = rng.normal(size=(joints, 3))
+    for j in range(1, joints):
+        rots[:, j] = Rotation.from_rotvec(np.outer(0.6 * np.sin(3 * t + j), axes[j] / np.linalg.norm(axes[j]))).as_matrix()
+    return rots, pos, psi, fps
+
+
+def test_heading_split_recomposes():
+    rots, _, psi, _ = _walk()
+    h, tilt = split_heading(rots[:, 0])
+    np.testing.assert_allclose(yaw_matrix(h) @ tilt, rots[:, 0], atol=1e-12)
+    np.testing.assert_allclose(np.unwrap(h), psi, atol=1e-9)
+    np.testing.assert_allclose(heading(tilt), 0.0, atol=1e-12)
+
+
+def test_sample_hits_frames_exactly_and_slerps_between():
+    rots, pos, _, fps = _walk(n=10)
+    r, p = sample(rots, pos, fps, np.array([0.0, 3 / fps]))
+    np.testing.assert_array_equal(r[1], rots[3])
+    r, p = sample(rots, pos, fps, np.array([2.5 / fps]))
+    np.testing.assert_allclose(p[0], (pos[2] + pos[3]) / 2)
+    mid = Rotation.from_matrix(rots[2, 1]) * Rotation.from_rotvec(
+        0.5 * (Rotation.from_matrix(rots[2, 1]).inv() * Rotation.from_matrix(rots[3, 1])).as_rotvec())
+    np.testing.assert_allclose(r[0, 1], mid.as_matrix(), atol=1e-10)
+
+
+def test_replace_rigidly_turns_and_moves_on_the_ground():
+    rots, pos, psi, _ = _walk(n=20)
+    r, p = replace_rigidly(rots, pos, np.pi / 2, pos[0], np.array([5.0, 99.0, -2.0]))
+    np.testing.assert_allclose(p[0], [5.0, pos[0, 1], -2.0])
+    np.testing.assert_allclose(p[:, 1], pos[:, 1])
+    np.testing.assert_allclose(np.unwrap(heading(r[:, 0])), np.unwrap(psi) + np.pi / 2, atol=1e-9)
+    # Distances travelled are unchanged.
+    np.testing.assert_allclose(np.linalg.norm(np.diff(p, axis=0), axis=1),
+                               np.linalg.norm(np.diff(pos, axis=0), axis=1))
+
+
+def test_setup_frame_detector():
+    rng = np.random.default_rng(1)
+    n, joints = 200, 6
+    t = np.arange(n) / 120
+    pos = np.cumsum(rng.normal(scale=0.3, size=(n, joints, 3)), axis=0) * 0.1 + np.sin(t)[:, None, None]
+    assert leading_setup_frames(pos) == 0
+    tpose = pos.copy()
+    tpose[0] += rng.normal(scale=40.0, size=(joints, 3))     # a frame far from the motion
+    tpose[0, 0] = pos[0, 0]
+    assert leading_setup_frames(tpose) == 1
+    eased = tpose.copy()
+    eased[1] = pos[2] + 12.0 * np.arange(joints)[:, None] / joints   # one more odd frame
+    eased[1, 0] = pos[1, 0]
+    assert leading_setup_frames(eased) == 2
