@@ -3,24 +3,9 @@
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from test_features import _walk
+
 from lsopa_cli.motion_ops import heading, leading_setup_frames, replace_rigidly, sample, split_heading, yaw_matrix
-
-
-def _walk(n=90, fps=30.0, joints=5, seed=0):
-    """A synthetic clip: the root walks a curve while turning, joints swing smoothly."""
-    rng = np.random.default_rng(seed)
-    t = np.arange(n) / fps
-    psi = 0.8 * t + 0.3                       # turning left steadily
-    speed = 1.3
-    vel = speed * np.stack([np.sin(psi), np.zeros(n), np.cos(psi)], axis=1)
-    pos = np.cumsum(vel, axis=0) / fps + [0, 0.9, 0]
-    pos[:, 1] += 0.02 * np.sin(2 * np.pi * t)
-    rots = np.empty((n, joints, 3, 3))
-    rots[:, 0] = yaw_matrix(psi) @ Rotation.from_euler("x", 5 * np.sin(4 * t)[:, None], degrees=True).as_matrix()
-    axes = rng.normal(size=(joints, 3))
-    for j in range(1, joints):
-        rots[:, j] = Rotation.from_rotvec(np.outer(0.6 * np.sin(3 * t + j), axes[j] / np.linalg.norm(axes[j]))).as_matrix()
-    return rots, pos, psi, fps
 
 
 def test_heading_split_recomposes():

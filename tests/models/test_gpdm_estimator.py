@@ -11,6 +11,7 @@ from lsopa_cli.errors import InputError
 from lsopa_cli.models.gpdm import GPDM, GPDMObjective
 from lsopa_cli.models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNELS
 from lsopa_cli.models.validation import NotFittedError
+from finite_differences import central_fd
 
 NAMES = sorted(KERNELS)
 PAIRS = [(d, o) for d in NAMES for o in NAMES]
@@ -124,16 +125,6 @@ def test_layout_rejects_parameters_that_do_not_fit_the_kernel():
         with pytest.raises(InputError, match="damaged artifact") as err:
             check_groups({"model": bad}, "model.h5")
         assert why in str(err.value)
-
-
-def central_fd(f, x, h=1e-6):
-    g = np.zeros_like(x)
-    for i in np.ndindex(x.shape):
-        xp, xm = x.copy(), x.copy()
-        xp[i] += h
-        xm[i] -= h
-        g[i] = (f(xp) - f(xm)) / (2 * h)
-    return g
 
 
 @pytest.mark.parametrize("dyn, obs", PAIRS)

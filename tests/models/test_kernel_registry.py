@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from lsopa_cli.models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNELS, Kernel, get_kernel
+from finite_differences import central_fd
 
 NAMES = sorted(KERNELS)
 
@@ -17,16 +18,6 @@ def setup(name, seed=0, n=7, q=3):
     params = rng.uniform(0.5, 2.0, kern.n_params)
     G = rng.standard_normal((n, n))
     return kern, X, params, G + G.T          # param_grad and x_grad take a symmetric G
-
-
-def central_fd(f, x, h=1e-6):
-    g = np.zeros_like(x)
-    for i in np.ndindex(x.shape):
-        xp, xm = x.copy(), x.copy()
-        xp[i] += h
-        xm[i] -= h
-        g[i] = (f(xp) - f(xm)) / (2 * h)
-    return g
 
 
 def test_registry_names_and_parameter_counts():
