@@ -372,8 +372,8 @@ def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, fps_a, fps_b, frames, methods
     from .evaluation.cases import parse_methods
     from .evaluation.compare import compare_blend
 
-    for path in compare_blend(clip_a, clip_b, _config(config_path, frames), output, asf_a, asf_b,
-                              methods=parse_methods(methods), fps_a=fps_a, fps_b=fps_b):
+    for path in compare_blend(pipeline.ClipInput(clip_a, asf_a, fps_a), pipeline.ClipInput(clip_b, asf_b, fps_b),
+                              _config(config_path, frames), output, methods=parse_methods(methods)):
         click.echo(f"wrote {path}", err=True)
 
 

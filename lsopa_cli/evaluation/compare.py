@@ -15,15 +15,15 @@ from ..stages.ingest import ingest
 from .figures import filmstrip_figure, latent_figure
 from ..transition import methods as registry
 from ..transition.gap import blend_gap, transition_frame_count
+from ..pipeline import ClipInput
 from .runner import fit_model, transition_for
 
 
-def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=None,
-                  methods=("lsopa", "linear", "random"), fps_a=None, fps_b=None) -> list[Path]:
+def compare_blend(clip_a: ClipInput, clip_b: ClipInput, config, out_dir, warn=None,
+                  methods=("lsopa", "linear", "random")) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    a, b = (ingest(str(clip), config, asf=asf, fps=fps, warn=warn)[0].motion
-            for clip, asf, fps in ((clip_a, asf_a, fps_a), (clip_b, asf_b, fps_b)))
+    a, b = (ingest(str(c.path), config, asf=c.asf, fps=c.fps, warn=warn)[0].motion for c in (clip_a, clip_b))
     fitted = fit_model(a, b, config)
     paths, variances, rows = {}, {}, []
     k = transition_frame_count(int(config["solve"]["frames"]), float(config["init"]["model_fps"]), a.fps)
@@ -44,9 +44,9 @@ def compare_blend(clip_a, clip_b, config, out_dir, asf_a=None, asf_b=None, warn=
             pos = np.concatenate([ends[0][1], pos, ends[1][1]])
         _, p = global_transforms(a.skeleton, rots, pos)
         rows.append((method, p * a.skeleton.unit_cm))
-    title = f"{Path(clip_a).name} -> {Path(clip_b).name}: A's last frame, transition, B's first frame"
+    title = f"{Path(clip_a.path).name} -> {Path(clip_b.path).name}: A's last frame, transition, B's first frame"
     filmstrip_figure(rows, a.skeleton.parents, out / "filmstrip.png", title)
     m = fitted.model
     latent_figure(m.X, int(m.starts[1]), paths, out / "latent.png",
-                  f"{Path(clip_a).name} -> {Path(clip_b).name}", variances)
+                  f"{Path(clip_a.path).name} -> {Path(clip_b.path).name}", variances)
     return [out / "filmstrip.png", out / "latent.png"]
