@@ -29,6 +29,8 @@ fit:
   #   rbf_linear  p1 exp(-p2/2 |x-x'|^2) + p3 x^T x' + delta/p4        4 parameters
   # dynamics_kernel is K_X (the latent dynamics x_t -> x_t+1, parameters alpha), observation_kernel
   # is K_Y (the pose map, parameters beta); alpha and beta must list that kernel's parameters.
+  # A config that names a kernel but leaves out its alpha (or beta) starts from that kernel's own
+  # presets (rbf: 1, e; rbf_linear: the values below).
   # A model fitted with other kernels than these defaults records them in its artifact.
   dynamics_kernel: rbf_linear
   observation_kernel: rbf

@@ -21,8 +21,6 @@ from .models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNELS
 from .stage_table import STAGES
 from .transition.methods import NAMES as METHODS
 
-E = math.e
-
 DEFAULTS: dict = {
     "ingest": {
         "keep_tpose": False,
@@ -37,8 +35,8 @@ DEFAULTS: dict = {
         "lambda": 1.0,
         "dynamics_kernel": DEFAULT_DYNAMICS,
         "observation_kernel": DEFAULT_OBSERVATION,
-        "alpha": [0.9, 1.0, 0.1, E],
-        "beta": [1.0, E],
+        "alpha": list(KERNELS[DEFAULT_DYNAMICS].presets),
+        "beta": list(KERNELS[DEFAULT_OBSERVATION].presets),
         "w": 1.0,
         "kappa": 1000.0,
         "bounds": {
@@ -114,8 +112,19 @@ def load_config(path: str | Path | None) -> dict:
     if not isinstance(user, dict):
         raise InputError("expected a mapping of sections (ingest, init, fit, ...) at top level", path)
     _merge(config, user, DEFAULTS, path, prefix="")
+    _kernel_presets(config, user)
     validate(config, path)
     return config
+
+
+def _kernel_presets(config: dict, user: dict) -> None:
+    """A config that chooses a kernel but not its parameters starts that kernel from its own
+    presets (the defaults are the default kernels' and would not fit another)."""
+    fit = user.get("fit") if isinstance(user.get("fit"), dict) else {}
+    for key, group in (("dynamics_kernel", "alpha"), ("observation_kernel", "beta")):
+        name = config["fit"][key]
+        if key in fit and group not in fit and isinstance(name, str) and name in KERNELS:
+            config["fit"][group] = list(KERNELS[name].presets)
 
 
 def _merge(into: dict, user: dict, schema: dict, path: str, prefix: str) -> None:

@@ -26,9 +26,10 @@ def test_defaults_are_the_original_kernels():
     ("fit:\n  observation_kernel: [rbf]\n", ["fit.observation_kernel", "rbf, rbf_linear"]),
     ("fit:\n  alpha: [1, 2, 3]\n", ["fit.alpha", "4 values", "rbf_linear", "got 3"]),
     ("fit:\n  beta: [1, 2, 3, 4]\n", ["fit.beta", "2 values", "got 4"]),
-    # another kernel: the default presets no longer fit it
-    ("fit:\n  dynamics_kernel: rbf\n", ["fit.alpha", "2 values", "fit.dynamics_kernel rbf", "got 4"]),
-    ("fit:\n  observation_kernel: rbf_linear\n", ["fit.beta", "4 values", "got 2"]),
+    # another kernel with parameters given for the default one
+    ("fit:\n  dynamics_kernel: rbf\n  alpha: [0.9, 1.0, 0.1, 2.7]\n",
+     ["fit.alpha", "2 values", "fit.dynamics_kernel rbf", "got 4"]),
+    ("fit:\n  observation_kernel: rbf_linear\n  beta: [1.0, 2.7]\n", ["fit.beta", "4 values", "got 2"]),
 ])
 def test_bad_kernel_config_is_a_clean_error(tmp_path, text, words):
     with pytest.raises(InputError) as err:
@@ -55,3 +56,12 @@ def test_refit_refuses_a_config_whose_kernels_differ_from_the_model():
     config = {k: dict(v) for k, v in DEFAULTS.items()}
     with pytest.raises(InputError, match="fit.dynamics_kernel' is rbf_linear, but the model was fitted with rbf"):
         refit(Model(**model), trans, config)
+
+
+def test_a_kernel_chosen_without_its_parameters_starts_from_its_own_presets(tmp_path):
+    cfg = _load(tmp_path, "fit:\n  dynamics_kernel: rbf\n  observation_kernel: rbf_linear\n")
+    assert cfg["fit"]["alpha"] == [1.0, np.e] and cfg["fit"]["beta"] == [0.9, 1.0, 0.1, np.e]
+    given = _load(tmp_path, "fit:\n  dynamics_kernel: rbf\n  alpha: [2.0, 3.0]\n")
+    assert given["fit"]["alpha"] == [2.0, 3.0] and given["fit"]["beta"] == DEFAULTS["fit"]["beta"]
+    # The defaults are the default kernels' presets, the paper's alpha and beta.
+    assert DEFAULTS["fit"]["alpha"] == [0.9, 1.0, 0.1, np.e] and DEFAULTS["fit"]["beta"] == [1.0, np.e]

@@ -90,14 +90,17 @@ def rbf_grad_x(X: np.ndarray, GE: np.ndarray, gamma: float) -> np.ndarray:
 class Kernel:
     """A GPDM covariance k(x, x'; params) + delta / noise precision, with its gradients.
 
-    Subclasses set ``name`` (the registry key), ``param_names`` (``n_params`` follows) and
-    ``buffer_names`` (the [n, n] work arrays ``K`` may fill), and implement the methods below.
+    Subclasses set ``name`` (the registry key), ``param_names`` (``n_params`` follows),
+    ``presets`` (the parameters a fit starts from, and holds with ``fit.kernels: fixed``, when
+    the config chooses this kernel without giving them) and ``buffer_names`` (the [n, n] work
+    arrays ``K`` may fill), and implement the methods below.
     All parameters are positive (the fit works on their logs). Kernels hold no state: the
     parameters are passed in, so one instance serves every model.
     """
 
     name: str = ""
     param_names: tuple[str, ...] = ()
+    presets: tuple[float, ...] = ()
     n_params: int = 0
     buffer_names: tuple[str, ...] = ("K",)
     default_bounds: tuple[float, float] = (1e-6, 1e6)  # the reference code's box, natural units

@@ -7,6 +7,8 @@ so dK/dbeta_1 = -r2/2 * E (E the RBF factor, r2 the squared distances) and dK/db
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .base import Kernel, add_diag, inner, rbf, rbf_grad_x, sq_dists
@@ -17,6 +19,7 @@ class RBF(Kernel):
 
     name = "rbf"
     param_names = ("inverse_width", "noise_precision")
+    presets = (1.0, math.e)          # the paper's beta: unit width, noise variance 1/e
     buffer_names = ("K", "E", "r2", "GE")
 
     def K(self, X, params, out=None):

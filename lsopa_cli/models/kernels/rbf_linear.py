@@ -8,6 +8,8 @@ dK/dalpha_2 = -alpha_1 r2/2 * E, dK/dalpha_3 = lin, dK/dalpha_4 = -I / alpha_4^2
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .base import Kernel, add_diag, inner, matmul, rbf, rbf_grad_x, sq_dists
@@ -18,6 +20,7 @@ class RBFLinear(Kernel):
 
     name = "rbf_linear"
     param_names = ("rbf_scale", "inverse_width", "linear_scale", "noise_precision")
+    presets = (0.9, 1.0, 0.1, math.e)   # the paper's alpha
     # "tmp" holds alpha_3 lin while K is built, then G * E in the gradients.
     buffer_names = ("K", "E", "r2", "lin", "tmp")
 
