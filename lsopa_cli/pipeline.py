@@ -79,8 +79,9 @@ def run_fit(init_file, out, config, quiet=False) -> None:
     write_artifact(out, "fit", {**art.groups, "model": model}, stage_config(config, "fit"), _inputs(init_file))
 
 
-# GP predictive variance (1 = nothing known there) above which a decoded pose is mostly the mean
-# pose of the two windows rather than either clip's motion.
+# GP predictive variance above which a decoded pose is mostly the mean pose of the two windows
+# rather than either clip's motion. It is in the pose-map kernel's own units: nothing known there
+# is its prior k(x, x), which is 1 for the default rbf kernel (the threshold is set for that one).
 VARIANCE_WARNING = 0.5
 
 
@@ -92,8 +93,9 @@ def run_solve(model_file, out, config) -> None:
     if variance is not None and variance.max() > VARIANCE_WARNING:
         far = np.flatnonzero(variance > VARIANCE_WARNING) + 1
         _say(f"warning: the latent path leaves the data at transition frame(s) {_ranges(far)} of "
-             f"{len(variance)} (GP variance up to {variance.max():.2f}; 1 = no data): those poses fall "
-             f"back toward the mean pose; a pose method (e.g. --method continuation) avoids this")
+             f"{len(variance)} (GP variance up to {variance.max():.2f}; 1 = no data for the default rbf "
+             f"pose-map kernel): those poses fall back toward the mean pose; a pose method (e.g. "
+             f"--method continuation) avoids this")
     write_artifact(out, "solve", {**art.groups, "transition": trans}, stage_config(config, "solve"),
                    _inputs(model_file))
 

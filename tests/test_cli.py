@@ -159,3 +159,24 @@ def test_leading_tpose_is_dropped_with_a_warning_or_kept(tmp_path):
     assert read_artifact(tmp_path / "c.h5", "ingest", "t")["clip"]["rotations"].shape[0] == n
     assert run("ingest", clip, "-o", tmp_path / "k.h5", "--keep-tpose").exit_code == 0
     assert read_artifact(tmp_path / "k.h5", "ingest", "t")["clip"]["rotations"].shape[0] == n + 1
+
+
+def test_blend_warns_naming_the_frames_where_the_latent_path_leaves_the_data(tmp_path):
+    import re
+
+    import h5py
+
+    # RI (seeded) wanders off the two windows' latents on the samples.
+    r = run("blend", SAMPLES / "walk.bvh", SAMPLES / "swing.bvh", "--method", "random",
+            "-o", tmp_path / "o.bvh", "--keep-artifacts", tmp_path / "art")
+    assert r.exit_code == 0, r.output
+    found = re.search(r"leaves the data at transition frame\(s\) ([0-9, -]+) of (\d+)", r.output)
+    assert found, r.output
+    named = set()
+    for part in found.group(1).split(", "):
+        lo, _, hi = part.partition("-")
+        named.update(range(int(lo), int(hi or lo) + 1))
+    with h5py.File(tmp_path / "art" / "transition.h5") as f:
+        variance = f["transition/variance"][()]
+    assert int(found.group(2)) == len(variance)
+    assert named == set(np.flatnonzero(variance > 0.5) + 1) and named
