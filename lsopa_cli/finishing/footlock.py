@@ -59,6 +59,7 @@ STEP_LIFT = (6.0, 12.0, 0.3)    # a step's lift: 0.3 x its length, within 6..12 
 STEP_STRAIGHT_CM = 2.0         # a step rises and lands straight up and down over its lowest 2 cm
 STEP_SWING_S = 0.3              # a step's swing (or a ramp that carries the foot over STEP_CM) lasts this
 STEP_SPEED_CM_S = 150.0         # ... or longer, for a step too long to make at this mean speed
+TOE_RAISED_CM = 1.5             # a toe this much higher over its plant than the heel: hold the heel
 PLANT_EDGE_S = 0.05             # a contact this near A's last (B's first) frame is a plant on it
 
 
@@ -73,7 +74,18 @@ def _edge_plants(contacts: np.ndarray | None, fps: float, last: bool) -> np.ndar
     return (contacts[-k:] if last else contacts[:k]).any(axis=0)
 
 
-def _step_windows(plants_a, plants_b, low, pts, t0: int, t1: int, fps: float) -> dict:
+def _plant_point(planted: np.ndarray, height: np.ndarray) -> int:
+    """Which of a foot's points [2] (0 ankle, 1 toe point) its plant holds: the toe point when it
+    is in contact (holding the ball of the foot holds a flat or rolling foot best), unless the
+    ankle is in contact too and the toe stands over TOE_RAISED_CM higher above its own planted
+    height (`height`, cm) than the ankle does: a foot rocked back onto its heel at A's end, whose
+    raised toe, held, would keep the whole foot from settling."""
+    if planted.all() and height[1] - height[0] > TOE_RAISED_CM:
+        return 0
+    return 1 if planted[1] else 0
+
+
+def _step_windows(plants_a, plants_b, point_a, low, pts, t0: int, t1: int, fps: float) -> dict:
     """{leg: (start, end)}: the frames in which each leg that must step swings.
 
     A leg must step when it is planted on A's last and on B's first frame, its decoded foot never
@@ -89,7 +101,7 @@ def _step_windows(plants_a, plants_b, low, pts, t0: int, t1: int, fps: float) ->
     for li in range(low.shape[1]):
         if not (plants_a[li].any() and plants_b[li].any()):
             continue
-        p = 1 if plants_a[li, 1] else 0
+        p = point_a[li]
         apart = np.linalg.norm((pts[t1, li, p] - pts[t0 - 1, li, p])[[0, 2]])
         if low[t0:t1, li, p].all() and apart > STEP_CM:
             steppers.append(li)
@@ -250,7 +262,9 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
         floor = np.minimum(floor, pts[k, :, :, 1])
 
     plants_a, plants_b = _edge_plants(contacts_a, fps, True), _edge_plants(contacts_b, fps, False)
-    windows = _step_windows(plants_a, plants_b, low, pts, t0, t1, fps)
+    point_a = None if plants_a is None else [_plant_point(plants_a[li], h[t0 - 1, li]) for li in range(len(leg_list))]
+    point_b = None if plants_b is None else [_plant_point(plants_b[li], h[t1, li]) for li in range(len(leg_list))]
+    windows = _step_windows(plants_a, plants_b, point_a, low, pts, t0, t1, fps)
 
     for li, leg in enumerate(leg_list):
         reach = (np.linalg.norm(skeleton.offsets[leg.knee]) + np.linalg.norm(skeleton.offsets[leg.ankle])) \
@@ -273,14 +287,14 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
         locks: list[Lock] = []
         lock_a = lock_b = None
         if plants_a is not None and plants_a[li].any():
-            p = 1 if plants_a[li, 1] else 0
+            p = point_a[li]
             pos = pts[t0 - 1, li, p]
             e = t0
             while e < t1 and low[e, li, p] and reachable(p, pos, np.array([e]))[0]:
                 e += 1
             lock_a = Lock(li, p, t0, e, np.repeat(pos[None], max(e - t0, 1), axis=0), "a")
         if plants_b is not None and plants_b[li].any():
-            p = 1 if plants_b[li, 1] else 0
+            p = point_b[li]
             pos = pts[t1, li, p]
             s = t1
             while s > t0 and low[s - 1, li, p] and reachable(p, pos, np.array([s - 1]))[0]:

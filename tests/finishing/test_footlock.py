@@ -270,7 +270,7 @@ def test_a_swing_lasts_a_steps_time_not_the_whole_run():
     pts = np.zeros((n, 2, 2, 3))
     pts[t1:, 0, :, 0] = 20.0                       # the left foot's B plant is 20 cm on
     plants = np.ones((2, 2), dtype=bool)
-    windows = _step_windows(plants, plants, low, pts, t0, t1, FPS)
+    windows = _step_windows(plants, plants, [1, 1], low, pts, t0, t1, FPS)
     assert set(windows) == {0}
     start, end = windows[0]
     assert end - start == pytest.approx(STEP_SWING_S * FPS)
@@ -295,3 +295,13 @@ def test_a_gliding_foot_is_lifted_fully_however_short_the_glide_and_rises_smooth
     first = np.flatnonzero(lift > 0)[0]
     assert lift[first] < 0.05 * SKIM_CM                     # starts gently, no jump
     assert lift[:t0].max() == 0.0 and lift[t1:].max() == 0.0
+
+
+def test_a_foot_rocked_back_onto_its_heel_is_held_by_its_heel():
+    from lsopa_cli.finishing.footlock import TOE_RAISED_CM, _plant_point
+
+    both = np.array([True, True])
+    assert _plant_point(both, np.array([1.0, 1.0])) == 1                      # flat: the ball
+    assert _plant_point(both, np.array([0.5, 0.5 + TOE_RAISED_CM + 0.1])) == 0  # toe up: the heel
+    assert _plant_point(np.array([False, True]), np.array([0.0, 5.0])) == 1   # only the toe down
+    assert _plant_point(np.array([True, False]), np.array([0.0, 0.0])) == 0
