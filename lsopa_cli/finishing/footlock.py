@@ -6,11 +6,14 @@ The input is one span of frames: some of A's last frames ``[0, t0)``, the transi
 a set of locks is built, each holding one foot point (the ankle, or the ball of the foot when it
 is the one in contact) at a position:
 
-* A's lock: a foot in contact on A's last frame stays exactly where A left it, from t0 for as long
-  as the decoded foot stays low (its height alone: a decoded foot that slides is what this step
-  is for, so its speed cannot be what ends the lock) and the leg can reach;
-* B's lock: a foot in contact on B's first frame is held at B's position for the frames before t1
-  where the decoded foot is low and the leg can reach, so it lands where B needs it;
+* A's lock: a foot in contact on A's last frame (or within PLANT_EDGE_S of it) stays exactly
+  where A left it, held by its toe point or, when the foot is rocked back onto its heel, by its
+  ankle (_plant_point), from t0 for as long as the decoded foot stays low (its height alone: a
+  decoded foot that slides is what this step is for, so its speed cannot be what ends the lock)
+  and the leg can reach;
+* B's lock: a foot in contact on B's first frame (or within PLANT_EDGE_S of it) is held at B's
+  position for the frames before t1 where the decoded foot is low and the leg can reach, so it
+  lands where B needs it;
 * inner locks: contacts detected on the decoded transition itself (low and slow), each held at
   its point's mean position along the ground, at its lowest (planted) height.
 
