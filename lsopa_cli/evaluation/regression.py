@@ -2,9 +2,9 @@
 
 `python -m lsopa_cli.evaluation.regression --update` (`make update-reference`) rewrites
 tests/reference/ci_suite.json and prints what changed; tests/evaluation/test_regression.py fails
-when any method's mean Er on any case of the subset rises more than TOLERANCE above its stored figure, when
-the default method's foot skating does, or when the default method is not the one the reference
-was made with.
+when any method's mean Er on any case of the subset rises more than TOLERANCE above its stored
+figure, when the default method's foot skating does, or when the default method is not the one
+the reference was made with.
 """
 
 from __future__ import annotations
