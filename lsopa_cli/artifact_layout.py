@@ -15,7 +15,7 @@ import re
 import numpy as np
 
 from .errors import InputError
-from .models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNELS
+from .models.kernels import KERNEL_KEYS, KERNELS
 
 CLIP = {
     "joint_names": "str", "channels": "str", "unit_cm": "num+", "fps": "num+",
@@ -36,8 +36,6 @@ TRANSITION = {
 }
 REFIT = {"X": "f[M,Q]", "Y": "f[M,D]", "alpha": "f[A]", "beta": "f[B]", "mean": "f[D]", "w": "f[D]",
          "n_a": "int", "n_transition": "int", "dynamics_kernel?": "str", "observation_kernel?": "str"}
-# A model group names its kernels only when they are not these (see stage_data.model.DEFAULT_KERNELS).
-KERNEL_PARAMS = {"dynamics_kernel": ("alpha", DEFAULT_DYNAMICS), "observation_kernel": ("beta", DEFAULT_OBSERVATION)}
 
 _ARRAY = re.compile(r"([fi])\[(.*)\]")
 
@@ -88,7 +86,8 @@ def _check_hierarchy(name: str, content: dict, path: str | None) -> None:
 
 def _check_kernels(content: dict, where: str, path: str) -> None:
     """The model's kernels are registered and alpha / beta hold as many values as they have parameters."""
-    for key, (group, default) in KERNEL_PARAMS.items():
+    # A model group names its kernels only when they are not the defaults.
+    for key, (group, default) in KERNEL_KEYS.items():
         name = content.get(key, default)
         if name not in KERNELS:
             raise InputError(f"damaged artifact: {where}/{key} is {name!r}, not one of {', '.join(KERNELS)}", path)

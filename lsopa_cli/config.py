@@ -17,7 +17,7 @@ from pathlib import Path
 import yaml
 
 from .errors import InputError
-from .models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNELS
+from .models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNEL_KEYS, KERNELS
 from .stage_table import STAGES
 from .transition.methods import NAMES as METHODS
 
@@ -121,7 +121,7 @@ def _kernel_presets(config: dict, user: dict) -> None:
     """A config that chooses a kernel but not its parameters starts that kernel from its own
     presets (the defaults are the default kernels' and would not fit another)."""
     fit = user.get("fit") if isinstance(user.get("fit"), dict) else {}
-    for key, group in (("dynamics_kernel", "alpha"), ("observation_kernel", "beta")):
+    for key, (group, _) in KERNEL_KEYS.items():
         name = config["fit"][key]
         if key in fit and group not in fit and isinstance(name, str) and name in KERNELS:
             config["fit"][group] = list(KERNELS[name].presets)
@@ -205,7 +205,7 @@ def _check_fit(config: dict, path: str | None) -> None:
             raise InputError("config key 'fit.lambda' must be a number or 'balanced'", path)
         _number(config, "fit.lambda", path)
     # alpha and beta are the chosen kernels' parameters, so their lengths come from the kernels.
-    for key, group in (("dynamics_kernel", "alpha"), ("observation_kernel", "beta")):
+    for key, (group, _) in KERNEL_KEYS.items():
         name = fit[key]
         if not isinstance(name, str) or name not in KERNELS:
             raise InputError(f"config key 'fit.{key}' must be one of {', '.join(KERNELS)}, got {name!r}", path)

@@ -26,7 +26,7 @@ from .artifacts import read_artifact
 from .batch import clip_keys, read_pairs
 from .errors import InputError
 from .evaluation.pairs import LIMITS, checks, measure_bvh
-from .fileio import atomic_write, write_json
+from .fileio import atomic_write, same_file, write_json
 from . import formats
 from .formats.cmu_rates import cmu_trial
 from .stage_data import LatentTransition, PoseTransition, from_artifact
@@ -72,7 +72,7 @@ def make_pairs(folder: str, mode: str, clip_from: str | None = None, to: str | N
     if mode == "from":
         if not clip_from or not to:
             raise InputError("--from A needs --to DIR")
-        targets = [c for c in library_clips(to, warn) if Path(c).resolve() != Path(clip_from).resolve()]
+        targets = [c for c in library_clips(to, warn) if not same_file(c, clip_from)]
         candidates = [(clip_from, b) for b in targets]
     else:
         clips = library_clips(folder, warn)

@@ -9,11 +9,11 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 
-
 def smoothstep(s) -> np.ndarray:
     """3s^2 - 2s^3 on s clipped to [0, 1]: 0 to 1 with zero slope at both ends."""
     s = np.clip(s, 0.0, 1.0)
     return s * s * (3.0 - 2.0 * s)
+
 
 def sample(rotations: np.ndarray, root_positions: np.ndarray, fps: float, times: np.ndarray):
     """Local rotations [M, J, 3, 3] and root positions [M, 3] at `times` (seconds from frame 0).

@@ -85,7 +85,7 @@ class GPDM:
     the problem and L-BFGS-B stops on its projected-gradient test.
 
     Learned state (after fit, or set by from_fitted): X_ [N, q], alpha_ [A], beta_ [B], w_ [D],
-    mean_ [D] (the pose the map falls back to), starts_, observation_kernel_ and
+    mean_ [D] (the pose the map falls back to), observation_kernel_ and
     dynamics_kernel_ (the Kernel objects). fit also records objective_trace_ (L after k
     iterations, [0] the start, len = n_iter_ + 1), objective_ (L afresh at the result),
     n_iter_, message_ (scipy's) and stop_reason_: "converged", "ftol", "max_iter", "max_fun",
@@ -141,7 +141,7 @@ class GPDM:
 
         if max_iter == 0:  # L-BFGS-B would still take one step; keep the start as it is
             value = obj.value(X0, alpha0, beta0, w0)
-            self._set_fitted(X0.copy(), alpha0, beta0, w0, obj.Y, mean, obj.starts)
+            self._set_fitted(X0.copy(), alpha0, beta0, w0, obj.Y, mean)
             return self._record([value], "skipped", 0, value, "")
 
         trace: list[float] = []
@@ -179,7 +179,7 @@ class GPDM:
         )
         X, alpha, beta, w = obj.unpack(res.x, q)
         message = str(res.message)
-        self._set_fitted(X.copy(), alpha, beta, w, obj.Y, mean, obj.starts)
+        self._set_fitted(X.copy(), alpha, beta, w, obj.Y, mean)
         return self._record(trace, _stop_reason(message), int(res.nit),
                             obj.value(self.X_, alpha, beta, w), message)
 
@@ -210,14 +210,14 @@ class GPDM:
         return self
 
     @classmethod
-    def from_fitted(cls, X, alpha, beta, w, Y, mean, starts=None, **params) -> "GPDM":
+    def from_fitted(cls, X, alpha, beta, w, Y, mean, **params) -> "GPDM":
         """A fitted model from stored state, without refitting: X, alpha, beta, w and mean as a
         fit learned them, Y [N, D] the poses it was fitted on (as passed to fit, uncentred),
         params the constructor's (the kernels). The fit's record (objective_trace_, ...) is not set."""
         mean = np.asarray(mean, dtype=np.float64).ravel()
-        return cls(**params)._set_fitted(X, alpha, beta, w, np.asarray(Y, dtype=np.float64) - mean, mean, starts)
+        return cls(**params)._set_fitted(X, alpha, beta, w, np.asarray(Y, dtype=np.float64) - mean, mean)
 
-    def _set_fitted(self, X, alpha, beta, w, Yc, mean, starts=None) -> "GPDM":
+    def _set_fitted(self, X, alpha, beta, w, Yc, mean) -> "GPDM":
         """Set the learned state and the map's K_Y factor; Yc [N, D] the centred poses. alpha
         may be None for a map-only model (the dynamics kernel is not needed to predict)."""
         obs, dyn = get_kernel(self.observation_kernel), get_kernel(self.dynamics_kernel)
@@ -234,7 +234,6 @@ class GPDM:
                 raise ValueError(f"{name} must have {kern.n_params} values ({kern.name} kernel), got {v.size}")
         self.observation_kernel_, self.dynamics_kernel_ = obs, dyn
         self.X_, self.alpha_, self.beta_, self.w_, self.mean_ = X, alpha, beta, w, mean
-        self.starts_ = None if starts is None else np.asarray(starts, dtype=np.intp)
         # K_Y^-1 Yc once: every prediction and Jacobian is then one [N]-long contraction.
         self._cho = (chol(obs.K(X, beta)[0]), True)
         self._KinvY = cho_solve(self._cho, Yc, check_finite=False)
@@ -312,9 +311,9 @@ class GPDMMap:
     variance = predict_var, mean_jacobian = jacobian, variance_grad = predict_var_grad.
     ``model`` is the GPDM."""
 
-    def __init__(self, X, beta, w, Y, mean, observation_kernel: str = DEFAULT_OBSERVATION):
+    def __init__(self, X, beta, w, Y, mean):
         """X [N, q], beta and w of a fit, Y [N, D] the centred poses it was fitted on, mean [D]."""
-        self.model = GPDM(observation_kernel=observation_kernel)._set_fitted(X, None, beta, w, Y, mean)
+        self.model = GPDM()._set_fitted(X, None, beta, w, Y, mean)
 
     @classmethod
     def from_fit(cls, fit: GPDMFit, Y, mean) -> "GPDMMap":

@@ -9,13 +9,13 @@ import numpy as np
 
 from ..artifact_layout import check_group
 from ..models.gpdm import GPDM
-from ..models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION
+from ..models.kernels import KERNEL_KEYS
 from .common import present
 
 # The kernel names a model group records, and the kernels meant when it records none. They are
 # written only when they differ from these defaults, so a default fit's group holds exactly what
 # it held before the kernels could be chosen.
-DEFAULT_KERNELS = {"dynamics_kernel": DEFAULT_DYNAMICS, "observation_kernel": DEFAULT_OBSERVATION}
+DEFAULT_KERNELS = {key: default for key, (_, default) in KERNEL_KEYS.items()}
 # The fit's record: field -> group key ("lambda" is a Python keyword).
 RECORD = {"objective_trace": "objective_trace", "objective": "objective", "stop_reason": "stop_reason",
           "n_iter": "n_iter", "lam": "lambda"}
@@ -50,7 +50,7 @@ class Model:
 
     def gpdm(self) -> GPDM:
         """The fitted estimator, rebuilt from the stored arrays (no refit)."""
-        return GPDM.from_fitted(self.X, self.alpha, self.beta, self.w, self.Y, self.mean, starts=self.starts,
+        return GPDM.from_fitted(self.X, self.alpha, self.beta, self.w, self.Y, self.mean,
                                 **self.kernels())
 
     def to_group(self) -> dict:

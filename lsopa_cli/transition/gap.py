@@ -8,8 +8,8 @@ In a gap longer than ``LONG_GAP_S`` (longer than any the gap-filling suite measu
 planar velocity fades with time constant ``CARRY_FADE_S`` (``carry``), the same profile the pose
 methods use there for the joints, so a walk into a 4 s transition slows to a stand with its legs
 instead of gliding 3 m on a frozen stride. Each end's yaw rate fades from the start over
-``TURN_FADE_S`` (an exponential time constant) in every gap, so the body turns at most what the two ends' own turning carries
-over that time and never spins. Speeds stay within the clips' own; nothing is extrapolated.
+``TURN_FADE_S`` (an exponential time constant) in every gap, so the body turns at most what the
+two ends' own turning carries over that time and never spins. Speeds stay within the clips' own; nothing is extrapolated.
 """
 
 from __future__ import annotations

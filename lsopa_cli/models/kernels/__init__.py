@@ -5,8 +5,8 @@
 class and one line in ``KERNELS``; the objective, the config check and the tests in
 tests/models read the registry, so nothing else changes.
 
-``obs_kernel``, ``dyn_kernel`` and ``obs_cross`` are the earlier functional forms of the two
-default kernels, kept for callers that build a single kernel matrix.
+``dyn_kernel`` is the earlier functional form of the default dynamics kernel, kept for the
+naive-loop test written against it.
 """
 
 from __future__ import annotations
@@ -25,8 +25,11 @@ KERNELS: dict[str, type[Kernel]] = {
 DEFAULT_OBSERVATION = RBF.name      # K_Y: beta = (beta_1, beta_2)
 DEFAULT_DYNAMICS = RBFLinear.name   # K_X: alpha = (alpha_1..alpha_4)
 
-__all__ = ["KERNELS", "DEFAULT_DYNAMICS", "DEFAULT_OBSERVATION", "Kernel", "RBF", "RBFLinear",
-           "add_diag", "dyn_kernel", "get_kernel", "inner", "matmul", "obs_cross", "obs_kernel",
+# The fit config key naming each of the GPDM's two kernels: (its parameter group, its default).
+KERNEL_KEYS = {"dynamics_kernel": ("alpha", DEFAULT_DYNAMICS), "observation_kernel": ("beta", DEFAULT_OBSERVATION)}
+
+__all__ = ["KERNELS", "KERNEL_KEYS", "DEFAULT_DYNAMICS", "DEFAULT_OBSERVATION", "Kernel", "RBF", "RBFLinear",
+           "add_diag", "dyn_kernel", "get_kernel", "inner", "matmul",
            "rbf", "rbf_grad_x", "sq_dists"]
 
 
@@ -40,12 +43,6 @@ def get_kernel(kernel: str | Kernel) -> Kernel:
         raise ValueError(f"unknown kernel {kernel!r} (known: {', '.join(KERNELS)})") from None
 
 
-def obs_kernel(X: np.ndarray, beta, out=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The default K_Y on X [N, q] -> (K_Y, E, r2), each [N, N]; out: optional (K, E, r2) buffers."""
-    K, cache = RBF().K(X, beta, out=None if out is None else dict(zip(("K", "E", "r2"), out)))
-    return K, cache["E"], cache["r2"]
-
-
 def dyn_kernel(X_in: np.ndarray, alpha, out=None) -> tuple[np.ndarray, ...]:
     """The default K_X on X_in [M, q] -> (K_X, E, r2, lin), each [M, M].
 
@@ -55,7 +52,3 @@ def dyn_kernel(X_in: np.ndarray, alpha, out=None) -> tuple[np.ndarray, ...]:
     K, cache = RBFLinear().K(X_in, alpha, out=None if out is None else dict(zip(names, out)))
     return K, cache["E"], cache["r2"], cache["lin"]
 
-
-def obs_cross(X: np.ndarray, Xnew: np.ndarray, beta) -> np.ndarray:
-    """The default k_Y(X [N, q], Xnew [M, q]) -> [N, M], noise-free."""
-    return RBF().cross(X, Xnew, beta)

@@ -144,9 +144,8 @@ def _long_fill(gap):
     found = rest_frame(gap)
     if found is None:
         return rots, root
-    k1 = max(1, int(round(REST_AT * k)))
-    k3 = max(1, int(round(REST_AT * k)))
-    hold = k - k1 - k3
+    ease = max(1, int(round(REST_AT * k)))          # frames into the rest pose, and out of it
+    hold = k - 2 * ease
     if hold < 1:
         return rots, root
     rest_rot, rest_root = found
@@ -156,18 +155,14 @@ def _long_fill(gap):
         r[0] = rots[i, 0]
         pos = root[i].copy()
         pos[1] = rest_root[1]
-        return r, pos
-    first, last = rest_at(k1), rest_at(k1 + hold - 1)
+        return np.repeat(r[None], 3, 0), np.repeat(pos[None], 3, 0)
     out_rot, out_pos = rots.copy(), root.copy()
-    r1, p1 = faded(gap.a_rotations[-3:], gap.a_root[-3:], np.repeat(first[0][None], 3, 0),
-                   np.repeat(first[1][None], 3, 0), k1, fps, span=2)
-    r3, p3 = faded(np.repeat(last[0][None], 3, 0), np.repeat(last[1][None], 3, 0),
-                   gap.b_rotations[:3], gap.b_root[:3], k3, fps, span=2)
-    held = [rest_at(i) for i in range(k1, k1 + hold)]
-    out_rot[:k1], out_pos[:k1, 1] = r1, p1[:, 1]
-    out_rot[k1:k1 + hold] = np.stack([h[0] for h in held])
-    out_pos[k1:k1 + hold, 1] = rest_root[1]
-    out_rot[k1 + hold:], out_pos[k1 + hold:, 1] = r3, p3[:, 1]
+    r1, p1 = faded(gap.a_rotations[-3:], gap.a_root[-3:], *rest_at(ease), ease, fps, span=2)
+    r3, p3 = faded(*rest_at(ease + hold - 1), gap.b_rotations[:3], gap.b_root[:3], ease, fps, span=2)
+    out_rot[:ease], out_pos[:ease, 1] = r1, p1[:, 1]
+    out_rot[ease:ease + hold] = rest_rot       # (its root rotation is set with all the others below)
+    out_pos[ease:ease + hold, 1] = rest_root[1]
+    out_rot[ease + hold:], out_pos[ease + hold:, 1] = r3, p3[:, 1]
     out_rot[:, 0] = rots[:, 0]        # the root turns along the whole gap's curve, never back
     return out_rot, out_pos
 
