@@ -39,7 +39,7 @@ one).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt, uniform_filter1d
@@ -48,7 +48,7 @@ from scipy.spatial.transform import Rotation
 from ..skeleton import Skeleton, global_transforms
 from ..motion_ops import smoothstep
 from .contacts import (
-    HEIGHT_OFF_CM, HEIGHT_ON_CM, MIN_CONTACT_S, _hysteresis, _runs, detect_point_contacts,
+    CONTACT, _hysteresis, _runs, detect_point_contacts,
     foot_points, legs as find_legs, planted_clearance,
 )
 from .ik import SLACK, set_global_rotation, solve_leg
@@ -229,7 +229,7 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
     info = {"legs": leg_list, "locks": [], "contacts_a": None, "contacts_b": None, "contacts_t": None}
     if not leg_list or t1 <= t0:
         return (out, info) if return_info else out
-    kw = dict(contact_kwargs or {})
+    params = replace(CONTACT, **(contact_kwargs or {})) if contact_kwargs else CONTACT
     unit = skeleton.unit_cm
 
     g_rot, g_pos = global_transforms(skeleton, rotations, root_positions)
@@ -243,14 +243,14 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
     if clearance is None:
         clearance = planted_clearance(pts[real] if real.any() else pts, ground_cm)
     clearance = np.asarray(clearance, dtype=float)
-    contacts_a = detect_point_contacts(pts[:t0], ground_cm, fps, clearance=clearance, **kw) if t0 > 0 else None
-    contacts_b = detect_point_contacts(pts[t1:], ground_cm, fps, clearance=clearance, **kw) if t1 < n_frames else None
-    contacts_t = detect_point_contacts(pts, ground_cm, fps, clearance=clearance, **kw)
+    contacts_a = detect_point_contacts(pts[:t0], ground_cm, fps, clearance=clearance, params=params) if t0 > 0 else None
+    contacts_b = detect_point_contacts(pts[t1:], ground_cm, fps, clearance=clearance, params=params) if t1 < n_frames else None
+    contacts_t = detect_point_contacts(pts, ground_cm, fps, clearance=clearance, params=params)
     for c in (contacts_a, contacts_b, contacts_t):
         if c is not None:
             c[:, ~has_toe, 1] = False
     h = pts[..., 1] - ground_cm - clearance[None]
-    on, off = kw.get("height_on_cm", HEIGHT_ON_CM), kw.get("height_off_cm", HEIGHT_OFF_CM)
+    on, off = CONTACT.height_on_cm, CONTACT.height_off_cm
     always = np.ones_like(h, dtype=bool)
     low = _hysteresis(h < on, h < off, always, always)                   # height only
     info.update(contacts_a=contacts_a, contacts_b=contacts_b, contacts_t=contacts_t[t0:t1])
@@ -258,7 +258,7 @@ def lock_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
     bound = max_blend_speed_cm_s / fps
     n_min = max(2, int(round(blend_s * fps)))
     n_step = int(round(STEP_SWING_S * fps))
-    min_lock = max(1, int(round(kw.get("min_contact_s", MIN_CONTACT_S) * fps)))
+    min_lock = max(1, int(round(CONTACT.min_contact_s * fps)))
 
     floor = np.full((len(leg_list), 2), float(ground_cm))
     for k in ([t0 - 1] if t0 > 0 else []) + ([t1] if t1 < n_frames else []):

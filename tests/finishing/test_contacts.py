@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from lsopa_cli.finishing.contacts import (
+    ContactParams,
     Leg, clean_runs, detect_contacts, detect_point_contacts, ground_level, legs, motion_foot_points_cm,
     planted_clearance,
 )
@@ -121,7 +122,7 @@ def test_ground_level_is_a_robust_low_percentile():
 
 # --- contacts on constructed motions --------------------------------------------------------------
 
-THRESH = dict(height_on_cm=7.0, height_off_cm=9.0, speed_on_cm_s=17.5, speed_off_cm_s=37.5,
+THRESH = ContactParams(height_on_cm=7.0, height_off_cm=9.0, speed_on_cm_s=17.5, speed_off_cm_s=37.5,
               min_contact_s=0.05, min_gap_s=0.05, speed_smooth_s=0.0)   # 6 frames at 120 fps
 
 
@@ -144,7 +145,7 @@ def test_height_hysteresis_blips_and_gaps():
     h[40:60] = 20.0
     h[46:49] = 0.0                                   # 3 frames down: a blip, dropped
     h[60:70] = 20.0 - 2.0 * np.arange(10)            # comes down: 8 at 66 does not start, 6 at 67 does
-    contact = detect_point_contacts(_points(h), 0.0, FPS, clearance=np.array([[5.0, 0.0]]), **THRESH)
+    contact = detect_point_contacts(_points(h), 0.0, FPS, clearance=np.array([[5.0, 0.0]]), params=THRESH)
     expected = np.zeros(100, dtype=bool)
     expected[0:28] = True
     expected[67:] = True
@@ -162,7 +163,7 @@ def test_speed_hysteresis():
     #                      60 onwards still: 15 on frame 60 starts one
     x = np.concatenate([[0.0], np.cumsum(u[:-1] / FPS)])
     contact = detect_point_contacts(_points(np.zeros(100), x), 0.0, FPS,
-                                    clearance=np.array([[5.0, 0.0]]), **THRESH)
+                                    clearance=np.array([[5.0, 0.0]]), params=THRESH)
     expected = np.zeros(100, dtype=bool)
     expected[0:27] = True
     expected[60:] = True
@@ -187,7 +188,7 @@ def test_stand_lift_stand_with_the_leg_api():
     pos[:, 3, 2] += 12.0
     leg = Leg(0, 1, 2, 3, "left")
     leg_contact, point = detect_contacts(pos, [leg], 0.0, FPS, clearance=np.array([[8.0, 2.0]]),
-                                         return_points=True, **THRESH)
+                                         return_points=True, params=THRESH)
     # The toe leaves when the foot starts moving (frame 40 sees 90 cm/s) and is back once it
     # has stopped (frame 60 still sees the last step; 61 is still); the heel leaves when it is
     # 9 cm up (frame 38).
