@@ -1,7 +1,110 @@
-"""The finishing's contact step reads the one foot-and-ground model, :mod:`lsopa_cli.body`."""
+"""Step 1 of the feet: what touches the ground, around and inside the transition.
 
-from ..body import (  # noqa: F401
+The span is A's last frames ``[0, t0)``, the transition ``[t0, t1)`` and B's first frames
+``[t1, F)``. From the one foot-and-ground model (:mod:`lsopa_cli.body`) this step reads, per
+leg: whether the foot is planted on A's last frame and on B's first (a contact within
+``plant_edge_s`` of the edge counts), which of its points holds it, the contacts the method's own
+frames make inside the transition, and the floor no foot point may go under.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..body import (  # noqa: F401  (re-exported: the finishing's view of the model)
     CONTACT, ContactParams, Feet, Ground, Leg, _hysteresis, _runs, clean_runs, contact_ground,
     detect_contacts, detect_point_contacts, foot_points, ground_level, horizontal_speed, legs,
     motion_feet, motion_foot_points_cm, planted_clearance, toe_offset,
 )
+from ..skeleton import Skeleton, global_transforms
+from .params import DEFAULT, FinishingParams
+
+
+@dataclass
+class Plant:
+    """A foot held on the ground: `point` (0 ankle, 1 toe point) at `position` [3] cm, over the
+    span frames [start, end)."""
+    point: int
+    position: np.ndarray
+    start: int
+    end: int
+
+
+@dataclass
+class SpanContacts:
+    legs: list                 # the skeleton's legs (lsopa_cli.body.Leg)
+    points_cm: np.ndarray      # [F, L, 2, 3] decoded ankle and toe points
+    hips_cm: np.ndarray        # [F, L, 3]
+    leg_cm: np.ndarray         # [L] thigh + shin length
+    ground: Ground             # A's ground (B stands on it too: it was placed there)
+    floor_cm: np.ndarray       # [L, 2] no point of the transition goes under this
+    low: np.ndarray            # [F, L, 2] each point near its planted height (height only)
+    a_plant: list              # [L] Plant or None: planted on A's last frame
+    b_plant: list              # [L] Plant or None: planted on B's first frame
+    inner: list                # [L] list of Plant: the method's own contacts in the transition
+
+
+def _hold_point(planted: np.ndarray, height: np.ndarray) -> int | None:
+    """Which point of a planted foot holds it: of its points in contact, the one nearest its own
+    planted height (a foot rocked back on its heel: the heel); the ball on a tie (a flat foot),
+    since holding it lets the heel roll."""
+    if not planted.any():
+        return None
+    h = np.where(planted, height, np.inf)
+    return 1 if h[1] <= h[0] else 0
+
+
+def span_contacts(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, fps: float,
+                  t0: int, t1: int, params: FinishingParams = DEFAULT) -> SpanContacts | None:
+    """The contacts of a span (see the module docstring); None for a skeleton without legs or a
+    span without frames of A, of B, or of the transition."""
+    leg_list = legs(skeleton)
+    n = len(rotations)
+    if not leg_list or not (0 < t0 < t1 < n):
+        return None
+    cp = params.contact
+    unit = skeleton.unit_cm
+    g_rot, g_pos = global_transforms(skeleton, rotations, root_positions)
+    pts = foot_points(skeleton, g_rot, g_pos, leg_list) * unit
+    hips = g_pos[:, [leg.hip for leg in leg_list]] * unit
+    leg_cm = np.array([(np.linalg.norm(skeleton.offsets[leg.knee]) + np.linalg.norm(skeleton.offsets[leg.ankle]))
+                       * unit for leg in leg_list])
+    has_toe = np.array([leg.toe is not None or leg.ankle in skeleton.end_sites for leg in leg_list])
+
+    ground = contact_ground(pts[:t0], fps, cp)
+    real = np.r_[np.arange(t0), np.arange(t1, n)]
+    clearance = planted_clearance(pts[real], ground.level_cm, cp)
+    height = pts[..., 1] - ground.level_cm - clearance[None]
+    on_a = detect_point_contacts(pts[:t0], ground.level_cm, fps, clearance=clearance, params=cp)
+    on_b = detect_point_contacts(pts[t1:], ground.level_cm, fps, clearance=clearance, params=cp)
+    on_all = detect_point_contacts(pts, ground.level_cm, fps, clearance=clearance, params=cp)
+    for c in (on_a, on_b, on_all):
+        c[:, ~has_toe, 1] = False
+    always = np.ones_like(height, dtype=bool)
+    low = _hysteresis(height < cp.height_on_cm, height < cp.height_off_cm, always, always)
+
+    # No point under the clips' floor, nor under its own height at the seams when it is lower
+    # there already (lifting it would jump at the seam).
+    floor = np.minimum(np.minimum(ground.floor_cm, pts[t0 - 1, :, :, 1]), pts[t1, :, :, 1])
+
+    edge = max(1, int(round(params.plant_edge_s * fps)))
+    a_plant, b_plant, inner = [], [], []
+    min_run = max(1, int(round(cp.min_contact_s * fps)))
+    for li in range(len(leg_list)):
+        p = _hold_point(on_a[-edge:, li].any(axis=0), height[t0 - 1, li])
+        a_plant.append(None if p is None else Plant(p, pts[t0 - 1, li, p].copy(), t0 - 1, t0))
+        p = _hold_point(on_b[:edge, li].any(axis=0), height[t1, li])
+        b_plant.append(None if p is None else Plant(p, pts[t1, li, p].copy(), t1, t1 + 1))
+        runs = []
+        for s, e in _runs(on_all[:, li].any(axis=1)):
+            s, e = max(int(s), t0), min(int(e), t1)
+            if e - s < min_run or s == t0 or e == t1:      # runs reaching a seam are the edge plants
+                continue
+            p = int(on_all[s:e, li, 1].sum() >= on_all[s:e, li, 0].sum()) if has_toe[li] else 0
+            pos = pts[s:e, li, p].mean(axis=0)
+            pos[1] = pts[s:e, li, p, 1].min()                 # planted: at its lowest
+            runs.append(Plant(p, pos, s, e))
+        inner.append(runs)
+    return SpanContacts(leg_list, pts, hips, leg_cm, ground, floor, low, a_plant, b_plant, inner)

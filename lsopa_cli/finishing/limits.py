@@ -3,7 +3,7 @@
 A made pose can bend a joint further than either clip does there (a GP falling back to its mean,
 an extrapolating curve). Each joint's local rotations in A's last and B's first frames give a
 box in rotation-vector coordinates about their mean rotation; a transition frame's rotation is
-clipped into that box widened by ``MARGIN_DEG``. Clipping is continuous, so no frame jumps, once
+clipped into that box widened by ``FinishingParams.limits_margin_deg``. Clipping is continuous, so no frame jumps, once
 the frames' rotation vectors are made continuous too (``unwrap_rotvecs``: a rotation half a turn
 from the mean has two rotation vectors, and the plain one flips side between two frames). The
 root joint is left alone: its turning is the root rule's.
@@ -14,8 +14,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-MARGIN_DEG = 15.0   # how far past the clips' range a joint may go
-WINDOW_S = 1.0      # how much of A's end and B's start gives the range
+from .params import DEFAULT
 
 
 def mean_rotation(rotations: np.ndarray) -> np.ndarray:
@@ -41,15 +40,16 @@ def unwrap_rotvecs(v: np.ndarray) -> np.ndarray:
 
 
 def clamp_to_clips(rotations: np.ndarray, t0: int, t1: int, fps: float,
-                   margin_deg: float = MARGIN_DEG) -> np.ndarray:
+                   margin_deg: float = DEFAULT.limits_margin_deg,
+                   window_s: float = DEFAULT.context_s) -> np.ndarray:
     """Local rotations [F, J, 3, 3] of a span with the transition frames [t0, t1) clipped, joint
     by joint (the root aside), into the range of A's frames [t0 - w, t0) and B's [t1, t1 + w)
-    (w = WINDOW_S of frames) plus `margin_deg`. Frames outside the transition are returned
+    (w = `window_s` of frames) plus `margin_deg`. Frames outside the transition are returned
     unchanged, as are rotations already within range."""
     out = np.array(rotations, dtype=float)
     if t1 <= t0:
         return out
-    w = max(1, int(round(WINDOW_S * fps)))
+    w = max(1, int(round(window_s * fps)))
     clips = np.concatenate([out[max(0, t0 - w): t0], out[t1: t1 + w]])
     if len(clips) == 0:
         return out

@@ -20,7 +20,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..motion_ops import heading, replace_rigidly, sample, smoothstep, yaw_matrix
-from ..skeleton import Motion, Skeleton, foot_joints, global_transforms
+from ..body import motion_feet
+from ..skeleton import Motion, Skeleton, global_transforms
 
 TURN_FADE_S = 0.5     # time constant of the exponential fade of an end's yaw rate into the transition
 LONG_GAP_S = 1.5      # above this, end velocities fade instead of being carried across the gap
@@ -107,22 +108,23 @@ def b_in_a_units(a: Motion, b: Motion):
     return rot, pos
 
 
-def ground_height(skeleton: Skeleton, rotations, root) -> float:
-    """The lowest foot (or, with no foot joint, any joint) height over a clip, file units."""
-    feet = foot_joints(skeleton.names) or list(range(skeleton.n_joints))
-    return float(global_transforms(skeleton, rotations, root)[1][:, feet, 1].min())
+def ground_height(skeleton: Skeleton, rotations, root, fps: float) -> float:
+    """A clip's ground, file units: the level its feet stand at when in contact
+    (:func:`lsopa_cli.body.contact_ground`; a clip without legs: its lowest joint)."""
+    return motion_feet(skeleton, rotations, root, fps).ground.level_cm / skeleton.unit_cm
 
 
 def blend_gap(a: Motion, b: Motion, n_frames: int) -> Gap:
     """The gap of a blend: all of A, all of B at A's rate, placed by the root rule, and standing
     on A's ground as played on A's skeleton (B's own root height would float or sink a figure
-    whose legs are longer or shorter than A's)."""
+    whose legs are longer or shorter than A's): B's contact level meets A's, so one deep squat
+    in either clip moves neither."""
     if n_frames < 1:
         raise InputError(f"the transition makes no frame at {a.fps:g} fps; raise solve.frames")
     b_rot, b_pos = b_in_a_units(a, b)
     b_pos = b_pos.copy()
-    b_pos[:, 1] += (ground_height(a.skeleton, a.rotations, a.root_positions)
-                    - ground_height(a.skeleton, b_rot, b_pos))
+    b_pos[:, 1] += (ground_height(a.skeleton, a.rotations, a.root_positions, a.fps)
+                    - ground_height(a.skeleton, b_rot, b_pos, a.fps))
     b_rot, b_pos, _, psi = place_b(a, b_rot, b_pos, n_frames)
     return Gap(a.skeleton, a.rotations, a.root_positions, b_rot, b_pos, n_frames, a.fps, psi)
 

@@ -3,10 +3,13 @@
 import numpy as np
 import pytest
 
-from lsopa_cli.finishing.ground import RAMP_S, ground_root
+from lsopa_cli.finishing.ground import ground_root
+from lsopa_cli.finishing.params import DEFAULT
+
+RAMP_S = DEFAULT.root_ramp_s
 from lsopa_cli.skeleton import global_transforms
 
-from test_footlock import FPS, _pose, _root_height, _skeleton
+from synthetic import FPS, pose as _pose, root_height as _root_height, skeleton as _skeleton
 
 
 def _lowest_foot(sk, rot, root):

@@ -3,7 +3,10 @@
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from lsopa_cli.finishing.limits import MARGIN_DEG, clamp_to_clips, mean_rotation
+from lsopa_cli.finishing.limits import clamp_to_clips, mean_rotation
+from lsopa_cli.finishing.params import DEFAULT
+
+MARGIN_DEG = DEFAULT.limits_margin_deg
 
 
 def _about_x(deg):

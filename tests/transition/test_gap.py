@@ -55,8 +55,8 @@ def test_b_on_another_skeleton_height_stands_on_a_s_ground():
     b = read_bvh(SAMPLES / "swing.bvh")
     lifted = Motion(b.skeleton, b.rotations, b.root_positions + [0.0, 10.0 / b.skeleton.unit_cm, 0.0], b.fps)
     gap = blend_gap(a, lifted, 63)
-    ground_a = ground_height(a.skeleton, a.rotations, a.root_positions)
-    assert abs(ground_height(a.skeleton, gap.b_rotations, gap.b_root) - ground_a) < 1e-9
+    ground_a = ground_height(a.skeleton, a.rotations, a.root_positions, a.fps)
+    assert abs(ground_height(a.skeleton, gap.b_rotations, gap.b_root, a.fps) - ground_a) < 1e-9
     # The lift is removed entirely: B lands where it would without it.
     plain = blend_gap(a, b, 63)
     np.testing.assert_allclose(gap.b_root, plain.b_root, atol=1e-9)

@@ -1,0 +1,75 @@
+"""Every constant of the finishing step, in one validated object.
+
+The values were chosen on the real CMU takes of ``configs/suites/pairs.yaml`` (and the contact
+thresholds, :class:`lsopa_cli.body.ContactParams`, on 02_01, 05_01 and 13_29); the validation
+suite ``configs/suites/pairs-validation.yaml`` only reports them. Each says why it has its value.
+They describe people, not cases: how long a step takes, how high a foot lifts, how fast a held
+foot may be let go.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..body import CONTACT, ContactParams
+
+
+@dataclass(frozen=True)
+class FinishingParams:
+    contact: ContactParams = field(default_factory=lambda: CONTACT)
+
+    # --- context and joint range
+    context_s: float = 1.0          # A's last and B's first second: what the contacts and ranges see
+    limits_margin_deg: float = 15.0  # a joint may bend this far past the clips' range (decoded poses
+    #                                  round a little; the box is tight on a still clip)
+
+    # --- root
+    root_ramp_s: float = 0.25       # a root-height correction fades in/out over this at the seams
+    root_smooth_s: float = 0.2      # ... and is smoothed over this (the lowest foot switches legs)
+
+    # --- plan
+    plant_edge_s: float = 0.05      # a contact this near A's last (B's first) frame is a plant on it:
+    #                                 the detector sees an edge frame's speed from one side only
+    step_min_cm: float = 5.0        # plants further apart than this are joined by a step, closer ones
+    #                                 by a slide (a shuffle this small is not seen as skating)
+    max_step_legs: float = 1.0      # a step covers at most this many leg lengths; longer distances
+    #                                 take several steps (a stride is about one leg length)
+    swing_min_s: float = 0.3        # a step's swing lasts at least this (0.3-0.45 s in the CMU walks)
+    step_speed_cm_s: float = 150.0  # ... or as long as a foot swinging at this mean speed needs
+    lift_ratio: float = 0.3         # a step lifts the foot 0.3 x its length ...
+    lift_cm: tuple[float, float] = (6.0, 12.0)   # ... within these bounds (a walk's swing: 6-13 cm)
+
+    # --- targets
+    blend_min_s: float = 0.08       # shortest fade of a correction into or out of a plant
+    blend_speed_cm_s: float = 100.0  # a fade adds at most this to the foot's own speed
+    skim_cm: float = 4.0            # a free foot moving over the floor is lifted to at least this ...
+    skim_speed_cm_s: float = 40.0   # ... when it moves faster than a planted foot may (ContactParams'
+    #                                 speed_off: faster than this is not a contact)
+    skim_rise_s: float = 0.15       # ... rising and coming down smoothly over this
+    legs_apart: float = 0.5         # the ankles keep at least this fraction of the clips' closest
+    #                                 horizontal approach (legs never pass through each other)
+
+    # --- IK
+    soft_reach: float = 0.02        # the last 2% of a leg's reach is approached softly (no knee snap)
+
+    def __post_init__(self):
+        positive = ("context_s", "root_ramp_s", "root_smooth_s", "step_min_cm", "max_step_legs",
+                    "swing_min_s", "step_speed_cm_s", "blend_min_s", "blend_speed_cm_s", "skim_rise_s")
+        for name in positive:
+            if not getattr(self, name) > 0:
+                raise ValueError(f"finishing parameter {name} must be > 0")
+        if not 0 <= self.legs_apart < 1 or not 0 <= self.soft_reach < 0.5:
+            raise ValueError("finishing: legs_apart must lie in [0, 1), soft_reach in [0, 0.5)")
+        if not 0 < self.lift_cm[0] <= self.lift_cm[1]:
+            raise ValueError("finishing: lift_cm must be (low, high) with 0 < low <= high")
+
+    def lift(self, length_cm: float) -> float:
+        """How high a step of this length lifts the foot (cm)."""
+        return float(min(max(self.lift_ratio * length_cm, self.lift_cm[0]), self.lift_cm[1]))
+
+    def swing_frames(self, length_cm: float, fps: float) -> int:
+        """Frames a step of this length swings."""
+        return max(2, int(round(max(self.swing_min_s, length_cm / self.step_speed_cm_s) * fps)))
+
+
+DEFAULT = FinishingParams()

@@ -1,0 +1,205 @@
+"""Step 2 of the feet: a plan per foot, as a person would move it.
+
+Each foot's transition frames ``[t0, t1)`` are cut into phases:
+
+* ``plant``: the foot is held on the ground by one point (its position may slide a few cm when
+  A's and B's spots are that close);
+* ``swing``: a step from the plant before to the plant after, lifting and landing;
+* ``free``: the method's own foot motion (a foot in the air at a seam, a kick), with the
+  corrections of the plants next to it fading in and out.
+
+The rules, per foot, from its contacts (:mod:`.contacts`):
+
+* planted at both seams: one plant (spots within ``step_min_cm``), or steps of at most
+  ``max_step_legs`` leg lengths from A's spot to B's, with plants between;
+* planted at A's seam only: A's plant holds while the method's foot stays low and the leg can
+  reach it, and is let go in time for the correction to fade before B; then free;
+* planted at B's seam only: the same, backward: free, then landed on B's spot in time;
+* in between, the method's own contacts are plants, and two plants further apart than
+  ``step_min_cm`` are joined by a swing.
+
+The legs take turns: the steps of feet planted at both seams are laid out one after another
+(the trailing foot first, as in a walk), in the longest stretch where every other foot is down,
+each lasting what a step of its length takes, and centred there, so a short transition's step does
+not start on its first frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..motion_ops import smoothstep
+from .contacts import Plant, SpanContacts, _runs
+from .params import DEFAULT, FinishingParams
+
+
+@dataclass
+class Phase:
+    kind: str                 # "plant", "swing" or "free"
+    start: int                # span frames [start, end)
+    end: int
+    point: int = 0            # plant: the held point (0 ankle, 1 toe point)
+    positions: np.ndarray | None = None   # plant: [end - start, 3] cm where the point is held
+    length_cm: float = 0.0    # swing: the step's horizontal length
+    info: dict = field(default_factory=dict)
+
+
+def fade_frames(offset_cm: float, fps: float, params: FinishingParams = DEFAULT) -> int:
+    """Frames a smoothstep needs to fade an offset away adding at most blend_speed_cm_s to the
+    foot (a smoothstep's steepest slope is 1.5 x its mean)."""
+    return int(np.ceil(max(params.blend_min_s * fps, 1.5 * offset_cm * fps / params.blend_speed_cm_s)))
+
+
+def _held(plant: Plant, start: int, end: int) -> Phase:
+    return Phase("plant", start, end, plant.point, np.repeat(plant.position[None], max(end - start, 0), axis=0))
+
+
+def _reaches(c: SpanContacts, li: int, plant: Plant, k: int) -> bool:
+    """Can the leg hold the plant on frame k (the held point where the plant is, the foot at its
+    decoded orientation)?"""
+    ankle = plant.position - (c.points_cm[k, li, plant.point] - c.points_cm[k, li, 0])
+    return bool(np.linalg.norm(ankle - c.hips_cm[k, li]) <= c.leg_cm[li] * (1 - 1e-4))
+
+
+def _release(c: SpanContacts, li: int, plant: Plant, t0: int, t1: int, fps: float, params, forward: bool) -> int:
+    """A's plant (forward) is held from t0 up to the returned frame; B's plant (backward) from
+    the returned frame to t1. Held while the method's foot is low and the leg reaches, and let
+    go early enough for the correction to fade before the far seam."""
+    p = plant.point
+    frames = range(t0, t1) if forward else range(t1 - 1, t0 - 1, -1)
+    edge = t0 if forward else t1
+    for k in frames:
+        if not (c.low[k, li, p] and _reaches(c, li, plant, k)):
+            break
+        edge = k + 1 if forward else k
+    while True:
+        k = edge - 1 if forward else edge
+        if (edge == t0) if forward else (edge == t1):
+            return edge
+        offset = float(np.linalg.norm(plant.position - c.points_cm[k, li, p]))
+        room = (t1 - edge) if forward else (edge - t0)
+        if fade_frames(offset, fps, params) <= room:
+            return edge
+        edge += -1 if forward else 1
+
+
+def _join(plants: list[Plant], c: SpanContacts, li: int, t0: int, t1: int, params) -> list[Phase]:
+    """Phases covering [t0, t1) from time-ordered plants (each clipped to the transition): free
+    before the first and after the last (unless they reach a seam), and between two plants a
+    swing when their spots lie over step_min_cm apart, else free (the fade carries the foot)."""
+    phases: list[Phase] = []
+    cursor = t0
+    previous = None
+    for plant in plants:
+        s, e = max(plant.start, t0), min(plant.end, t1)
+        if e <= s or s < cursor:
+            continue
+        if s > cursor:
+            kind = "free"
+            length = 0.0
+            if previous is not None:
+                length = float(np.linalg.norm((plant.position - previous.position)[[0, 2]]))
+                if length > params.step_min_cm and s - cursor >= 2:
+                    kind = "swing"
+            phases.append(Phase(kind, cursor, s, length_cm=length))
+        phases.append(_held(plant, s, e))
+        cursor, previous = e, plant
+    if cursor < t1:
+        phases.append(Phase("free", cursor, t1))
+    return phases
+
+
+def _stepper_phases(c: SpanContacts, li: int, swings: list[tuple[int, int]], t0: int, t1: int) -> list[Phase]:
+    """Phases of a foot planted at both seams that steps: A's plant, then per swing (start, end)
+    a swing and a plant on the way (the last one B's), the spots evenly spaced on the line."""
+    a, b = c.a_plant[li], c.b_plant[li]
+    ankle_a, ankle_b = c.points_cm[t0 - 1, li, 0], c.points_cm[t1, li, 0]
+    phases = [_held(a, t0, swings[0][0])]
+    n = len(swings)
+    length = float(np.linalg.norm((ankle_b - ankle_a)[[0, 2]])) / n
+    for j, (s, e) in enumerate(swings):
+        phases.append(Phase("swing", s, e, length_cm=length))
+        end = swings[j + 1][0] if j + 1 < n else t1
+        if j + 1 < n:
+            spot = Plant(0, ankle_a + (j + 1) / n * (ankle_b - ankle_a), e, end)
+        else:
+            spot = Plant(b.point, b.position, e, end)
+        phases.append(_held(spot, e, end))
+    return [ph for ph in phases if ph.end > ph.start]
+
+
+def plan_feet(c: SpanContacts, root_cm: np.ndarray, t0: int, t1: int, fps: float,
+              params: FinishingParams = DEFAULT) -> list[list[Phase]]:
+    """Per leg, the phases covering [t0, t1) (see the module docstring). `root_cm` [F, 3] is the
+    span's root path, whose direction tells which foot trails."""
+    n_legs = len(c.legs)
+    plans: list[list[Phase] | None] = [None] * n_legs
+    steps: dict[int, int] = {}          # leg -> number of steps
+    for li in range(n_legs):
+        a, b = c.a_plant[li], c.b_plant[li]
+        if a is not None and b is not None:
+            ankle_a, ankle_b = c.points_cm[t0 - 1, li, 0], c.points_cm[t1, li, 0]
+            d = float(np.linalg.norm((ankle_b - ankle_a)[[0, 2]]))
+            if d <= params.step_min_cm:
+                u = smoothstep((np.arange(t0, t1) - (t0 - 1)) / (t1 - t0 + 1))[:, None]
+                end = c.points_cm[t1, li, a.point]
+                plans[li] = [Phase("plant", t0, t1, a.point, a.position + u * (end - a.position))]
+            else:
+                steps[li] = int(np.ceil(d / (params.max_step_legs * c.leg_cm[li])))
+            continue
+        plants: list[Plant] = []
+        if a is not None:
+            plants.append(Plant(a.point, a.position, t0, _release(c, li, a, t0, t1, fps, params, True)))
+        landing = None
+        if b is not None:
+            landing = Plant(b.point, b.position, _release(c, li, b, t0, t1, fps, params, False), t1)
+        lo = plants[0].end if plants else t0
+        hi = landing.start if landing is not None else t1
+        plants += [p for p in c.inner[li] if p.start >= lo + 1 and p.end <= hi - 1]
+        if landing is not None:
+            plants.append(landing)
+        plans[li] = _join(plants, c, li, t0, t1, params)
+    if steps:
+        _schedule(c, plans, steps, root_cm, t0, t1, fps, params)
+    return plans
+
+
+def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, params) -> None:
+    """Lay out the steps of the feet planted at both seams: taking turns, the trailing foot
+    first, in the longest stretch where every other foot is planted, centred there."""
+    down = np.ones(t1 - t0, dtype=bool)
+    for li, phases in enumerate(plans):
+        if phases is None:
+            continue
+        planted = np.zeros(t1 - t0, dtype=bool)
+        for ph in phases:
+            if ph.kind == "plant":
+                planted[ph.start - t0: ph.end - t0] = True
+        down &= planted
+    run = max(((int(s), int(e)) for s, e in _runs(down)), key=lambda r: r[1] - r[0], default=(0, t1 - t0))
+    if run[1] - run[0] < 2:
+        run = (0, t1 - t0)
+    travel = (root_cm[t1] - root_cm[t0 - 1])[[0, 2]]
+    def trailing(li):
+        ankle = c.points_cm[t0 - 1, li, 0, [0, 2]]
+        if np.linalg.norm(travel) > params.step_min_cm:
+            return float(ankle @ travel)
+        return -float(np.linalg.norm((c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])[[0, 2]]))
+    order = sorted(steps, key=trailing)
+    turns = [li for j in range(max(steps.values())) for li in order if steps[li] > j]
+    lengths = {li: float(np.linalg.norm((c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])[[0, 2]])) / steps[li]
+               for li in steps}
+    frames = np.array([params.swing_frames(lengths[li], fps) for li in turns], dtype=float)
+    room = run[1] - run[0]
+    if frames.sum() > room:
+        frames = np.maximum(2.0, frames * room / frames.sum())
+    edges = t0 + run[0] + max(0.0, (room - frames.sum()) / 2) + np.concatenate([[0.0], np.cumsum(frames)])
+    edges = np.clip(np.round(edges).astype(int), t0 + 1, t1 - 1)
+    swings: dict[int, list] = {li: [] for li in steps}
+    for j, li in enumerate(turns):
+        s, e = int(edges[j]), int(max(edges[j + 1], edges[j] + 2))
+        swings[li].append((s, min(e, t1 - 1)))
+    for li, sw in swings.items():
+        plans[li] = _stepper_phases(c, li, sw, t0, t1)

@@ -1,0 +1,143 @@
+"""Step 3 of the feet: where each ankle goes on every transition frame, from the plan.
+
+* ``plant``: the held point stays on its spot; the ankle follows from the foot's (decoded)
+  orientation, so holding the ball of the foot lets the heel roll.
+* ``swing``: the ankle moves from the plant before to the plant after along a minimum-jerk
+  (quintic) curve, lifted by ``FinishingParams.lift`` of the step's length on a bump that, like
+  the quintic, starts and ends with zero speed: the foot rises and lands straight, never
+  gliding over the floor.
+* ``free``: the method's ankle plus the plants' corrections, each fading over at least
+  ``blend_min_s`` and slowly enough (``blend_speed_cm_s``) that letting go never pops.
+
+Then for every frame: no foot point under the floor; a free foot moving over the floor faster
+than a planted one may is lifted to ``skim_cm`` (a shuffle becomes a small step); and the two
+ankles keep at least ``legs_apart`` of the clips' closest horizontal approach (a free foot makes
+way for a planted one), so the legs never pass through each other.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+
+from ..motion_ops import smoothstep
+from .contacts import SpanContacts
+from .params import DEFAULT, FinishingParams
+from .plan import Phase, fade_frames
+
+
+def quintic(u):
+    """10u^3 - 15u^4 + 6u^5 on u clipped to [0, 1]: zero speed and acceleration at both ends."""
+    u = np.clip(u, 0.0, 1.0)
+    return u ** 3 * (10 - 15 * u + 6 * u * u)
+
+
+def bump(u):
+    """16 u^2 (1 - u)^2: 0 with zero slope at both ends, 1 at the middle."""
+    u = np.clip(u, 0.0, 1.0)
+    return 16 * u * u * (1 - u) ** 2
+
+
+def _free(target, decoded, s: int, e: int, fps: float, params) -> None:
+    """Fill free frames [s, e): the decoded ankle plus the offsets of the frames before and after
+    (0 at a seam), each fading out with its own length, or turned into each other when both fades
+    do not fit."""
+    left, right = target[s - 1] - decoded[s - 1], target[e] - decoded[e]
+    g = e - s
+    k = np.arange(s, e)
+    nl = fade_frames(float(np.linalg.norm(left)), fps, params)
+    nr = fade_frames(float(np.linalg.norm(right)), fps, params)
+    if nl + nr <= g:
+        wl = 1 - smoothstep((k - (s - 1)) / (nl + 1))
+        wr = 1 - smoothstep((e - k) / (nr + 1))
+        corr = wl[:, None] * left + wr[:, None] * right
+    else:
+        corr = left + smoothstep((k - (s - 1)) / (g + 1))[:, None] * (right - left)
+    target[s:e] = decoded[s:e] + corr
+
+
+def _swing(target, s: int, e: int, lift_cm: float) -> None:
+    start, end = target[s - 1], target[e]
+    u = (np.arange(s, e) - (s - 1)) / (e - s + 1)
+    target[s:e] = start + quintic(u)[:, None] * (end - start)
+    target[s:e, 1] += lift_cm * bump(u)
+
+
+def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, fps: float,
+                  params: FinishingParams = DEFAULT) -> np.ndarray:
+    """[F, L, 3] ankle targets (cm) for the span; outside [t0, t1) the decoded ankles."""
+    pts = c.points_cm
+    rel = pts - pts[:, :, :1]                       # [F, L, 2, 3] each point from its ankle
+    decoded = pts[:, :, 0]
+    targets = decoded.copy()
+    held = np.zeros((len(pts), len(c.legs)), dtype=bool)
+    held[:t0] = True
+    held[t1:] = True
+    for li, phases in enumerate(plans):
+        tgt = targets[:, li]
+        for ph in phases:
+            if ph.kind == "plant":
+                k = np.arange(ph.start, ph.end)
+                tgt[k] = ph.positions - rel[k, li, ph.point]
+                held[k, li] = True
+        for ph in phases:
+            if ph.kind == "swing":
+                _swing(tgt, ph.start, ph.end, params.lift(ph.length_cm))
+        for ph in phases:
+            if ph.kind == "free":
+                _free(tgt, decoded[:, li], ph.start, ph.end, fps, params)
+        swinging = np.zeros(len(pts), dtype=bool)
+        for ph in phases:
+            if ph.kind == "swing":
+                swinging[ph.start:ph.end] = True
+        lift = _skim_lift(tgt, rel[:, li], c.floor_cm[li], held[:, li] | swinging, fps, params)
+        needed = np.max(c.floor_cm[li][None] + lift[:, None] - rel[:, li, :, 1], axis=1)
+        inside = np.zeros(len(pts), dtype=bool)
+        inside[t0:t1] = True
+        tgt[inside, 1] = np.maximum(tgt[inside, 1], needed[inside])
+    if len(c.legs) == 2:
+        _keep_apart(targets, c, held, t0, t1, params)
+    return targets
+
+
+def _skim_lift(target, rel, floor, fixed, fps: float, params) -> np.ndarray:
+    """[F] clearance (cm) for a free foot gliding over the floor: full on its gliding frames,
+    fading with the distance to them and to its held frames along a smoothstep over skim_rise_s."""
+    points = target[:, None, :] + rel
+    speed = np.zeros(len(target))
+    speed[1:] = np.linalg.norm(np.diff(points[..., [0, 2]], axis=0), axis=2).max(axis=1) * fps
+    low = (points[..., 1] - floor[None]).min(axis=1) < params.skim_cm
+    skim = ~fixed & low & (speed > params.skim_speed_cm_s)
+    if not skim.any():
+        return np.zeros(len(target))
+    rise = max(1.0, params.skim_rise_s * fps)
+    near = 1.0 - distance_transform_edt(~skim) / rise
+    away = distance_transform_edt(~fixed) / rise
+    return params.skim_cm * smoothstep(np.clip(np.minimum(near, away), 0.0, 1.0))
+
+
+def _keep_apart(targets, c: SpanContacts, held, t0: int, t1: int, params) -> None:
+    """Push the ankles apart horizontally where they come closer than legs_apart x the clips'
+    closest approach; a held foot stays, a free one makes way (both halves when both are free)."""
+    real = np.r_[np.arange(t0), np.arange(t1, len(targets))]
+    gap = np.linalg.norm((c.points_cm[real, 1, 0] - c.points_cm[real, 0, 0])[:, [0, 2]], axis=1)
+    least = params.legs_apart * float(gap.min())
+    if least <= 0:
+        return
+    for k in range(t0, t1):
+        v = (targets[k, 1] - targets[k, 0])[[0, 2]]
+        d = float(np.linalg.norm(v))
+        if d >= least:
+            continue
+        if d > 1e-6:
+            u = v / d
+        else:
+            h = (c.hips_cm[k, 1] - c.hips_cm[k, 0])[[0, 2]]
+            u = h / max(float(np.linalg.norm(h)), 1e-9)
+        push = least - d
+        share = np.array([0.0 if held[k, 0] else 1.0, 0.0 if held[k, 1] else 1.0])
+        if share.sum() == 0:
+            continue
+        share = share / share.sum() * push
+        targets[k, 0, [0, 2]] -= share[0] * u
+        targets[k, 1, [0, 2]] += share[1] * u

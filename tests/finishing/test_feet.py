@@ -1,0 +1,241 @@
+"""The feet of the finishing, step by step (contacts -> plan -> targets -> IK), on constructed
+motions whose answer is known, and once on a real walk."""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from lsopa_cli.finishing.contacts import span_contacts
+from lsopa_cli.finishing.feet import place_feet
+from lsopa_cli.finishing.params import DEFAULT, FinishingParams
+from lsopa_cli.finishing.plan import fade_frames, plan_feet
+from lsopa_cli.finishing.targets import bump, quintic
+from lsopa_cli.skeleton import Skeleton
+
+from synthetic import FPS, glide_scene, points, pose, root_height, skeleton
+
+BOUND = DEFAULT.blend_speed_cm_s / FPS      # cm a fade may add to a foot's motion per frame
+
+
+# --- contacts -------------------------------------------------------------------------------------
+
+def test_both_feet_planted_at_both_seams_and_held_by_the_ball_of_the_foot():
+    sk, rot, root, t0, t1 = glide_scene()
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    pts = points(sk, rot, root)
+    for li in range(2):
+        assert c.a_plant[li] is not None and c.b_plant[li] is not None
+        assert c.a_plant[li].point == 1 and c.b_plant[li].point == 1    # the toe point: 1 cm up, flat
+        np.testing.assert_allclose(c.a_plant[li].position, pts[t0 - 1, li, 1])
+        np.testing.assert_allclose(c.b_plant[li].position, pts[t1, li, 1])
+    assert c.ground.level_cm == pytest.approx(1.0, abs=1e-6)             # the toes stand at 1 cm
+
+
+def test_a_foot_rocked_back_on_its_heel_is_held_by_the_heel():
+    # The toes of B's first frames point 25 degrees up (heel on the ground): of the points in
+    # contact, the heel is nearest its own planted height.
+    sk, rot, root, t0, t1 = glide_scene()
+    toe_up = Rotation.from_rotvec([-np.radians(25), 0, 0]).as_matrix()
+    rot[t1 - 5:, 3] = rot[t1 - 5:, 3] @ toe_up
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    assert c.b_plant[0].point == 0 and c.b_plant[1].point == 1
+
+
+def test_no_legs_or_no_transition_gives_no_contacts():
+    sk = Skeleton(["root", "a", "b"], np.array([-1, 0, 1]), np.array([[0, 0, 0], [10, 0, 0], [10, 0, 0]], float),
+                  [("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation"),
+                   ("Zrotation", "Xrotation", "Yrotation"), ("Zrotation", "Xrotation", "Yrotation")])
+    rot = Rotation.from_rotvec(np.random.default_rng(0).normal(size=(10, 3, 3))).as_matrix()
+    assert span_contacts(sk, rot, np.zeros((10, 3)), FPS, 3, 7) is None
+    assert np.array_equal(place_feet(sk, rot, np.zeros((10, 3)), FPS, 3, 7), rot)
+    sk2, rot2, root2, _, _ = glide_scene()
+    assert span_contacts(sk2, rot2, root2, FPS, 30, 30) is None
+
+
+# --- plan -----------------------------------------------------------------------------------------
+
+def _plan(scene):
+    sk, rot, root, t0, t1 = scene
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    return c, plan_feet(c, root, t0, t1, FPS)
+
+
+def _kinds(phases):
+    return [ph.kind for ph in phases]
+
+
+def test_feet_that_must_travel_take_turns_stepping_each_for_a_steps_time():
+    c, plans = _plan(glide_scene(distance=20.0, n=200, t0=30, t1=150))
+    swings = []
+    for li, phases in enumerate(plans):
+        assert _kinds(phases) == ["plant", "swing", "plant"]
+        assert phases[0].start == 30 and phases[-1].end == 150        # covers the transition
+        assert all(a.end == b.start for a, b in zip(phases, phases[1:]))
+        s = phases[1]
+        assert s.end - s.start >= round(DEFAULT.swing_min_s * FPS) - 1
+        assert s.length_cm == pytest.approx(20.0, abs=0.5)
+        swings.append((s.start, s.end))
+    (a0, a1), (b0, b1) = sorted(swings)
+    assert a1 <= b0                                  # one foot swings while the other stands
+    # Centred: as much time before the first swing as after the second.
+    assert abs((a0 - 30) - (150 - b1)) <= 2
+
+
+def test_a_long_way_takes_several_steps_of_at_most_a_leg_length():
+    c, plans = _plan(glide_scene(distance=200.0, n=400, t0=30, t1=330))
+    for li, phases in enumerate(plans):
+        swings = [ph for ph in phases if ph.kind == "swing"]
+        assert len(swings) == int(np.ceil(200.0 / c.leg_cm[li]))
+        assert all(s.length_cm <= c.leg_cm[li] + 1e-6 for s in swings)
+    # Steps alternate between the legs.
+    order = sorted((ph.start, li) for li, phases in enumerate(plans) for ph in phases if ph.kind == "swing")
+    legs_in_turn = [li for _, li in order]
+    assert all(a != b for a, b in zip(legs_in_turn, legs_in_turn[1:]))
+
+
+def test_close_spots_are_one_sliding_plant_not_a_step():
+    c, plans = _plan(glide_scene(distance=3.0))
+    for phases in plans:
+        assert _kinds(phases) == ["plant"]
+        pos = phases[0].positions
+        np.testing.assert_allclose(pos[0], c.a_plant[0].position if phases is plans[0] else c.a_plant[1].position,
+                                   atol=0.01)
+        assert np.all(np.diff(pos[:, 2]) >= -1e-9)        # slides forward, never back
+
+
+def test_a_foot_let_go_has_room_to_fade_before_b():
+    # B's first frames have the left foot lifted high (a kick): planted at A only. The plant
+    # must end early enough for its correction to fade over the remaining frames.
+    sk, rot, root, t0, t1 = glide_scene(distance=20.0)
+    n = len(rot)
+    lift = np.zeros(n)
+    lift[t1 - 10:] = 40.0
+    rot = pose(n, lift)
+    c, plans = _plan((sk, rot, root, t0, t1))
+    assert c.b_plant[0] is None and c.a_plant[0] is not None
+    phases = plans[0]
+    assert phases[0].kind == "plant" and phases[-1].kind == "free"
+    offset = np.linalg.norm(c.a_plant[0].position - c.points_cm[phases[0].end - 1, 0, 1])
+    assert t1 - phases[0].end >= fade_frames(offset, FPS)
+
+
+# --- targets and the legs -------------------------------------------------------------------------
+
+def test_swing_curves_start_and_end_still():
+    u = np.linspace(0, 1, 1001)
+    for f, end in ((quintic, 1.0), (bump, 0.0)):
+        y = f(u)
+        assert y[0] == 0 and y[-1] == pytest.approx(end)
+        d = np.gradient(y, u)
+        assert abs(d[0]) < 0.05 and abs(d[-1]) < 0.05       # one-sided difference of a 0-slope start
+    assert bump(0.5) == pytest.approx(1.0) and quintic(0.5) == pytest.approx(0.5)
+
+
+def test_glide_becomes_steps_planted_feet_stay_and_nothing_pops():
+    sk, rot, root, t0, t1 = glide_scene(distance=20.0, n=200, t0=30, t1=150)
+    rot_in = rot.copy()
+    out, (c, plans, targets) = place_feet(sk, rot, root, FPS, t0, t1, return_plan=True)
+    assert np.array_equal(rot, rot_in)
+    assert np.array_equal(out[:t0], rot[:t0]) and np.array_equal(out[t1:], rot[t1:])
+    before, after = points(sk, rot, root), points(sk, out, root)
+    for li, phases in enumerate(plans):
+        for ph in phases:
+            if ph.kind == "plant":
+                held = after[ph.start:ph.end, li, ph.point]
+                np.testing.assert_allclose(held, ph.positions, atol=0.05)   # the IK reaches: no slide
+            if ph.kind == "swing":
+                lift = after[ph.start:ph.end, li, 0, 1] - before[t0 - 1, li, 0, 1]
+                assert lift.max() >= DEFAULT.lift(ph.length_cm) * 0.9       # it lifts, not glides
+    # The decoded feet skate 20 cm; finished, they move only in their swings and never jerk.
+    accel = np.linalg.norm(np.diff(after[t0 - 1:t1 + 1], n=2, axis=0), axis=-1)
+    assert accel.max() < 0.2                                               # cm/frame^2
+    assert after[..., 1].min() >= -1e-6
+
+
+def test_letting_go_adds_at_most_the_fade_bound_to_the_foot():
+    sk, rot, root, t0, t1 = glide_scene(distance=20.0)
+    n = len(rot)
+    lift = np.zeros(n)
+    lift[t1 - 10:] = 40.0
+    rot = pose(n, lift)
+    out, (c, plans, _) = place_feet(sk, rot, root, FPS, t0, t1, return_plan=True)
+    before, after = points(sk, rot, root), points(sk, out, root)
+    free = plans[0][-1]
+    k = slice(free.start - 1, free.end + 1)
+    moved = np.linalg.norm(np.diff(after[k, 0, 0], axis=0), axis=-1)
+    decoded = np.linalg.norm(np.diff(before[k, 0, 0], axis=0), axis=-1)
+    assert (moved <= decoded + BOUND + 1e-6).all()
+
+
+def test_a_sinking_body_gets_its_feet_lifted_to_the_floor_and_no_higher():
+    # No contacts in the transition (the decoded body sinks up to 6 cm), feet planted at neither
+    # seam's spot... here A and B stand, so the feet plant; the floor then holds every frame.
+    sk = skeleton()
+    n, t0, t1 = 80, 30, 50
+    k = np.arange(n)
+    rot = pose(n, np.zeros(n))
+    root = np.zeros((n, 3))
+    root[:, 1] = root_height(sk) - 6.0 * np.sin(np.pi * np.clip((k - t0 + 1) / (t1 - t0 + 1), 0, 1))
+    out = place_feet(sk, rot, root, FPS, t0, t1)
+    after = points(sk, out, root)
+    assert after[t0:t1, ..., 1].min() >= 1.0 - 0.05        # the toes stay on their 1 cm spot
+    np.testing.assert_allclose(after[t0:t1, :, 1, 1], 1.0, atol=0.05)
+
+
+def test_legs_never_pass_through_each_other():
+    # The decoded left foot sweeps across to the right foot's place and back (in the air): the
+    # finished ankles keep legs_apart of the clips' closest approach.
+    sk, rot, root, t0, t1 = glide_scene(distance=0.0)
+    n = len(rot)
+    lift = np.zeros(n)
+    lift[t0:t1] = 30.0 * np.sin(np.pi * (np.arange(t0, t1) - t0 + 1) / (t1 - t0 + 1)) ** 2
+    rot = pose(n, lift)
+    cross = np.zeros(n)
+    cross[t0:t1] = np.radians(25.0) * np.sin(np.pi * (np.arange(t0, t1) - t0 + 1) / (t1 - t0 + 1))
+    # Swing the left thigh inward (about the forward axis) so the left ankle crosses under the body.
+    rot[:, 1] = Rotation.from_rotvec(np.outer(-cross, [0, 0, 1])).as_matrix() @ rot[:, 1]
+    before = points(sk, rot, root)
+    apart = lambda p: np.linalg.norm((p[:, 1, 0] - p[:, 0, 0])[:, [0, 2]], axis=1)  # noqa: E731
+    clips = apart(before[np.r_[0:t0, t1:n]]).min()
+    assert apart(before[t0:t1]).min() < 0.3 * clips                  # the decoded legs cross
+    after = points(sk, place_feet(sk, rot, root, FPS, t0, t1), root)
+    assert apart(after[t0:t1]).min() >= DEFAULT.legs_apart * clips - 0.05
+
+
+def test_parameters_are_validated():
+    with pytest.raises(ValueError):
+        FinishingParams(swing_min_s=0)
+    with pytest.raises(ValueError):
+        FinishingParams(lift_cm=(10.0, 5.0))
+    assert DEFAULT.lift(10.0) == DEFAULT.lift_cm[0] and DEFAULT.lift(100.0) == DEFAULT.lift_cm[1]
+    assert DEFAULT.swing_frames(600.0, 100.0) == 400      # 6 m at 150 cm/s
+
+
+# --- a real walk ----------------------------------------------------------------------------------
+
+def test_real_walk_gap_filled_by_slerp(cmu):
+    # 02_01 with 63 frames cut and filled by slerp (a crude transition that glides the feet):
+    # A's and B's frames stay, every plant holds its point, nothing under the floor.
+    from scipy.spatial.transform import Slerp
+
+    from lsopa_cli.stages.ingest import read_clip
+    motion = read_clip(str(cmu / "02" / "02_01.amc"))[0]
+    sk = motion.skeleton
+    s0, t0, t1, s1 = 41, 60, 123, 183
+    rot = motion.rotations[s0:s1].copy()
+    root = motion.root_positions[s0:s1].copy()
+    x = np.arange(1, t1 - t0 + 1) / (t1 - t0 + 1)
+    for j in range(sk.n_joints):
+        rot[t0:t1, j] = Slerp([0, 1], Rotation.from_matrix(rot[[t0 - 1, t1], j]))(x).as_matrix()
+    root[t0:t1] = root[t0 - 1] + x[:, None] * (root[t1] - root[t0 - 1])
+    out, (c, plans, _) = place_feet(sk, rot, root, motion.fps, t0, t1, return_plan=True)
+    assert np.array_equal(out[:t0], rot[:t0]) and np.array_equal(out[t1:], rot[t1:])
+    from lsopa_cli.body import motion_foot_points_cm
+    after = motion_foot_points_cm(sk, out, root)
+    kinds = {ph.kind for phases in plans for ph in phases}
+    assert "plant" in kinds
+    for li, phases in enumerate(plans):
+        for ph in phases:
+            if ph.kind == "plant":
+                np.testing.assert_allclose(after[ph.start:ph.end, li, ph.point], ph.positions, atol=0.5)
+    assert after[t0:t1, ..., 1].min() >= c.floor_cm.min() - 1e-6
