@@ -47,7 +47,10 @@ class FinishingParams:
     #                                 speed_off: faster than this is not a contact)
     skim_rise_s: float = 0.15       # ... rising and coming down smoothly over this
     legs_apart: float = 0.5         # the ankles keep at least this fraction of the clips' closest
-    #                                 horizontal approach (legs never pass through each other)
+    #                                 horizontal approach, and the shins of their closest
+    #                                 (legs never pass through each other)
+    legs_rounds: int = 4            # rounds of moving a free foot away from a standing shin (each
+    #                                 solves the legs again; the gap closes within 2-3)
 
     # --- IK
     soft_reach: float = 0.02        # the last 2% of a leg's reach is approached softly (no knee snap)

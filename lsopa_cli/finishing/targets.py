@@ -63,6 +63,18 @@ def _swing(target, s: int, e: int, lift_cm: float) -> None:
     target[s:e, 1] += lift_cm * bump(u)
 
 
+def held_frames(plans: list[list[Phase]], n_frames: int, t0: int, t1: int) -> np.ndarray:
+    """[F, L] bool: the foot is held (a plant, or a real frame of A or B)."""
+    held = np.zeros((n_frames, len(plans)), dtype=bool)
+    held[:t0] = True
+    held[t1:] = True
+    for li, phases in enumerate(plans):
+        for ph in phases:
+            if ph.kind == "plant":
+                held[ph.start:ph.end, li] = True
+    return held
+
+
 def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, fps: float,
                   params: FinishingParams = DEFAULT) -> np.ndarray:
     """[F, L, 3] ankle targets (cm) for the span; outside [t0, t1) the decoded ankles."""
@@ -70,16 +82,13 @@ def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, f
     rel = pts - pts[:, :, :1]                       # [F, L, 2, 3] each point from its ankle
     decoded = pts[:, :, 0]
     targets = decoded.copy()
-    held = np.zeros((len(pts), len(c.legs)), dtype=bool)
-    held[:t0] = True
-    held[t1:] = True
+    held = held_frames(plans, len(pts), t0, t1)
     for li, phases in enumerate(plans):
         tgt = targets[:, li]
         for ph in phases:
             if ph.kind == "plant":
                 k = np.arange(ph.start, ph.end)
                 tgt[k] = ph.positions - rel[k, li, ph.point]
-                held[k, li] = True
         for ph in phases:
             if ph.kind == "swing":
                 _swing(tgt, ph.start, ph.end, params.lift(ph.length_cm))
