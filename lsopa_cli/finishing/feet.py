@@ -9,22 +9,21 @@ them (hip and knee turn, bone lengths stay exact, each foot keeps its decoded or
 from __future__ import annotations
 
 import numpy as np
-from scipy.ndimage import maximum_filter1d, uniform_filter1d
 
+from ..motion_ops import smoothstep
 from ..skeleton import Skeleton, global_transforms
 from .contacts import span_contacts
 from .ik import solve_leg
 from .params import DEFAULT, FinishingParams
 from .plan import plan_feet
-from .targets import ankle_targets, held_frames
+from .targets import ankle_targets
 
 SHIN_SAMPLES = np.linspace(0.0, 1.0, 9)   # points along a shin where the legs' gap is measured
 
 
 def shin_gap(positions_cm: np.ndarray, leg_list):
     """([F] closest distance between the two shins (knee-ankle) in cm, [F, 3] the direction from
-    the first shin's closest point to the second's, [F] how far down the shins (0 knee, 1 ankle)
-    the closest points lie), measured on points along each shin."""
+    the first shin's closest point to the second's), measured on points along each shin."""
     def shin(leg):
         k, a = positions_cm[:, leg.knee], positions_cm[:, leg.ankle]
         return k[:, None] + SHIN_SAMPLES[None, :, None] * (a - k)[:, None]
@@ -33,8 +32,7 @@ def shin_gap(positions_cm: np.ndarray, leg_list):
     dist = np.linalg.norm(diff, axis=-1).reshape(len(diff), -1)
     best = dist.argmin(axis=1)
     way = diff.reshape(len(diff), -1, 3)[np.arange(len(diff)), best]
-    along = 0.5 * (SHIN_SAMPLES[best // len(SHIN_SAMPLES)] + SHIN_SAMPLES[best % len(SHIN_SAMPLES)])
-    return dist[np.arange(len(diff)), best], way, along
+    return dist[np.arange(len(diff)), best], way
 
 
 def place_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, fps: float,
@@ -52,34 +50,53 @@ def place_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.nda
     targets = ankle_targets(c, plans, t0, t1, fps, params)
     solved = _solve(skeleton, out, root_positions, c, targets, t0, t1, params)
     if len(c.legs) == 2:
-        # The ankles are kept apart by the targets, but a swinging knee can still pass through
-        # the standing shin: where the shins come closer than legs_apart of the clips' closest
-        # approach, the free foot's target moves away by the shortfall (smoothed, scaled by how
-        # far down the shin the closest point lies, since the ankle's move reaches it only that
-        # much), and the legs are solved again, a few rounds.
-        held = held_frames(plans, len(out), t0, t1)
-        share = np.stack([~held[:, 0], ~held[:, 1]], axis=1).astype(float)
-        share /= np.maximum(share.sum(axis=1, keepdims=True), 1.0)
-        width = max(1, int(round(params.blend_min_s * fps)))
-        least = None
-        for _ in range(params.legs_rounds):
-            pos = global_transforms(skeleton, solved, root_positions)[1] * unit
-            gap, way, along = shin_gap(pos, c.legs)
-            if least is None:
-                least = params.legs_apart * float(np.r_[gap[:t0], gap[t1:]].min())
-            short = np.zeros(len(gap))
-            short[t0:t1] = np.maximum(0.0, least - gap[t0:t1]) / np.maximum(along[t0:t1], 0.25)
-            if not short.any():
-                break
-            short = uniform_filter1d(maximum_filter1d(short, width), width)
-            short[:t0] = short[t1:] = 0.0
-            way[:, 1] = 0.0
-            way /= np.maximum(np.linalg.norm(way, axis=1, keepdims=True), 1e-9)
-            targets = targets.copy()
-            targets[:, 0] -= (short * share[:, 0])[:, None] * way
-            targets[:, 1] += (short * share[:, 1])[:, None] * way
-            solved = _solve(skeleton, out, root_positions, c, targets, t0, t1, params)
+        solved, targets = _shins_apart(skeleton, out, solved, root_positions, c, plans, targets, t0, t1, params)
     return (solved, (c, plans, targets)) if return_plan else solved
+
+
+def _envelope(n: int) -> np.ndarray:
+    """[n] 0 -> 1 -> 0: flat over the middle half, smoothstep ramps over the first and last
+    quarter, 0 just outside (so a move shaped by it starts and ends still)."""
+    u = (np.arange(n) + 1.0) / (n + 1)
+    return smoothstep(np.minimum(u, 1 - u) / 0.25)
+
+
+def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets, t0: int, t1: int, params):
+    """The ankle targets keep the ankles apart, but a swinging knee can still pass through the
+    standing shin. Where the shins come closer than legs_apart of the clips' closest approach,
+    each moving (swinging or free) stretch of the foot concerned bows out, horizontally away from
+    the other shin where they come closest, by its largest shortfall (an envelope that is 0 at the
+    stretch's ends, so the foot still leaves and lands on its spots), and the legs are solved
+    again, for legs_rounds rounds at most. A stretch's bow is capped at twice the gap the shins
+    must keep."""
+    unit = skeleton.unit_cm
+    stretches = [[(ph.start, ph.end) for ph in phases if ph.kind != "plant"] for phases in plans]
+    bow = np.zeros((len(solved), 2, 3))
+    least = None
+    moved = targets
+    for _ in range(params.legs_rounds):
+        pos = global_transforms(skeleton, solved, root_positions)[1] * unit
+        gap, way = shin_gap(pos, c.legs)
+        if least is None:
+            least = params.legs_apart * float(np.r_[gap[:t0], gap[t1:]].min())
+        short = np.zeros(len(gap))
+        short[t0:t1] = np.maximum(0.0, least - gap[t0:t1])
+        if short.max() < 0.05 * least:
+            break
+        for li in range(2):
+            for s, e in stretches[li]:
+                worst = s + int(np.argmax(short[s:e]))
+                if short[worst] <= 0:
+                    continue
+                away = way[worst] * (1.0 if li == 1 else -1.0)
+                away[1] = 0.0
+                away /= max(float(np.linalg.norm(away)), 1e-9)
+                bow[s:e, li] += (1.5 * short[worst] * _envelope(e - s))[:, None] * away
+                size = np.linalg.norm(bow[s:e, li], axis=1, keepdims=True)
+                bow[s:e, li] *= np.minimum(1.0, 2 * least / np.maximum(size, 1e-9))
+        moved = targets + bow
+        solved = _solve(skeleton, rotations, root_positions, c, moved, t0, t1, params)
+    return solved, moved
 
 
 def _solve(skeleton, rotations, root_positions, c, targets, t0: int, t1: int, params) -> np.ndarray:

@@ -19,9 +19,10 @@ The rules, per foot, from its contacts (:mod:`.contacts`):
   ``step_min_cm`` are joined by a swing.
 
 The legs take turns: the steps of feet planted at both seams are laid out one after another
-(the trailing foot first, as in a walk), in the longest stretch where every other foot is down,
-each lasting what a step of its length takes, and centred there, so a short transition's step does
-not start on its first frame.
+(in the order whose paths pass furthest from the standing foot; the trailing foot first on a
+tie, as in a walk), in the longest stretch where every other foot is down, each lasting what a
+step of its length takes and timed by the body: its swing is centred where the root passes the
+middle of the step, so a foot is not left far behind a body that has moved on.
 """
 
 from __future__ import annotations
@@ -166,9 +167,56 @@ def plan_feet(c: SpanContacts, root_cm: np.ndarray, t0: int, t1: int, fps: float
     return plans
 
 
+def _point_segment(p, a, b) -> float:
+    """Horizontal distance from point p to the segment a-b ([3] each; XZ only)."""
+    p, a, b = p[[0, 2]], a[[0, 2]], b[[0, 2]]
+    ab = b - a
+    u = float(np.clip((p - a) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0))
+    return float(np.linalg.norm(p - (a + u * ab)))
+
+
+def _step_order(c, steps: dict, root_cm, t0: int, t1: int, params) -> list[int]:
+    """Which foot steps first. With two feet to step, the order whose first steps pass furthest
+    from the standing foot (the first foot's path from the second's spot, then the second's path
+    from where the first landed): a foot never swings through the other. Between orders equally
+    clear (within step_min_cm), the trailing foot first, as in a walk."""
+    legs_ = list(steps)
+    ankle_a = {li: c.points_cm[t0 - 1, li, 0] for li in legs_}
+    first = {li: ankle_a[li] + (c.points_cm[t1, li, 0] - ankle_a[li]) / steps[li] for li in legs_}
+    travel = (root_cm[t1] - root_cm[t0 - 1])[[0, 2]]
+
+    def trailing(li):
+        if np.linalg.norm(travel) > params.step_min_cm:
+            return float(ankle_a[li][[0, 2]] @ travel)
+        return -float(np.linalg.norm((first[li] - ankle_a[li])[[0, 2]]))
+    order = sorted(legs_, key=trailing)
+    if len(order) == 2:
+        i, j = order
+        clear = lambda x, y: min(_point_segment(ankle_a[y], ankle_a[x], first[x]),  # noqa: E731
+                                 _point_segment(first[x], ankle_a[y], first[y]))
+        if clear(j, i) > clear(i, j) + params.step_min_cm:
+            order = [j, i]
+    return order
+
+
+def _passes(root_cm, a, b, lo: int, hi: int, fallback: float) -> float:
+    """The frame in [lo, hi) where the root, projected on the step a -> b, passes the step's
+    middle; `fallback` when it never does there."""
+    ab = (b - a)[[0, 2]]
+    length = float(np.linalg.norm(ab))
+    if length < 1e-6:
+        return fallback
+    progress = ((root_cm[lo:hi] - a)[:, [0, 2]] @ ab) / (length * length)
+    past = np.flatnonzero(progress >= 0.5)
+    if len(past) == 0 or past[0] == 0 and progress[0] > 0.75:
+        return fallback
+    return float(lo + past[0])
+
+
 def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, params) -> None:
-    """Lay out the steps of the feet planted at both seams: taking turns, the trailing foot
-    first, in the longest stretch where every other foot is planted, centred there."""
+    """Lay out the steps of the feet planted at both seams: taking turns (:func:`_step_order`),
+    in the longest stretch where every other foot is planted, each when the body passes over it
+    (:func:`_passes`)."""
     down = np.ones(t1 - t0, dtype=bool)
     for li, phases in enumerate(plans):
         if phases is None:
@@ -181,25 +229,40 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     run = max(((int(s), int(e)) for s, e in _runs(down)), key=lambda r: r[1] - r[0], default=(0, t1 - t0))
     if run[1] - run[0] < 2:
         run = (0, t1 - t0)
-    travel = (root_cm[t1] - root_cm[t0 - 1])[[0, 2]]
-    def trailing(li):
-        ankle = c.points_cm[t0 - 1, li, 0, [0, 2]]
-        if np.linalg.norm(travel) > params.step_min_cm:
-            return float(ankle @ travel)
-        return -float(np.linalg.norm((c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])[[0, 2]]))
-    order = sorted(steps, key=trailing)
+    order = _step_order(c, steps, root_cm, t0, t1, params)
     turns = [li for j in range(max(steps.values())) for li in order if steps[li] > j]
     lengths = {li: float(np.linalg.norm((c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])[[0, 2]])) / steps[li]
                for li in steps}
     frames = np.array([params.swing_frames(lengths[li], fps) for li in turns], dtype=float)
-    room = run[1] - run[0]
+    lo, hi = t0 + run[0], t0 + run[1]
+    room = hi - lo
     if frames.sum() > room:
         frames = np.maximum(2.0, frames * room / frames.sum())
-    edges = t0 + run[0] + max(0.0, (room - frames.sum()) / 2) + np.concatenate([[0.0], np.cumsum(frames)])
+    # Each step is timed by the body: its swing is centred where the root passes the middle of
+    # the step (the swinging foot passes under the body), then the swings are pushed apart so
+    # they follow one another, and into the stretch. A body that does not travel along a step
+    # leaves it where the even layout (all swings centred in the stretch) puts it.
+    even = lo + max(0.0, (room - frames.sum()) / 2) + np.concatenate([[0.0], np.cumsum(frames)[:-1]]) + frames / 2
+    done = {li: 0 for li in steps}
+    centres = []
+    for j, li in enumerate(turns):
+        a = c.points_cm[t0 - 1, li, 0] + done[li] / steps[li] * (c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])
+        b = a + (c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0]) / steps[li]
+        done[li] += 1
+        centres.append(_passes(root_cm, a, b, lo, hi, even[j]))
+    starts = np.array(centres) - frames / 2
+    for j in range(1, len(starts)):                          # one after another ...
+        starts[j] = max(starts[j], starts[j - 1] + frames[j - 1])
+    starts[-1] = min(starts[-1], hi - frames[-1])            # ... and inside the stretch
+    for j in range(len(starts) - 2, -1, -1):
+        starts[j] = min(starts[j], starts[j + 1] - frames[j])
+    starts = np.maximum(starts, lo)
+    edges = np.concatenate([starts, [starts[-1] + frames[-1]]])
     edges = np.clip(np.round(edges).astype(int), t0 + 1, t1 - 1)
     swings: dict[int, list] = {li: [] for li in steps}
+    ends = np.clip(np.round(starts + frames).astype(int), t0 + 2, t1 - 1)
     for j, li in enumerate(turns):
-        s, e = int(edges[j]), int(max(edges[j + 1], edges[j] + 2))
-        swings[li].append((s, min(e, t1 - 1)))
+        s, e = int(edges[j]), int(ends[j])
+        swings[li].append((min(s, e - 2), e))
     for li, sw in swings.items():
         plans[li] = _stepper_phases(c, li, sw, t0, t1)

@@ -77,8 +77,9 @@ def test_feet_that_must_travel_take_turns_stepping_each_for_a_steps_time():
         swings.append((s.start, s.end))
     (a0, a1), (b0, b1) = sorted(swings)
     assert a1 <= b0                                  # one foot swings while the other stands
-    # Centred: as much time before the first swing as after the second.
-    assert abs((a0 - 30) - (150 - b1)) <= 2
+    # Timed by the body: the root glides 20 cm over frames 30-150 and passes the middle of both
+    # steps (10 cm on) at frame 90, where the first swing is centred; the second follows it.
+    assert abs((a0 + a1) / 2 - 90) <= 2 and b0 - a1 <= 1
 
 
 def test_a_long_way_takes_several_steps_of_at_most_a_leg_length():
