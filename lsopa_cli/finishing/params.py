@@ -32,8 +32,8 @@ class FinishingParams:
     #                                 the detector sees an edge frame's speed from one side only
     step_min_cm: float = 5.0        # plants further apart than this are joined by a step, closer ones
     #                                 by a slide (a shuffle this small is not seen as skating)
-    max_step_legs: float = 1.0      # a step covers at most this many leg lengths; longer distances
-    #                                 take several steps (a stride is about one leg length)
+    max_step_legs: float = 0.5      # a step covers at most half a leg length (a slow walk's step);
+    #                                 longer distances take several, the feet alternating
     swing_min_s: float = 0.3        # a step's swing lasts at least this (0.3-0.45 s in the CMU walks)
     step_speed_cm_s: float = 150.0  # ... or as long as a foot swinging at this mean speed needs
     lift_ratio: float = 0.3         # a step lifts the foot 0.3 x its length ...

@@ -229,8 +229,12 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     run = max(((int(s), int(e)) for s, e in _runs(down)), key=lambda r: r[1] - r[0], default=(0, t1 - t0))
     if run[1] - run[0] < 2:
         run = (0, t1 - t0)
+    # Two feet that both step take as many steps each (the longer way sets the count), so they
+    # alternate like a walk instead of one shuffling twice while the other waits.
+    most = max(steps.values())
+    steps = {li: most for li in steps}
     order = _step_order(c, steps, root_cm, t0, t1, params)
-    turns = [li for j in range(max(steps.values())) for li in order if steps[li] > j]
+    turns = [li for j in range(most) for li in order]
     lengths = {li: float(np.linalg.norm((c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])[[0, 2]])) / steps[li]
                for li in steps}
     frames = np.array([params.swing_frames(lengths[li], fps) for li in turns], dtype=float)
@@ -250,12 +254,16 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
         b = a + (c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0]) / steps[li]
         done[li] += 1
         centres.append(_passes(root_cm, a, b, lo, hi, even[j]))
+    # One after another; a foot that steps twice in a row (the other foot is not stepping)
+    # stands for a swing's time in between.
+    after = frames + np.array([params.swing_min_s * fps if j + 1 < len(turns) and turns[j + 1] == turns[j] else 0.0
+                               for j in range(len(turns))])
     starts = np.array(centres) - frames / 2
-    for j in range(1, len(starts)):                          # one after another ...
-        starts[j] = max(starts[j], starts[j - 1] + frames[j - 1])
+    for j in range(1, len(starts)):
+        starts[j] = max(starts[j], starts[j - 1] + after[j - 1])
     starts[-1] = min(starts[-1], hi - frames[-1])            # ... and inside the stretch
     for j in range(len(starts) - 2, -1, -1):
-        starts[j] = min(starts[j], starts[j + 1] - frames[j])
+        starts[j] = min(starts[j], starts[j + 1] - after[j])
     starts = np.maximum(starts, lo)
     edges = np.concatenate([starts, [starts[-1] + frames[-1]]])
     edges = np.clip(np.round(edges).astype(int), t0 + 1, t1 - 1)

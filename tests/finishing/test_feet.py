@@ -82,12 +82,13 @@ def test_feet_that_must_travel_take_turns_stepping_each_for_a_steps_time():
     assert abs((a0 + a1) / 2 - 90) <= 2 and b0 - a1 <= 1
 
 
-def test_a_long_way_takes_several_steps_of_at_most_a_leg_length():
+def test_a_long_way_takes_several_steps_of_at_most_max_step_legs():
     c, plans = _plan(glide_scene(distance=200.0, n=400, t0=30, t1=330))
     for li, phases in enumerate(plans):
         swings = [ph for ph in phases if ph.kind == "swing"]
-        assert len(swings) == int(np.ceil(200.0 / c.leg_cm[li]))
-        assert all(s.length_cm <= c.leg_cm[li] + 1e-6 for s in swings)
+        assert len(swings) == int(np.ceil(200.0 / (DEFAULT.max_step_legs * c.leg_cm[li])))
+        assert all(s.length_cm <= DEFAULT.max_step_legs * c.leg_cm[li] + 1e-6 for s in swings)
+        assert all(a.kind != b.kind for a, b in zip(phases, phases[1:]))     # plant, swing, plant...
     # Steps alternate between the legs.
     order = sorted((ph.start, li) for li, phases in enumerate(plans) for ph in phases if ph.kind == "swing")
     legs_in_turn = [li for _, li in order]
