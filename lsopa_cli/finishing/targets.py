@@ -33,9 +33,10 @@ def quintic(u):
 
 
 def bump(u):
-    """16 u^2 (1 - u)^2: 0 with zero slope at both ends, 1 at the middle."""
+    """64 u^3 (1 - u)^3: 0 with zero speed and acceleration at both ends (a lift that starts
+    with an acceleration jerks the knee at a seam), 1 at the middle."""
     u = np.clip(u, 0.0, 1.0)
-    return 16 * u * u * (1 - u) ** 2
+    return 64 * (u * (1 - u)) ** 3
 
 
 def _free(target, decoded, s: int, e: int, fps: float, params) -> None:

@@ -130,6 +130,8 @@ def test_swing_curves_start_and_end_still():
         assert y[0] == 0 and y[-1] == pytest.approx(end)
         d = np.gradient(y, u)
         assert abs(d[0]) < 0.05 and abs(d[-1]) < 0.05       # one-sided difference of a 0-slope start
+        dd = np.gradient(d, u)
+        assert abs(dd[1]) < 0.5 and abs(dd[-2]) < 0.5       # and of a 0-acceleration start
     assert bump(0.5) == pytest.approx(1.0) and quintic(0.5) == pytest.approx(0.5)
 
 
