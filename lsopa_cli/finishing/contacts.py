@@ -36,10 +36,13 @@ class Plant:
 class SpanContacts:
     legs: list                 # the skeleton's legs (lsopa_cli.body.Leg)
     points_cm: np.ndarray      # [F, L, 2, 3] decoded ankle and toe points
+    foot_rot: np.ndarray       # [F, L, 3, 3] decoded global rotation of each foot (its ankle joint)
+    toe_cm: np.ndarray         # [L, 3] the toe point in the ankle's frame (0 for a foot without one)
     hips_cm: np.ndarray        # [F, L, 3]
     leg_cm: np.ndarray         # [L] thigh + shin length
     ground: Ground             # A's ground (B stands on it too: it was placed there)
     floor_cm: np.ndarray       # [L, 2] no point of the transition goes under this
+    planted_cm: np.ndarray     # [L, 2] each point's height when planted
     low: np.ndarray            # [F, L, 2] each point near its planted height (height only)
     a_plant: list              # [L] Plant or None: planted on A's last frame
     b_plant: list              # [L] Plant or None: planted on B's first frame
@@ -68,6 +71,8 @@ def span_contacts(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.
     unit = skeleton.unit_cm
     g_rot, g_pos = global_transforms(skeleton, rotations, root_positions)
     pts = foot_points(skeleton, g_rot, g_pos, leg_list) * unit
+    foot_rot = g_rot[:, [leg.ankle for leg in leg_list]]
+    toe_cm = np.array([np.zeros(3) if (off := toe_offset(skeleton, leg)) is None else off * unit for leg in leg_list])
     hips = g_pos[:, [leg.hip for leg in leg_list]] * unit
     leg_cm = np.array([(np.linalg.norm(skeleton.offsets[leg.knee]) + np.linalg.norm(skeleton.offsets[leg.ankle]))
                        * unit for leg in leg_list])
@@ -107,4 +112,5 @@ def span_contacts(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.
             pos[1] = pts[s:e, li, p, 1].min()                 # planted: at its lowest
             runs.append(Plant(p, pos, s, e))
         inner.append(runs)
-    return SpanContacts(leg_list, pts, hips, leg_cm, ground, floor, low, a_plant, b_plant, inner)
+    return SpanContacts(leg_list, pts, foot_rot, toe_cm, hips, leg_cm, ground, floor,
+                        ground.level_cm + clearance, low, a_plant, b_plant, inner)

@@ -16,7 +16,7 @@ from .contacts import span_contacts
 from .ik import solve_leg
 from .params import DEFAULT, FinishingParams
 from .plan import plan_feet
-from .targets import ankle_targets
+from .targets import ankle_targets, foot_orientations
 
 SHIN_SAMPLES = np.linspace(0.0, 1.0, 9)   # points along a shin where the legs' gap is measured
 
@@ -47,10 +47,12 @@ def place_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.nda
         return (out, None) if return_plan else out
     unit = skeleton.unit_cm
     plans = plan_feet(c, np.asarray(root_positions, float) * unit, t0, t1, fps, params)
-    targets = ankle_targets(c, plans, t0, t1, fps, params)
-    solved = _solve(skeleton, out, root_positions, c, targets, t0, t1, params)
+    feet_rot = foot_orientations(c, plans, t0, t1, fps, params)
+    targets = ankle_targets(c, plans, t0, t1, fps, params, feet_rot)
+    solved = _solve(skeleton, out, root_positions, c, targets, feet_rot, t0, t1, params)
     if len(c.legs) == 2:
-        solved, targets = _shins_apart(skeleton, out, solved, root_positions, c, plans, targets, t0, t1, params)
+        solved, targets = _shins_apart(skeleton, out, solved, root_positions, c, plans, targets, feet_rot,
+                                       t0, t1, params)
     return (solved, (c, plans, targets)) if return_plan else solved
 
 
@@ -61,7 +63,8 @@ def _envelope(n: int) -> np.ndarray:
     return smoothstep(np.minimum(u, 1 - u) / 0.25)
 
 
-def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets, t0: int, t1: int, params):
+def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets, feet_rot, t0: int, t1: int,
+                 params):
     """The ankle targets keep the ankles apart, but a swinging knee can still pass through the
     standing shin. Where the shins come closer than legs_apart of the clips' closest approach,
     each moving (swinging or free) stretch of the foot concerned bows out, horizontally away from
@@ -95,18 +98,20 @@ def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets,
                 size = np.linalg.norm(bow[s:e, li], axis=1, keepdims=True)
                 bow[s:e, li] *= np.minimum(1.0, 2 * least / np.maximum(size, 1e-9))
         moved = targets + bow
-        solved = _solve(skeleton, rotations, root_positions, c, moved, t0, t1, params)
+        solved = _solve(skeleton, rotations, root_positions, c, moved, feet_rot, t0, t1, params)
     return solved, moved
 
 
-def _solve(skeleton, rotations, root_positions, c, targets, t0: int, t1: int, params) -> np.ndarray:
-    """The legs solved onto the ankle targets [F, L, 3] (cm) on the transition frames."""
+def _solve(skeleton, rotations, root_positions, c, targets, feet_rot, t0: int, t1: int, params) -> np.ndarray:
+    """The legs solved onto the ankle targets [F, L, 3] (cm) on the transition frames, each foot
+    turned to its orientation [F, L, 3, 3]."""
     out = rotations
     for li, leg in enumerate(c.legs):
         change = np.linalg.norm(targets[:, li] - c.points_cm[:, li, 0], axis=1) > 1e-9
+        change |= np.abs(feet_rot[:, li] - c.foot_rot[:, li]).max(axis=(1, 2)) > 1e-12
         change[:t0] = False
         change[t1:] = False
         if change.any():
             out = solve_leg(skeleton, out, root_positions, leg, targets[:, li] / skeleton.unit_cm, change,
-                            soft=params.soft_reach)
+                            foot_rotations=feet_rot[:, li], soft=params.soft_reach)
     return out

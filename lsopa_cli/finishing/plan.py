@@ -58,9 +58,9 @@ def _held(plant: Plant, start: int, end: int) -> Phase:
 
 
 def _reaches(c: SpanContacts, li: int, plant: Plant, k: int) -> bool:
-    """Can the leg hold the plant on frame k (the held point where the plant is, the foot at its
-    decoded orientation)?"""
-    ankle = plant.position - (c.points_cm[k, li, plant.point] - c.points_cm[k, li, 0])
+    """Can the leg hold the plant on frame k (the held point where the plant is, the foot at the
+    orientation it has on the plant's own frame, as the targets hold it)?"""
+    ankle = plant.position - (c.foot_rot[plant.start, li] @ c.toe_cm[li] if plant.point == 1 else 0.0)
     return bool(np.linalg.norm(ankle - c.hips_cm[k, li]) <= c.leg_cm[li] * (1 - 1e-4))
 
 

@@ -9,6 +9,12 @@
 * ``free``: the method's ankle plus the plants' corrections, each fading over at least
   ``blend_min_s`` and slowly enough (``blend_speed_cm_s``) that letting go never pops.
 
+A planted foot does not turn either: over a plant the foot keeps the orientation it has on
+the plant's own frame (A's last, B's first, the middle of a contact of the method's; a slide
+turns it from A's to B's), turns from one plant's to the next over a swing along the same
+quintic, and fades back to the method's own orientation over a free stretch as the position
+does, so holding one point does not sweep the other over the floor.
+
 Then for every frame: no foot point under the floor; a free foot moving over the floor faster
 than a planted one may is lifted to ``skim_cm`` (a shuffle becomes a small step); and the two
 ankles keep at least ``legs_apart`` of the clips' closest horizontal approach (a free foot makes
@@ -19,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt
+from scipy.spatial.transform import Rotation, Slerp
 
 from ..motion_ops import smoothstep
 from .contacts import SpanContacts
@@ -76,11 +83,54 @@ def held_frames(plans: list[list[Phase]], n_frames: int, t0: int, t1: int) -> np
     return held
 
 
+def _turn(r0: np.ndarray, r1: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """[n, 3, 3] rotations from r0 to r1 (each [3, 3]) at weights w [n] in [0, 1]."""
+    return Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([r0, r1])))(np.clip(w, 0.0, 1.0)).as_matrix()
+
+
+def foot_orientations(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, fps: float,
+                      params: FinishingParams = DEFAULT) -> np.ndarray:
+    """[F, L, 3, 3] each foot's global rotation: held over plants, turned over swings, faded to
+    the decoded one over free stretches (module docstring); outside [t0, t1) the decoded."""
+    rot = c.foot_rot.copy()
+    for li, phases in enumerate(plans):
+        r = rot[:, li]
+        for ph in phases:
+            if ph.kind != "plant":
+                continue
+            if ph.start == t0 and ph.end == t1 and c.a_plant[li] is not None and c.b_plant[li] is not None:
+                u = smoothstep((np.arange(t0, t1) - (t0 - 1)) / (t1 - t0 + 1))
+                r[t0:t1] = _turn(c.foot_rot[t0 - 1, li], c.foot_rot[t1, li], u)
+            else:
+                anchor = t0 - 1 if ph.start == t0 else t1 if ph.end == t1 else (ph.start + ph.end) // 2
+                r[ph.start:ph.end] = c.foot_rot[anchor, li]
+        for ph in phases:
+            if ph.kind == "swing":
+                u = (np.arange(ph.start, ph.end) - (ph.start - 1)) / (ph.end - ph.start + 1)
+                r[ph.start:ph.end] = _turn(r[ph.start - 1], r[ph.end], quintic(u))
+        for ph in phases:
+            if ph.kind == "free":
+                s, e = ph.start, ph.end
+                k = np.arange(s, e)
+                dec = Rotation.from_matrix(c.foot_rot[s:e, li])
+                left = (Rotation.from_matrix(c.foot_rot[s - 1, li]).inv() * Rotation.from_matrix(r[s - 1])).as_rotvec()
+                right = (Rotation.from_matrix(c.foot_rot[e, li]).inv() * Rotation.from_matrix(r[e])).as_rotvec()
+                n = max(1, int(round(params.blend_min_s * fps)))
+                wl = 1 - smoothstep((k - (s - 1)) / (n + 1))
+                wr = 1 - smoothstep((e - k) / (n + 1))
+                r[s:e] = (dec * Rotation.from_rotvec(wl[:, None] * left + wr[:, None] * right)).as_matrix()
+    return rot
+
+
 def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, fps: float,
-                  params: FinishingParams = DEFAULT) -> np.ndarray:
-    """[F, L, 3] ankle targets (cm) for the span; outside [t0, t1) the decoded ankles."""
+                  params: FinishingParams = DEFAULT, feet_rot: np.ndarray | None = None) -> np.ndarray:
+    """[F, L, 3] ankle targets (cm) for the span; outside [t0, t1) the decoded ankles. `feet_rot`
+    [F, L, 3, 3] are the feet's orientations (:func:`foot_orientations`; the decoded ones when
+    None), which place each foot's toe point relative to its ankle."""
     pts = c.points_cm
-    rel = pts - pts[:, :, :1]                       # [F, L, 2, 3] each point from its ankle
+    feet_rot = c.foot_rot if feet_rot is None else feet_rot
+    rel = np.zeros_like(pts)                        # [F, L, 2, 3] each point from its ankle
+    rel[:, :, 1] = np.einsum("flij,lj->fli", feet_rot, c.toe_cm)
     decoded = pts[:, :, 0]
     targets = decoded.copy()
     held = held_frames(plans, len(pts), t0, t1)
@@ -100,8 +150,9 @@ def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, f
         for ph in phases:
             if ph.kind == "swing":
                 swinging[ph.start:ph.end] = True
-        lift = _skim_lift(tgt, rel[:, li], c.floor_cm[li], held[:, li] | swinging, fps, params)
-        needed = np.max(c.floor_cm[li][None] + lift[:, None] - rel[:, li, :, 1], axis=1)
+        lift = _skim_lift(tgt, rel[:, li], c.planted_cm[li], held[:, li] | swinging, fps, params)
+        skim = np.where(lift[:, None] > 0, c.planted_cm[li][None] + lift[:, None], -np.inf)
+        needed = np.max(np.maximum(c.floor_cm[li][None], skim) - rel[:, li, :, 1], axis=1)
         inside = np.zeros(len(pts), dtype=bool)
         inside[t0:t1] = True
         tgt[inside, 1] = np.maximum(tgt[inside, 1], needed[inside])
@@ -110,13 +161,14 @@ def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, f
     return targets
 
 
-def _skim_lift(target, rel, floor, fixed, fps: float, params) -> np.ndarray:
-    """[F] clearance (cm) for a free foot gliding over the floor: full on its gliding frames,
-    fading with the distance to them and to its held frames along a smoothstep over skim_rise_s."""
+def _skim_lift(target, rel, planted, fixed, fps: float, params) -> np.ndarray:
+    """[F] clearance (cm) for a free foot gliding over the floor (a point within skim_cm of its
+    planted height `planted` [2]): full on its gliding frames, fading with the distance to them
+    and to its held frames along a smoothstep over skim_rise_s."""
     points = target[:, None, :] + rel
     speed = np.zeros(len(target))
     speed[1:] = np.linalg.norm(np.diff(points[..., [0, 2]], axis=0), axis=2).max(axis=1) * fps
-    low = (points[..., 1] - floor[None]).min(axis=1) < params.skim_cm
+    low = (points[..., 1] - planted[None]).min(axis=1) < params.skim_cm
     skim = ~fixed & low & (speed > params.skim_speed_cm_s)
     if not skim.any():
         return np.zeros(len(target))
