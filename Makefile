@@ -74,11 +74,13 @@ include $(BUILD)/batch.mk
 endif
 
 # Regenerated on every run (PAIRS, CONFIG or the paths may have changed), but replaced only when
-# its content changes, so make does not restart for nothing.
+# its content changes, so make does not restart for nothing. The temp name holds the shell's PID
+# ($$$$), so two `make batch` in one build folder never write the same one.
 $(BUILD)/batch.mk: $(PAIRS) $(VENV_STAMP) FORCE
 	@mkdir -p $(BUILD)
-	@$(LSOPA) batch-rules $(PAIRS) --config $(CONFIG) --build $(BUILD) --out $(OUT)/batch --lsopa $(LSOPA) > $@.tmp
-	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi
+	@$(LSOPA) batch-rules $(PAIRS) --config $(CONFIG) --build $(BUILD) --out $(OUT)/batch --lsopa $(LSOPA) \
+	  > $@.$$$$.tmp || { rm -f $@.$$$$.tmp; exit 1; }; \
+	  if cmp -s $@.$$$$.tmp $@; then rm $@.$$$$.tmp; else mv $@.$$$$.tmp $@; fi
 
 .PHONY: FORCE
 FORCE:

@@ -4,105 +4,174 @@
 
     BUILD/cfg/<stage>.json        the config sections a stage reads; rewritten only when they
                                   change, so an edit reruns only the stages that read it
+    BUILD/inputs/<clip>.sha256    the content hash of a clip (and its ASF); rewritten only when
+                                  the content changes, so make reruns on content, not on mtimes
     BUILD/clips/<clip>.h5         ingest, once per clip (shared by the pairs that use it)
     BUILD/pairs/<A>--<B>/*.h5     init, fit (model), solve (transition), refit
     OUT/<A>--<B>.bvh              export
     OUT/transitions.csv, .json    the transition table (`lsopa table`), one row per pair
 
-Every stage command also writes its wall time next to its output (``--time-file $@.time``) for
-the table.
+The stages are pattern rules (their size does not grow with the pairs: a 1,000-clip library's
+999,000 pairs are one list of outputs). Every stage command also writes its wall time next to
+its output (``--time-file $@.time``) for the table.
 
 A pairs file has one pair a line, `A B` (paths relative to where make runs); blank lines and
-`#` comments are ignored.
+`#` comments are ignored. Every path a rule names must be a *portable path* (SAFE_PATH): make
+and a shell see these names, and a name such as `` `id`.bvh `` or ``$(shell ...)`` must never
+reach either as code, so anything else is refused with one error, in `lsopa pairs` before it
+writes a pairs file, and here before a rule is written.
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
+import re
+from collections import Counter
 from pathlib import Path
 
-from .errors import InputError
+from .errors import InputError, quote
+from .fileio import atomic_write, display_path, read_bounded, sha256_file
 from .formats import format_of
+from .limits import LIMITS
 from .stage_table import STAGES as STAGE_TABLE
 
 STAGES = tuple(s.name for s in STAGE_TABLE)
 
+# The POSIX portable file-name characters and '/': nothing make expands ($ % : # = ;), nothing a
+# shell expands or splits on (` $ ; & | < > * ? ' " \ space), nothing a terminal acts on. A
+# path must not start with '-' (a command would read it as an option).
+SAFE_PATH = re.compile(r"[A-Za-z0-9._/][A-Za-z0-9._/-]*")
+SAFE_WORDS = "letters, digits, '.', '_', '-' and '/', not starting with '-'"
+PAIR_SEPARATOR = "--"      # never inside a clip key (clip_keys), so a pair's name splits one way
 
-def read_pairs(path: str) -> list[tuple[str, str]]:
-    pairs = []
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError:
-        raise InputError("cannot read the pairs file", path) from None
-    for number, line in enumerate(text.splitlines(), 1):
+
+def check_path(path, what: str = "clip path", where: str | None = None, line: int | None = None) -> str:
+    """`path` as text if it is a portable path (SAFE_PATH), else one InputError naming it escaped."""
+    text = path if isinstance(path, str) else os.fsdecode(path)
+    if not SAFE_PATH.fullmatch(text):
+        raise InputError(f"{what} {quote(display_path(text))} has characters make or a shell would act on; "
+                         f"rename it using {SAFE_WORDS} only", where, line)
+    return text
+
+
+def read_pairs(path) -> list[tuple[str, str]]:
+    """The pairs of a pairs file, in order; every path portable (check_path), no pair twice.
+    Linear in the file's size; a FIFO, a device or a file over LIMITS.pairs_bytes is refused."""
+    path = os.fsdecode(path)
+    data = read_bounded(path, LIMITS.pairs_bytes, "pairs file")
+    # Bytes that are not UTF-8 stay as escapes and fail check_path with their line.
+    text = data.decode("utf-8", errors="surrogateescape")
+    pairs, seen = [], set()
+    for number, line in enumerate(text.split("\n"), 1):
         line = line.split("#", 1)[0].strip()
         if not line:
             continue
         fields = line.split()
         if len(fields) != 2:
             raise InputError(f"expected two clip paths 'A B', got {len(fields)} fields", path, number)
-        if (fields[0], fields[1]) in pairs:
+        for field in fields:
+            check_path(field, "clip path", path, number)
+        pair = (fields[0], fields[1])
+        if pair in seen:
             raise InputError(f"pair '{fields[0]} {fields[1]}' is listed twice", path, number)
-        pairs.append((fields[0], fields[1]))
+        seen.add(pair)
+        pairs.append(pair)
     if not pairs:
         raise InputError("no pairs in the file", path)
     return pairs
 
 
 def clip_keys(clips) -> dict[str, str]:
-    """A file-name-safe name per clip: walk.bvh -> walk_bvh; two different paths with the same
-    file name also get a short hash of their path, so their artifacts never collide."""
-    names = {c: Path(c).name.replace(".", "_") for c in clips}
-    clash = {n for n in names.values() if list(names.values()).count(n) > 1}
-    return {c: (f"{n}-{hashlib.sha256(c.encode()).hexdigest()[:8]}" if n in clash else n)
+    """A file-name-safe name per clip: walk.bvh -> walk_bvh (every character but letters, digits
+    and '_' becomes '_'). Two clips whose names map alike also get a short hash of their path
+    ('-' and 8 hex digits), so keys are unique, and no key holds PAIR_SEPARATOR or starts or
+    ends with '-': a pair's name `<A>--<B>` is unique per pair by construction."""
+    names = {c: re.sub(r"[^A-Za-z0-9_]", "_", Path(c).name) for c in clips}
+    count = Counter(names.values())
+    return {c: (f"{n}-{hashlib.sha256(os.fsencode(c)).hexdigest()[:8]}" if count[n] > 1 else n)
             for c, n in names.items()}
 
 
+def pair_name(key_a: str, key_b: str) -> str:
+    return f"{key_a}{PAIR_SEPARATOR}{key_b}"
+
+
+def clip_files(clip: str) -> list[str]:
+    """The files a clip is read from: itself, and its companion (an .amc's .asf) where ingest finds it."""
+    companion = format_of(clip).companion
+    return [clip] + ([str(companion.find(clip))] if companion is not None else [])
+
+
+def input_digest(clip: str) -> str:
+    """The content hash of what ingest reads for `clip` (its file and companion), one line."""
+    parts = []
+    for f in clip_files(clip):
+        try:
+            parts.append(f"{sha256_file(f)}  {f}")
+        except OSError as e:
+            raise InputError(f"cannot read it: {e.strerror or e}", display_path(f)) from None
+    return "\n".join(parts) + "\n"
+
+
+def write_input_stamps(clips, keys: dict, build: str) -> None:
+    """BUILD/inputs/<key>.sha256 per clip, rewritten only when its content hash changed: the
+    ingest rules depend on the stamp, so a clip replaced by another with an older mtime
+    (`cp -p`) reruns, and a clip only touched does not."""
+    folder = Path(build) / "inputs"
+    folder.mkdir(parents=True, exist_ok=True)
+    for clip in clips:
+        stamp = folder / f"{keys[clip]}.sha256"
+        digest = input_digest(clip)
+        try:
+            if stamp.read_text() == digest:
+                continue
+        except (OSError, UnicodeDecodeError):
+            pass
+        with atomic_write(stamp) as fh:
+            fh.write(digest)
+
+
 def make_rules(pairs_path: str, config: str, build: str = "build", out: str = "out/batch",
-               lsopa: str = "lsopa") -> str:
+               lsopa: str = "lsopa", stamps: bool = True) -> str:
+    """The make rules of a pairs file (and, with `stamps`, the input stamps they depend on)."""
     pairs = read_pairs(pairs_path)
-    cfg = f"{build}/cfg"
-    lines = [f"# generated by `lsopa batch-rules {pairs_path}`: do not edit", ""]
-    for stage in STAGES:
-        # Write to a temporary file and replace the stamp only if the content changed: make then
-        # sees an unchanged stamp and leaves the stages that read it alone.
-        lines += [f"{cfg}/{stage}.json: {config} FORCE",
-                  "\t@mkdir -p $(@D)",
-                  f"\t@{lsopa} config --stage {stage} --config {config} > $@.tmp",
-                  "\t@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi", ""]
+    for value, what in ((pairs_path, "pairs file path"), (config, "--config path"), (build, "--build folder"), (out, "--out folder")):
+        check_path(value, what)
     clips = sorted({c for pair in pairs for c in pair})
     key = clip_keys(clips)
-    for clip in clips:
-        if " " in clip:
-            raise InputError(f"clip path {clip!r} contains a space (make cannot handle it)", pairs_path)
-        deps = [clip]
-        companion = format_of(clip).companion
-        if companion is not None:
-            deps.append(str(companion.find(clip)))
-        lines += [f"{build}/clips/{key[clip]}.h5: {' '.join(deps)} {cfg}/ingest.json",
-                  "\t@mkdir -p $(@D)",
-                  f"\t{lsopa} ingest {clip} -o $@ --config {config} --time-file $@.time", ""]
-    outputs = []
-    for a, b in pairs:
-        name = f"{key[a]}--{key[b]}"
-        d = f"{build}/pairs/{name}"
-        ca, cb = f"{build}/clips/{key[a]}.h5", f"{build}/clips/{key[b]}.h5"
-        bvh = f"{out}/{name}.bvh"
-        outputs.append(bvh)
-        lines += [
-            f"{d}/init.h5: {ca} {cb} {cfg}/init.json", "\t@mkdir -p $(@D)",
-            f"\t{lsopa} init {ca} {cb} -o $@ --config {config} --time-file $@.time", "",
-            f"{d}/model.h5: {d}/init.h5 {cfg}/fit.json",
-            f"\t{lsopa} fit $< -o $@ --config {config} --quiet --time-file $@.time", "",
-            f"{d}/transition.h5: {d}/model.h5 {cfg}/solve.json",
-            f"\t{lsopa} solve $< -o $@ --config {config} --time-file $@.time", "",
-            f"{d}/refit.h5: {d}/transition.h5 {cfg}/refit.json",
-            f"\t{lsopa} refit $< -o $@ --config {config} --quiet --time-file $@.time", "",
-            f"{bvh}: {d}/refit.h5 {cfg}/export.json", "\t@mkdir -p $(@D)",
-            f"\t{lsopa} export $< -o $@ --config {config} --time-file $@.time", "",
-        ]
+    if stamps:
+        write_input_stamps(clips, key, build)
+    cfg, q = f"{build}/cfg", f"'{config}'"
+    # Each temp name holds the shell's PID ($$$$ in make is $$ in the shell): two make runs in
+    # one build folder never write the same temp file.
+    lines = [f"# generated by `lsopa batch-rules {pairs_path}`: do not edit", "",
+             ".SECONDARY:", ".SECONDEXPANSION:", ""]
+    for stage in STAGES:
+        lines += [f"{cfg}/{stage}.json: {config} FORCE", "\t@mkdir -p $(@D)",
+                  f"\t@{lsopa} config --stage {stage} --config {q} > $@.$$$$.tmp || "
+                  "{ rm -f $@.$$$$.tmp; exit 1; }; "
+                  "if cmp -s $@.$$$$.tmp $@; then rm $@.$$$$.tmp; else mv $@.$$$$.tmp $@; fi", ""]
+    lines += [f"CLIP_{key[c]} := {c}" for c in clips] + [""]
+    first, second = (f"{build}/clips/$$({w} $$(subst {PAIR_SEPARATOR}, ,$$*)).h5" for w in ("firstword", "lastword"))
+    d = f"{build}/pairs/%"
+    lines += [
+        f"{build}/clips/%.h5: {build}/inputs/%.sha256 {cfg}/ingest.json", "\t@mkdir -p $(@D)",
+        f"\t{lsopa} ingest '$(CLIP_$*)' -o '$@' --config {q} --time-file '$@.time'", "",
+        f"{d}/init.h5: {first} {second} {cfg}/init.json", "\t@mkdir -p $(@D)",
+        f"\t{lsopa} init '$(word 1,$^)' '$(word 2,$^)' -o '$@' --config {q} --time-file '$@.time'", "",
+        f"{d}/model.h5: {d}/init.h5 {cfg}/fit.json",
+        f"\t{lsopa} fit '$<' -o '$@' --config {q} --quiet --time-file '$@.time'", "",
+        f"{d}/transition.h5: {d}/model.h5 {cfg}/solve.json",
+        f"\t{lsopa} solve '$<' -o '$@' --config {q} --time-file '$@.time'", "",
+        f"{d}/refit.h5: {d}/transition.h5 {cfg}/refit.json",
+        f"\t{lsopa} refit '$<' -o '$@' --config {q} --quiet --time-file '$@.time'", "",
+        f"{out}/%.bvh: {build}/pairs/%/refit.h5 {cfg}/export.json", "\t@mkdir -p $(@D)",
+        f"\t{lsopa} export '$<' -o '$@' --config {q} --time-file '$@.time'", "",
+    ]
     table = f"{out}/transitions.csv"
-    lines += [f"{table}: {' '.join(outputs)}",
-              f"\t{lsopa} table {pairs_path} --build {build} --out {out} -o $@", "",
+    lines += ["BATCH_BVHS := \\"] + [f" {out}/{pair_name(key[a], key[b])}.bvh \\" for a, b in pairs] + [""]
+    lines += [f"{table}: $(BATCH_BVHS)",
+              f"\t{lsopa} table '{pairs_path}' --build '{build}' --out '{out}' -o '$@'", "",
               f"batch: {table}", "", ".PHONY: batch FORCE", "FORCE:", ""]
     return "\n".join(lines)

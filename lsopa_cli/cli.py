@@ -17,8 +17,9 @@ from . import __version__
 from .artifacts import describe
 from .batch import make_rules
 from .config import canonical_json, load_config, stage_config, with_frames, STAGE_SECTIONS
-from .errors import InputError, Terminated
+from .errors import InputError, Terminated, printable
 from .fileio import atomic_write, check_output
+from . import guard
 from . import formats
 from .transition.methods import NAMES as METHOD_NAMES
 from . import pipeline
@@ -39,6 +40,7 @@ def _clean_errors(fn):
             if hasattr(signal, name):
                 signal.signal(getattr(signal, name), _stop_on)
         try:
+            guard.check_command(click.get_current_context(silent=True))
             return fn(*args, **kwargs)
         except Terminated as stop:
             click.echo(f"lsopa: stopped by {stop.name}", err=True)
@@ -48,7 +50,7 @@ def _clean_errors(fn):
             sys.exit(EXIT_BAD_INPUT)
         except OSError as err:   # unreadable input, unwritable output, full disk
             where = f"{err.filename}: " if err.filename else ""
-            click.echo(f"lsopa: error: {where}{err.strerror or err}", err=True)
+            click.echo(f"lsopa: error: {printable(where)}{printable(err.strerror or err)}", err=True)
             sys.exit(EXIT_BAD_INPUT)
         except KeyboardInterrupt:
             click.echo("lsopa: interrupted", err=True)
@@ -264,7 +266,8 @@ def pairs_cmd(folder, all_pairs, clip_from, to, subject, output):
     modes = [m for m, on in (("all", all_pairs), ("from", clip_from or to), ("within", subject)) if on]
     if len(modes) != 1:
         raise InputError("give one of --all, --from A --to DIR, --within SUBJECT")
-    pairs = make_pairs(folder, modes[0], clip_from, to, subject, warn=lambda m: click.echo(f"warning: {m}", err=True))
+    pairs = make_pairs(folder, modes[0], clip_from, to, subject, warn=lambda m: click.echo(f"warning: {m}", err=True),
+                       output=output)
     check_output(output)
     with atomic_write(output) as fh:
         fh.write(pairs_text(pairs, f"lsopa pairs {folder} --{modes[0]}: {len(pairs)} pairs"))
@@ -282,7 +285,7 @@ def table_cmd(pairs, build, out, output):
     from .library import transition_table, write_table
 
     rows = transition_table(pairs, build, out)
-    csv_path, json_path = write_table(rows, output)
+    csv_path, json_path = write_table(rows, output, protect=[pairs, *{c for r in rows for c in (r["a"], r["b"])}])
     bad = sum(bool(r["failed_limits"]) for r in rows)
     click.echo(f"wrote {csv_path} and {json_path}: {len(rows)} transitions, {bad} outside the limits", err=True)
 

@@ -16,7 +16,9 @@ from pathlib import Path
 
 import yaml
 
-from .errors import InputError
+from .errors import InputError, quote
+from .fileio import read_bounded
+from .limits import LIMITS
 from .models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNEL_KEYS, KERNELS
 from .stage_table import STAGES
 from .transition.methods import NAMES as METHODS
@@ -82,22 +84,88 @@ KERNEL_MODES = ("fixed", "map")
 SEAMS = ("velocity", "linear")
 
 
+class _BoundedLoader(yaml.SafeLoader):
+    """yaml.SafeLoader that refuses what no config needs and a hostile file uses: nesting deeper
+    than LIMITS.yaml_depth (a 40 kB ``[[[[...`` would overflow Python's stack), aliases that
+    expand to more than LIMITS.yaml_expanded_nodes nodes (a few hundred bytes of nested
+    anchors reach 10^9 nodes and gigabytes) and a key given twice in one mapping (the last one
+    would silently win)."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+        self._expanded = 0
+        self._sizes: dict[int, int] = {}
+
+    def _refuse(self, problem: str, mark):
+        raise yaml.constructor.ConstructorError(None, None, problem, mark)
+
+    def _size(self, node) -> int:
+        """Nodes under `node` with every alias expanded (memoised: linear in the document)."""
+        size = self._sizes.get(id(node))
+        if size is None:
+            if isinstance(node, yaml.SequenceNode):
+                size = 1 + sum(self._size(child) for child in node.value)
+            elif isinstance(node, yaml.MappingNode):
+                size = 1 + sum(self._size(k) + self._size(v) for k, v in node.value)
+            else:
+                size = 1
+            self._sizes[id(node)] = size
+        return size
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            anchored = self.anchors.get(event.anchor)
+            if anchored is not None:
+                self._expanded += self._size(anchored)
+                if self._expanded > LIMITS.yaml_expanded_nodes:
+                    self._refuse(f"aliases expand to more than {LIMITS.yaml_expanded_nodes:,} values "
+                                 "(an alias bomb?)", event.start_mark)
+            return super().compose_node(parent, index)
+        self._depth += 1
+        try:
+            if self._depth > LIMITS.yaml_depth:
+                self._refuse(f"nested more than {LIMITS.yaml_depth} levels deep", self.peek_event().start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = set()
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue          # '<<' merges are meant to be overridden
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    duplicate = key in seen
+                except TypeError:     # an unhashable key: PyYAML names it below
+                    continue
+                if duplicate:
+                    self._refuse(f"key {quote(key)} is given twice in one mapping", key_node.start_mark)
+                seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
 def read_yaml(path: str, what: str = "config"):
-    """A YAML file's content; a missing file or a syntax error is an InputError with the line."""
+    """A YAML file's content, read by _BoundedLoader; a missing file, one that is not a regular
+    file (a FIFO, /dev/zero) or over LIMITS.config_bytes, or a syntax error is an InputError
+    with the line."""
+    data = read_bounded(path, LIMITS.config_bytes, f"{what} file")
     try:
-        with open(path, encoding="utf-8") as fh:
-            return yaml.safe_load(fh)
-    except FileNotFoundError:
-        raise InputError(f"{what} file not found", path) from None
+        text = data.decode("utf-8")
     except UnicodeDecodeError:
         raise InputError(f"{what} file is not UTF-8 text", path) from None
-    except OSError as err:
-        raise InputError(f"cannot read {what} file: {err.strerror}", path) from None
+    try:
+        return yaml.load(text, Loader=_BoundedLoader)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None
         problem = getattr(err, "problem", None) or "not valid YAML"
         raise InputError(f"invalid YAML: {problem}", path, line) from None
+    except RecursionError:     # a backstop: the depth bound comes first
+        raise InputError(f"invalid YAML: nested too deep", path) from None
 
 
 def load_config(path: str | Path | None) -> dict:
@@ -151,11 +219,11 @@ def _number(config: dict, dotted: str, path: str | None, *, integer=False, posit
     ok = isinstance(value, int) if integer else isinstance(value, (int, float))
     if isinstance(value, bool) or not ok or not _finite(value):
         kind = "an integer" if integer else "a number"
-        raise InputError(f"config key '{dotted}' must be {kind}, got {value!r}", path)
+        raise InputError(f"config key '{dotted}' must be {kind}, got {quote(value)}", path)
     if positive and value <= 0:
-        raise InputError(f"config key '{dotted}' must be > 0, got {value!r}", path)
+        raise InputError(f"config key '{dotted}' must be > 0, got {quote(value)}", path)
     if minimum is not None and value < minimum:
-        raise InputError(f"config key '{dotted}' must be >= {minimum}, got {value!r}", path)
+        raise InputError(f"config key '{dotted}' must be >= {minimum}, got {quote(value)}", path)
     return value
 
 
@@ -170,11 +238,11 @@ def _vector(value, dotted: str, length: int | None, path: str | None, positive=F
     if not isinstance(value, list) or not all(
         isinstance(v, (int, float)) and not isinstance(v, bool) and _finite(v) for v in value
     ):
-        raise InputError(f"config key '{dotted}' must be a list of numbers, got {value!r}", path)
+        raise InputError(f"config key '{dotted}' must be a list of numbers, got {quote(value)}", path)
     if length is not None and len(value) != length:
         raise InputError(f"config key '{dotted}' must have {length} values{why}, got {len(value)}", path)
     if positive and any(v <= 0 for v in value):
-        raise InputError(f"config key '{dotted}' values must be > 0, got {value!r}", path)
+        raise InputError(f"config key '{dotted}' values must be > 0, got {quote(value)}", path)
     return value
 
 
@@ -191,7 +259,10 @@ def _check_ingest(config: dict, path: str | None) -> None:
 
 
 def _check_init(config: dict, path: str | None) -> None:
-    _number(config, "init.model_fps", path)
+    fps = _number(config, "init.model_fps", path)
+    if fps > LIMITS.model_fps:
+        raise InputError(f"config key 'init.model_fps' must be at most {LIMITS.model_fps:g} (fps; above the "
+                         f"capture rate the model only interpolates), got {quote(fps)}", path)
     _number(config, "init.context_a", path, integer=True, minimum=3)
     _number(config, "init.context_b", path, integer=True, minimum=3)
     _number(config, "init.q", path, integer=True, minimum=1)
@@ -208,7 +279,7 @@ def _check_fit(config: dict, path: str | None) -> None:
     for key, (group, _) in KERNEL_KEYS.items():
         name = fit[key]
         if not isinstance(name, str) or name not in KERNELS:
-            raise InputError(f"config key 'fit.{key}' must be one of {', '.join(KERNELS)}, got {name!r}", path)
+            raise InputError(f"config key 'fit.{key}' must be one of {', '.join(KERNELS)}, got {quote(name)}", path)
         _vector(fit[group], f"fit.{group}", KERNELS[name].n_params, path, positive=True,
                 why=f" (the parameters of fit.{key} {name}: {', '.join(KERNELS[name].param_names)})")
     _number(config, "fit.w", path)
@@ -223,10 +294,10 @@ def _check_fit(config: dict, path: str | None) -> None:
         lo, hi = fit["bounds"][group]
         if fit["kernels"] == "map" and not all(lo <= v <= hi for v in fit[group]):
             raise InputError(f"config key 'fit.{group}' must lie within fit.bounds.{group} {lo:g}..{hi:g}, "
-                             f"got {fit[group]!r}", path)
+                             f"got {quote(fit[group])}", path)
     lo, hi = fit["bounds"]["w"]
     if not lo <= fit["w"] <= hi:
-        raise InputError(f"config key 'fit.w' must lie within fit.bounds.w {lo:g}..{hi:g}, got {fit['w']!r}", path)
+        raise InputError(f"config key 'fit.w' must lie within fit.bounds.w {lo:g}..{hi:g}, got {quote(fit['w'])}", path)
     _number(config, "fit.max_iter", path, integer=True)
     _number(config, "fit.gtol", path)
 
@@ -289,7 +360,7 @@ def with_frames(config: dict, frames: int | None) -> dict:
         return config
     config = copy.deepcopy(config)
     if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
-        raise InputError(f"--frames must be an integer >= 1 (N' transition frames), got {frames!r}")
+        raise InputError(f"--frames must be an integer >= 1 (N' transition frames), got {quote(frames)}")
     config["solve"]["frames"] = frames
     validate(config, "--frames")
     return config

@@ -2,8 +2,37 @@
 
 import re
 
+from .limits import LIMITS
 
 MAX_TOKEN = 80   # an error line quotes at most this much of any one token
+
+# Characters a terminal acts on rather than shows: C0 and C1 controls (ESC starts clear-screen and
+# clipboard-write sequences, CR rewrites the line), DEL, the bidirectional overrides that reorder
+# what is shown, and the lone surrogates Python keeps for the bytes of a non-UTF-8 file name.
+_UNSAFE = re.compile("[\x00-\x1f\x7f-\x9f\u202a-\u202e\u2066-\u2069\ud800-\udfff]")
+
+
+def _escape(ch: str) -> str:
+    code = ord(ch)
+    if 0xDC80 <= code <= 0xDCFF:        # a file name's undecodable byte (surrogateescape)
+        return f"\\x{code - 0xDC00:02x}"
+    return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}"
+
+
+def printable(text) -> str:
+    """`text` safe to print: every character a terminal would act on becomes a backslash escape
+    (ESC -> \\x1b), so names, paths and attributes read from files only ever show."""
+    return _UNSAFE.sub(lambda m: _escape(m.group(0)), str(text))
+
+
+def quote(value, limit: int | None = None) -> str:
+    """repr(value) for an error message, cut to its first `limit` characters (LIMITS.quote_chars):
+    a value can be a megabyte (or an expanded YAML bomb), the message stays a line."""
+    limit = LIMITS.quote_chars if limit is None else limit
+    if isinstance(value, (list, tuple, dict)) and len(value) > limit:
+        return f"a {type(value).__name__} of {len(value)} items"   # no repr of a huge container
+    text = repr(value)
+    return printable(text if len(text) <= limit else text[:limit - 3] + "...")
 
 
 def shorten_tokens(message: str) -> str:
@@ -20,7 +49,7 @@ class InputError(Exception):
     """
 
     def __init__(self, message: str, path: str | None = None, line: int | None = None):
-        self.message = shorten_tokens(message)
+        self.message = printable(shorten_tokens(message))
         self.path = path
         self.line = line
         super().__init__(str(self))
@@ -29,7 +58,9 @@ class InputError(Exception):
         where = ""
         if self.path is not None:
             where = f"{self.path}:{self.line}: " if self.line is not None else f"{self.path}: "
-        return where + self.message
+        line = printable(where) + self.message
+        cut = LIMITS.message_chars
+        return line if len(line) <= cut else line[:cut - 3] + "..."
 
 
 class Terminated(BaseException):

@@ -58,8 +58,34 @@ def check_input(path: str | os.PathLike, what: str = "input") -> None:
         raise InputError(f"{what} {why}", name) from None
     if stat.S_ISDIR(st.st_mode):
         raise InputError(f"{what} is a folder, not a file", name)
+    if not stat.S_ISREG(st.st_mode):
+        # A FIFO blocks the reader forever, /dev/zero never ends: lsopa reads regular files only.
+        raise InputError(f"{what} is not a regular file (a device, FIFO or socket)", name)
     if not os.access(path, os.R_OK):
         raise InputError(f"{what} is not readable (permission denied)", name)
+
+
+def read_bounded(path: str | os.PathLike, limit: int, what: str = "file") -> bytes:
+    """The bytes of a regular file of at most `limit` bytes; a FIFO, a device, a folder or a
+    longer file is one clean InputError, raised before it can block or fill the memory. The
+    file is opened without blocking and checked again on the open descriptor, so a path swapped
+    for a FIFO after the first check cannot block either."""
+    check_input(path, what)
+    name = os.fsdecode(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as e:
+        raise InputError(f"cannot read {what}: {e.strerror or e}", name) from None
+    with os.fdopen(fd, "rb") as fh:
+        st = os.fstat(fh.fileno())
+        if not stat.S_ISREG(st.st_mode):
+            raise InputError(f"{what} is not a regular file (a device, FIFO or socket)", name)
+        if st.st_size > limit:
+            raise InputError(f"{what} is {st.st_size:,} bytes, over the {limit:,}-byte limit for a {what}", name)
+        data = fh.read(limit + 1)
+    if len(data) > limit:    # grew while we read it
+        raise InputError(f"{what} is over the {limit:,}-byte limit for a {what}", name)
+    return data
 
 
 def check_output(path: str | os.PathLike) -> None:

@@ -18,15 +18,17 @@ from __future__ import annotations
 import csv
 import io
 import json
+import os
 from pathlib import Path
 
 import numpy as np
 
 from .artifacts import read_artifact
-from .batch import clip_keys, read_pairs
-from .errors import InputError
+from .batch import check_path, clip_keys, pair_name, read_pairs
+from .errors import InputError, printable
 from .evaluation.pairs import LIMITS, checks, measure_bvh
-from .fileio import atomic_write, same_file, write_json
+from .fileio import atomic_write, read_bounded, same_file, write_json
+from .guard import check_not_over
 from . import formats
 from .formats.cmu_rates import cmu_trial
 from .stage_data import LatentTransition, PoseTransition, from_artifact
@@ -40,17 +42,22 @@ TIMED_STAGES = ("ingest_a", "ingest_b", "init", "fit", "solve", "refit", "export
 
 def library_clips(folder: str, warn=None) -> list[str]:
     """The clips under `folder` (recursively), sorted: every file of a registered format, those
-    that need a companion file (an AMC's ASF) only where ingest finds it."""
+    that need a companion file (an AMC's ASF) only where ingest finds it. A clip whose path
+    make or a shell would act on (batch.check_path: a space, a backquote, a byte that is not
+    UTF-8) is refused with one error: the pairs file must be one every batch engine can run."""
     root = Path(folder)
     if not root.is_dir():
         raise InputError("not a folder of clips", folder)
     known = formats.suffixes()
     clips = []
-    for path in sorted(p for p in root.rglob("*") if p.suffix.lower() in known and p.is_file()):
+    # Sorted by the bytes of the name, so a non-UTF-8 name sorts too and the order is stable.
+    for path in sorted((p for p in root.rglob("*") if p.suffix.lower() in known and p.is_file()),
+                       key=lambda p: os.fsencode(p)):
+        check_path(str(path), "clip path")
         companion = formats.format_of(path).companion
         if companion is not None and not companion.find(path).is_file():
             if warn:
-                warn(f"{path}: left out, no {companion.find(path).name} next to it")
+                warn(printable(f"{path}: left out, no {companion.find(path).name} next to it"))
             continue
         clips.append(str(path))
     return clips
@@ -67,15 +74,20 @@ def skeleton_signature(clip: str) -> tuple:
 
 
 def make_pairs(folder: str, mode: str, clip_from: str | None = None, to: str | None = None,
-               subject: str | None = None, warn=None) -> list[tuple[str, str]]:
-    """Ordered (A, B) pairs of clips for one of the modes: "all", "from", "within"."""
+               subject: str | None = None, warn=None, output=None) -> list[tuple[str, str]]:
+    """Ordered (A, B) pairs of clips for one of the modes: "all", "from", "within". `output`
+    (the pairs file to write) must not be one of the clips found."""
     if mode == "from":
         if not clip_from or not to:
             raise InputError("--from A needs --to DIR")
-        targets = [c for c in library_clips(to, warn) if not same_file(c, clip_from)]
+        check_path(clip_from, "--from clip path")
+        found = library_clips(to, warn)
+        check_not_over(output, found + [clip_from], "a clip of the library")
+        targets = [c for c in found if not same_file(c, clip_from)]
         candidates = [(clip_from, b) for b in targets]
     else:
         clips = library_clips(folder, warn)
+        check_not_over(output, clips, "a clip of the library")
         if mode == "within":
             want = int(subject) if subject is not None and str(subject).isdigit() else None
             if want is None:
@@ -83,13 +95,9 @@ def make_pairs(folder: str, mode: str, clip_from: str | None = None, to: str | N
             clips = [c for c in clips if (cmu_trial(c) or (None,))[0] == want]
         candidates = [(a, b) for a in clips for b in clips if a != b]
     signature = {}
-    pairs = []
-    for a, b in candidates:
-        for c in (a, b):
-            if c not in signature:
-                signature[c] = skeleton_signature(c)
-        if signature[a] == signature[b]:
-            pairs.append((a, b))
+    for c in dict.fromkeys(c for pair in candidates for c in pair):
+        signature[c] = skeleton_signature(c)
+    pairs = [(a, b) for a, b in candidates if signature[a] == signature[b]]
     if not pairs:
         raise InputError("no pairs of clips with the same skeleton", folder if mode != "from" else to)
     return pairs
@@ -102,15 +110,15 @@ def pairs_text(pairs: list[tuple[str, str]], header: str) -> str:
 # --- the transition table ------------------------------------------------------------------------
 
 def _seconds(path: Path) -> float | None:
-    try:
-        return round(float(path.read_text().strip()), 3)
-    except (OSError, ValueError):
+    try:   # a time file is a line; a FIFO or a huge file in its place is no time, not a hang
+        return round(float(read_bounded(path, 64, "time file").decode("ascii").strip()), 3)
+    except (InputError, UnicodeDecodeError, ValueError, OverflowError):
         return None
 
 
 def pair_row(a: str, b: str, build: Path, out: Path, keys: dict, window_s: float = 2.0) -> dict:
     """One pair's row of the table, from its artifacts, BVH and stage times."""
-    name = f"{keys[a]}--{keys[b]}"
+    name = pair_name(keys[a], keys[b])
     d = build / "pairs" / name
     bvh = out / f"{name}.bvh"
     art = read_artifact(d / "refit.h5", "refit", "table")         # holds every earlier group too
@@ -153,8 +161,13 @@ COLUMNS = (["a", "b", "frames", "method"] + [f"t_{s}_s" for s in TIMED_STAGES]
               "failed_limits", "bvh"])
 
 
-def write_table(rows: list[dict], csv_path: str) -> tuple[str, str]:
-    """Write the table as CSV and, next to it, as JSON (with the limits); return both paths."""
+def write_table(rows: list[dict], csv_path: str, protect=()) -> tuple[str, str]:
+    """Write the table as CSV and, next to it, as JSON (with the limits); return both paths.
+    Neither may be one of the files in `protect` (the pairs file, its clips, the BVHs read)."""
+    json_path = str(Path(csv_path).with_suffix(".json"))
+    protect = list(protect) + [r["bvh"] for r in rows]
+    check_not_over(csv_path, protect, "a file the table reads")
+    check_not_over(json_path, protect + [csv_path], "a file the table reads", "the table's JSON")
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(COLUMNS)
@@ -162,6 +175,5 @@ def write_table(rows: list[dict], csv_path: str) -> tuple[str, str]:
         writer.writerow(["" if r[c] is None else (";".join(r[c]) if c == "failed_limits" else r[c]) for c in COLUMNS])
     with atomic_write(csv_path) as fh:
         fh.write(buf.getvalue())
-    json_path = str(Path(csv_path).with_suffix(".json"))
     write_json(json_path, {"limits": LIMITS, "rows": rows})
     return csv_path, json_path

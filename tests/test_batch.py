@@ -57,9 +57,9 @@ def test_pairs_file_errors(tmp_path):
 def test_same_file_names_in_different_folders_do_not_collide(tmp_path):
     pairs = tmp_path / "pairs.txt"
     pairs.write_text("x/walk.bvh y/walk.bvh\ny/walk.bvh x/walk.bvh\n")
-    rules = make_rules(str(pairs), "c.yaml")
-    targets = [line.split(":")[0] for line in rules.splitlines() if line.startswith("build/clips/")]
-    assert len(set(targets)) == 2
+    rules = make_rules(str(pairs), "c.yaml", stamps=False)
+    keys = [line.split(":=")[0] for line in rules.splitlines() if line.startswith("CLIP_")]
+    assert len(keys) == 2 and len(set(keys)) == 2
     pairs.write_text("a.bvh b.bvh\na.bvh b.bvh\n")
     with pytest.raises(InputError, match="pairs.txt:2: .*twice"):
         read_pairs(pairs)
