@@ -27,8 +27,10 @@ import numpy as np
 from . import __version__
 from .config import canonical_json, config_sha256
 from .artifact_layout import check_groups
-from .errors import InputError
-from .fileio import atomic_path
+from .artifact_values import check_meta, check_values
+from .errors import InputError, printable
+from .fileio import atomic_path, check_input
+from .limits import LIMITS
 from .stage_table import STAGES
 
 SCHEMA_VERSION = 2   # 2: a content checksum (content_sha256) over everything else
@@ -114,6 +116,7 @@ def read_artifact(path, expected: str | tuple[str, ...], command: str) -> Artifa
     """Read an artifact; the wrong kind, or not an artifact at all, is an InputError."""
     path = str(path)
     expected = (expected,) if isinstance(expected, str) else expected
+    check_input(path, "artifact")      # a regular file: a FIFO would block h5py forever
     try:
         fh = h5py.File(path, "r")
     except FileNotFoundError:
@@ -131,6 +134,8 @@ def read_artifact(path, expected: str | tuple[str, ...], command: str) -> Artifa
         raise InputError("damaged artifact: its content does not match its checksum (changed or "
                          "corrupted after lsopa wrote it); rerun the stage that made it", path)
     check_groups(groups, path)
+    check_values(groups, path)
+    check_meta(meta, PRODUCED_BY[meta["schema"]], groups, path)
     return Artifact(path, meta["schema"], meta, groups)
 
 
@@ -151,12 +156,82 @@ def _read_all(fh, path: str, expected: tuple[str, ...], command: str):
             f"`lsopa {command}` needs {wanted}",
             path,
         )
+    _survey(fh, path)
     missing = [g for g in REQUIRED_GROUPS[schema] if g not in fh]
     if missing:
         raise InputError(f"damaged {schema} artifact: no '{missing[0]}' group", path)
     meta = {k: _plain(v) for k, v in fh.attrs.items()}
     groups = {name: _read_group(fh[name]) for name in fh}
     return meta, groups
+
+
+def _survey(fh: h5py.File, path: str) -> None:
+    """Check the whole file's structure before a byte of data is read: only groups and
+    datasets joined by hard links (an external or soft link could make lsopa read another
+    file, or loop), no dataset stored outside the file or assembled from others (external
+    storage can be a FIFO that blocks forever, or any file), numeric data only, scalar
+    attributes, at most LIMITS.artifact_depth levels; and the bytes every dataset declares
+    (what reading or decompressing it takes) within a budget set by the clips' own frame and
+    joint counts (_budget)."""
+    declared, clips = [], {}
+
+    def walk(group: h5py.Group, prefix: str, depth: int) -> None:
+        if depth > LIMITS.artifact_depth:
+            raise InputError(f"damaged artifact: groups nested deeper than {LIMITS.artifact_depth} at "
+                             f"{prefix or '/'}", path)
+        _check_attributes(group, prefix or "/", path)
+        for key in group:
+            name = f"{prefix}/{key}"
+            link = group.get(key, getlink=True)
+            if not isinstance(link, h5py.HardLink):
+                raise InputError(f"damaged artifact: {name} is a {type(link).__name__} (an lsopa artifact "
+                                 "holds its data itself; links are not followed)", path)
+            item = group.get(key)
+            if isinstance(item, h5py.Group):
+                walk(item, name, depth + 1)
+                continue
+            if not isinstance(item, h5py.Dataset):
+                raise InputError(f"damaged artifact: {name} is not a group or a dataset", path)
+            if item.external or item.is_virtual:
+                raise InputError(f"damaged artifact: {name} is stored outside the file (external or "
+                                 "virtual storage is not read)", path)
+            if item.dtype.kind not in "fiub" or item.dtype.itemsize > 16:
+                raise InputError(f"damaged artifact: {name} has dtype {item.dtype}, not numbers", path)
+            _check_attributes(item, name, path)
+            declared.append(int(np.prod(item.shape, dtype=object)) * item.dtype.itemsize)
+            if key == "rotations" and prefix.lstrip("/") in ("clip", "clip_a", "clip_b") and item.ndim == 4:
+                clips[prefix.lstrip("/")] = item.shape[:2]
+
+    walk(fh, "", 0)
+    budget = _budget(clips, path)
+    if sum(declared) > budget:
+        raise InputError(f"damaged artifact: its datasets declare {sum(declared):,} bytes, over the "
+                         f"{budget:,} its clips' frames and joints allow", path)
+
+
+def _budget(clips: dict, path: str) -> int:
+    """LIMITS.artifact_factor times the clips' rotations (8-byte floats) plus a fixed slack; a
+    clip longer than LIMITS.clip_frames is refused outright."""
+    from .stages.ingest import MAX_JOINTS
+
+    total = 0
+    for name, (frames, joints) in clips.items():
+        if frames > LIMITS.clip_frames or joints > MAX_JOINTS:
+            raise InputError(f"damaged artifact: {name} declares {frames:,} frames of {joints:,} joints; lsopa "
+                             f"handles at most {LIMITS.clip_frames:,} frames and {MAX_JOINTS} joints", path)
+        total += frames * joints * 9 * 8
+    return int(LIMITS.artifact_factor * total) + LIMITS.artifact_slack_bytes
+
+
+def _check_attributes(obj, name: str, path: str) -> None:
+    """Every attribute a scalar number or string (what write_artifact stores)."""
+    for key in obj.attrs:
+        aid = obj.attrs.get_id(key)
+        kind = aid.dtype.kind
+        string = h5py.check_string_dtype(aid.dtype) is not None or kind == "S"
+        if aid.shape not in ((), None) or not (string or kind in "fiub"):
+            raise InputError(f"damaged artifact: attribute {printable(key)} of {name} is not a scalar "
+                             "number or text", path)
 
 
 def _read_group(group: h5py.Group) -> dict:
@@ -195,4 +270,5 @@ def describe(path) -> str:
                 lines.append(f"  {prefix}{key} = {text if len(text) <= 70 else text[:67] + '...'}")
 
     walk(art.groups, "")
-    return "\n".join(lines)
+    # Names, paths and attributes come from the file: escaped before they reach a terminal.
+    return "\n".join(printable(line) for line in lines)

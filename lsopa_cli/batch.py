@@ -42,16 +42,21 @@ STAGES = tuple(s.name for s in STAGE_TABLE)
 # shell expands or splits on (` $ ; & | < > * ? ' " \ space), nothing a terminal acts on. A
 # path must not start with '-' (a command would read it as an option).
 SAFE_PATH = re.compile(r"[A-Za-z0-9._/][A-Za-z0-9._/-]*")
-SAFE_WORDS = "letters, digits, '.', '_', '-' and '/', not starting with '-'"
+SAFE_WORDS = "letters, digits, '.', '_', '-' and '/'; not '-' first"
 PAIR_SEPARATOR = "--"      # never inside a clip key (clip_keys), so a pair's name splits one way
 
 
 def check_path(path, what: str = "clip path", where: str | None = None, line: int | None = None) -> str:
-    """`path` as text if it is a portable path (SAFE_PATH), else one InputError naming it escaped."""
+    """`path` as text if it is a portable path (SAFE_PATH), else one InputError: at `where`:`line`
+    (a pairs file) naming the path, or at the path itself; the characters shown escaped."""
     text = path if isinstance(path, str) else os.fsdecode(path)
     if not SAFE_PATH.fullmatch(text):
-        raise InputError(f"{what} {quote(display_path(text))} has characters make or a shell would act on; "
-                         f"rename it using {SAFE_WORDS} only", where, line)
+        shown = display_path(text)
+        bad = sorted({c for c in text if not re.fullmatch(r"[A-Za-z0-9._/-]", c)})
+        named = f"{what} {quote(text)}" if where is not None else what
+        detail = ", ".join(quote(c) for c in bad) if bad else "a leading '-'"
+        raise InputError(f"{named} has characters make or a shell would act on ({detail}); rename it "
+                         f"(allowed: {SAFE_WORDS})", where if where is not None else shown, line)
     return text
 
 

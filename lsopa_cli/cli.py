@@ -284,6 +284,7 @@ def table_cmd(pairs, build, out, output):
     """The transition table of a batch run: one row per pair of PAIRS, worst first (CSV + JSON)."""
     from .library import transition_table, write_table
 
+    guard.check_not_over(Path(output).with_suffix(".json"), [pairs], "the pairs file", "the table's JSON")
     rows = transition_table(pairs, build, out)
     csv_path, json_path = write_table(rows, output, protect=[pairs, *{c for r in rows for c in (r["a"], r["b"])}])
     bad = sum(bool(r["failed_limits"]) for r in rows)

@@ -354,6 +354,21 @@ def _schedule(value, dotted: str, n_frames: int, path: str | None) -> None:
         raise InputError(f"config key '{dotted}': {e}", path) from None
 
 
+def check_sections(sections: dict, context: dict | None = None, path: str | None = None) -> None:
+    """Config sections as an artifact records them (stage_config): each a complete section that
+    passes its check, with `context` ({section: {key: value}}) for the keys of other sections a
+    check reads."""
+    config = copy.deepcopy(DEFAULTS)
+    for section, values in (context or {}).items():
+        config[section].update(values)
+    _merge(config, sections, DEFAULTS, path, prefix="")
+    for name, values in sections.items():
+        missing = sorted(set(DEFAULTS[name]) - set(values))
+        if missing:
+            raise InputError(f"config section '{name}' has no key '{missing[0]}'", path)
+        SECTION_CHECKS[name](config, path)
+
+
 def with_frames(config: dict, frames: int | None) -> dict:
     """The config with solve.frames (N') overridden from the command line, revalidated."""
     if frames is None:

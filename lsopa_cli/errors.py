@@ -31,6 +31,9 @@ def quote(value, limit: int | None = None) -> str:
     limit = LIMITS.quote_chars if limit is None else limit
     if isinstance(value, (list, tuple, dict)) and len(value) > limit:
         return f"a {type(value).__name__} of {len(value)} items"   # no repr of a huge container
+    if isinstance(value, str):     # as typed, its terminal-active characters escaped
+        text = printable(value)
+        return "'" + (text if len(text) <= limit else text[:limit - 3] + "...") + "'"
     text = repr(value)
     return printable(text if len(text) <= limit else text[:limit - 3] + "...")
 

@@ -65,6 +65,18 @@ def check_input(path: str | os.PathLike, what: str = "input") -> None:
         raise InputError(f"{what} is not readable (permission denied)", name)
 
 
+def check_clip_frames(n_frames: int, fps: float | None, path, line: int | None = None) -> None:
+    """InputError with the figures if a clip holds more than LIMITS.clip_frames frames: called by
+    the readers as soon as they know the count (a BVH's header), before the motion is parsed."""
+    from .limits import LIMITS
+
+    if n_frames > LIMITS.clip_frames:
+        length = f" ({n_frames / fps / 60:,.1f} min at {fps:g} fps)" if fps else ""
+        raise InputError(f"the clip has {n_frames:,} frames{length}; lsopa handles at most "
+                         f"{LIMITS.clip_frames:,} (its stages hold every frame in memory): cut it with "
+                         "--frames START:END or split the file", os.fsdecode(path), line)
+
+
 def read_bounded(path: str | os.PathLike, limit: int, what: str = "file") -> bytes:
     """The bytes of a regular file of at most `limit` bytes; a FIFO, a device, a folder or a
     longer file is one clean InputError, raised before it can block or fill the memory. The

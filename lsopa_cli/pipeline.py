@@ -20,7 +20,7 @@ import numpy as np
 
 from .artifacts import read_artifact, write_artifact
 from .config import stage_config
-from .errors import InputError
+from .errors import InputError, printable
 from .stage_data import LatentTransition, from_artifact
 from .stage_table import BY_NAME as STAGE
 from .fileio import check_input, check_output, display_path, same_file, sha256_file
@@ -28,7 +28,7 @@ from .formats.bvh import write_bvh
 
 
 def _say(message: str) -> None:
-    print(message, file=sys.stderr)
+    print(printable(message), file=sys.stderr)    # names and paths from files: escaped
 
 
 def progress_printer(stage: str, every: int = 25):

@@ -399,9 +399,13 @@ def preview_bvh(bvh_path, out_path, transition: tuple[int, int] | None = None, *
     `contacts`, the foot and toe joints (found by name) within 3 cm of the ground (the lowest
     foot point over the clip) are marked. Returns what the renderer returns.
     """
+    from .errors import InputError
     from .evaluation.metrics import foot_contacts, foot_joints
     from .formats.bvh import read_bvh
+    from .limits import LIMITS
     from .skeleton import joint_positions
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= LIMITS.preview_frames:
+        raise InputError(f"--frames must be 1 to {LIMITS.preview_frames} stick figures in a .png strip, got {n}")
     motion = read_bvh(bvh_path)
     sk = motion.skeleton
     positions = joint_positions(motion) * sk.unit_cm

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
+# The commands the tests start (lsopa, make, snakemake) import this checkout's lsopa_cli, not
+# whichever one the environment installed in editable mode.
+os.environ["PYTHONPATH"] = os.pathsep.join([str(REPO)] + [p for p in [os.environ.get("PYTHONPATH")] if p])
 CMU_DIR = REPO.parent / "shared" / "data" / "cmu"   # ../shared/data/cmu relative to the repo root
 
 

@@ -26,7 +26,7 @@ with warnings.catch_warnings():   # bvhio's own 'import glm' deprecation notice 
     import bvhio
 
 from ..errors import InputError
-from ..fileio import atomic_write, read_text
+from ..fileio import atomic_write, check_clip_frames, read_text
 from . import MAX_FPS, MAX_VALUE, MIN_FPS
 from .cmu_rates import amc_rate, cmu_trial
 from ..skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Motion, Skeleton, global_transforms
@@ -153,11 +153,13 @@ def _validate(lines: list[str], path: str) -> _Header:
     if not m or not m.group(1).isdigit() or int(m.group(1)) < 1:
         cur.fail(f"expected 'Frames: n' with n >= 1, got {text!r}")
     h.n_frames, h.canonical = int(m.group(1)), text.startswith("Frames: ")
+    frames_line = cur.line
     text = " ".join(cur.next("Frame Time: t"))
     m = _FRAME_TIME.fullmatch(text)
     if not m:
         cur.fail(f"expected 'Frame Time: t', got {text!r}")
     h.frame_time = _number(m.group(1), "Frame Time", cur)
+    check_clip_frames(h.n_frames, 1.0 / h.frame_time if h.frame_time > 0 else None, cur.path, frames_line)
     if h.frame_time <= 0:
         cur.fail(f"expected a positive Frame Time, got {m.group(1)}")
     if not MIN_FPS <= 1.0 / h.frame_time <= MAX_FPS:

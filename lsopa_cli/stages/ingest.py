@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
-from ..fileio import display_path, sha256_file
+from ..errors import InputError, printable
+from ..fileio import check_clip_frames, display_path, sha256_file
 from .. import formats
 from ..formats import MAX_FPS, MIN_FPS
 from ..motion_ops import leading_setup_frames
@@ -69,6 +69,7 @@ def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tu
         other = str(asf) if asf is not None else str(fmt.companion.find(path))
         info.update({f"{key}_path": display_path(other), f"{key}_sha256": sha256_file(other)})
     info.update(read_info)
+    check_clip_frames(motion.n_frames, motion.fps, path)
     if motion.skeleton.n_joints > MAX_JOINTS:
         raise InputError(f"the skeleton has {motion.skeleton.n_joints} joints; lsopa handles at most "
                          f"{MAX_JOINTS} (real capture skeletons, fingers included, have under 200)", path)
@@ -79,7 +80,7 @@ def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tu
 def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = None,
            frames: str | None = None, keep_tpose: bool | None = None, warn=None) -> tuple[Clip, list]:
     """The clip and the files it was read from [(path, sha256)]."""
-    warn = warn or (lambda msg: print(f"warning: {msg}", file=sys.stderr))
+    warn = warn or (lambda msg: print(f"warning: {printable(msg)}", file=sys.stderr))
     motion, info = read_clip(path, asf, fps)
     for note in info.pop("notes"):
         warn(f"{path}: {note}")
