@@ -14,7 +14,7 @@ import re
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, quote
 from .models.kernels import KERNEL_KEYS, KERNELS
 
 CLIP = {
@@ -70,7 +70,7 @@ def _check_layout(name: str, content: dict, path: str | None) -> None:
     elif name == "transition":
         kind = content.get("kind", "latents")
         if kind not in TRANSITION:
-            raise InputError(f"damaged artifact: transition/kind is {kind!r}, not latents or poses", path)
+            raise InputError(f"damaged artifact: transition/kind is {quote(kind)}, not latents or poses", path)
         _check(content, TRANSITION[kind], "transition", path, {})
     elif name == "refit" and not content.get("skipped", 0):
         _check(content, REFIT, "refit", path, {})
@@ -90,7 +90,7 @@ def _check_kernels(content: dict, where: str, path: str) -> None:
     for key, (group, default) in KERNEL_KEYS.items():
         name = content.get(key, default)
         if name not in KERNELS:
-            raise InputError(f"damaged artifact: {where}/{key} is {name!r}, not one of {', '.join(KERNELS)}", path)
+            raise InputError(f"damaged artifact: {where}/{key} is {quote(name)}, not one of {', '.join(KERNELS)}", path)
         n = KERNELS[name].n_params
         if content[group].shape != (n,):
             raise InputError(f"damaged artifact: {where}/{group} has shape {list(content[group].shape)}, "
@@ -140,4 +140,4 @@ def _check_attribute(value, kind: str, name: str, path: str) -> None:
           "num+": isinstance(value, (int, float)) and not isinstance(value, bool)
           and np.isfinite(value) and value > 0}[kind]
     if not ok:
-        raise InputError(f"damaged artifact: {name} is {value!r}, expected {kind}", path)
+        raise InputError(f"damaged artifact: {name} is {quote(value)}, expected {kind}", path)

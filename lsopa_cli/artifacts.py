@@ -28,7 +28,7 @@ from . import __version__
 from .config import canonical_json, config_sha256
 from .artifact_layout import check_groups
 from .artifact_values import check_meta, check_values
-from .errors import InputError, printable
+from .errors import InputError, printable, quote
 from .fileio import atomic_path, check_input
 from .limits import LIMITS
 from .stage_table import STAGES
@@ -147,7 +147,7 @@ def _read_all(fh, path: str, expected: tuple[str, ...], command: str):
         raise InputError("not an lsopa artifact (no 'schema' attribute)", path)
     version = fh.attrs.get("schema_version")
     if _plain(version) != SCHEMA_VERSION:
-        raise InputError(f"artifact schema version {_plain(version)!r} is not {SCHEMA_VERSION} (written by "
+        raise InputError(f"artifact schema version {quote(_plain(version))} is not {SCHEMA_VERSION} (written by "
                          "another lsopa version?); rerun the stage that made it", path)
     if PRODUCED_BY[schema] not in expected:
         wanted = " or ".join(f"{SCHEMAS[s]} (from `lsopa {s}`)" for s in expected)

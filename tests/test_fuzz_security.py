@@ -140,7 +140,7 @@ args = sys.argv[1:]
 if args[0] == "batch-rules":
     sys.exit(subprocess.call([sys.executable, "-m", "lsopa_cli", *args]))
 if args[0] == "config":
-    sys.exit(print("{}"))
+    sys.exit(print("{{}}"))
 out = args[args.index("-o") + 1]
 time.sleep(0.05)
 Path(out).write_text(" ".join(args))
