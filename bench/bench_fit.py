@@ -1,13 +1,12 @@
 """Benchmark (not a test): GPDM fit and refit time, the converged default against the earlier
 capped plain MAP (configs/paper.yaml's fit), on the real pairs of bench_blend.py.
 
-Run with `make bench`. For each pair: init once, then fit (and the LSOPA refit) under both
-settings; prints wall time, iterations and stop reason.
+Run with `make bench`. For each pair: ingest and init once (pipeline.Chain), then fit (and the
+LSOPA solve and refit) under both settings; prints wall time, iterations and stop reason.
 """
 
 from __future__ import annotations
 
-import copy
 import sys
 import time
 from pathlib import Path
@@ -15,8 +14,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from lsopa_cli.config import load_config  # noqa: E402  (pins BLAS to one thread first)
-from lsopa_cli.evaluation.runner import fit_model, transition_for  # noqa: E402
-from lsopa_cli.stages.ingest import ingest  # noqa: E402
+from lsopa_cli.pipeline import Chain, ClipInput, with_method  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CMU = ROOT.parent / "shared" / "data" / "cmu"
@@ -35,17 +33,16 @@ def main() -> None:
         if not (a_path.exists() and b_path.exists()):
             print(f"{name:24s} skipped (no CMU data)")
             continue
-        a = ingest(str(a_path), default, warn=quiet)[0].motion
-        b = ingest(str(b_path), default, warn=quiet)[0].motion
+        chain = Chain(ClipInput(a_path), ClipInput(b_path), warn=quiet)
         for label, cfg in (("converged (fit.kernels fixed)", default), ("before: capped plain MAP", before)):
-            cfg = copy.deepcopy(cfg)
+            cfg = with_method(cfg, "lsopa")
+            chain.run(cfg, until="init")
             t0 = time.perf_counter()
-            model = fit_model(a, b, cfg)
+            m = chain.run(cfg, until="fit")["model"]
             t_fit = time.perf_counter() - t0
             t0 = time.perf_counter()
-            _, refitted = transition_for(model, cfg, "lsopa")
+            r = chain.run(cfg, until="refit")["refit"].model
             t_refit = time.perf_counter() - t0
-            m, r = model.model, refitted.model
             print(f"{name:24s} {label:28s} {t_fit:6.2f} {m.n_iter:6d} {m.stop_reason:>10s} "
                   f"{t_refit:8.2f} {r.n_iter:6d} {r.stop_reason:>10s}")
 

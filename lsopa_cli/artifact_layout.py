@@ -63,6 +63,8 @@ def check_group(name: str, content: dict, path: str | None = None) -> None:
 
 
 def _check_layout(name: str, content: dict, path: str | None) -> None:
+    if name == "model" and isinstance(content, dict) and content.get("skipped", 0):
+        return   # a skipped fit (a method that uses no model) holds only its reason
     if name in GROUPS:
         _check(content, GROUPS[name], name, path, {})
         if name == "model":

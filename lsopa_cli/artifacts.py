@@ -181,6 +181,10 @@ def describe(path) -> str:
     for item in json.loads(art.meta["inputs"]):
         lines.append(f"  input: {item['path']}  sha256 {item['sha256']}")
     lines.append(f"  config (sha256 {art.meta['config_sha256'][:12]}): {art.meta['stage_config']}")
+    for name in ("model", "refit"):
+        group = art.groups.get(name)
+        if group is not None and group.get("skipped", 0):
+            lines.append(f"  {name}: skipped ({group.get('reason', 'no reason recorded')})")
 
     def walk(content: dict, prefix: str):
         for key in sorted(content):

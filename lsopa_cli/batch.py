@@ -9,8 +9,11 @@
     OUT/<A>--<B>.bvh              export
     OUT/transitions.csv, .json    the transition table (`lsopa table`), one row per pair
 
-Every stage command also writes its wall time next to its output (``--time-file $@.time``) for
-the table.
+A pair's four artifacts and its BVH are one rule (a grouped target) run by one `lsopa chain`
+call: the stages of a pair in one process, not five. It keeps every artifact whose stage's
+config and inputs have not changed and reruns the stages from the first that has, so an edit
+to one config section still reruns only the stages that read it and those after them. Every
+stage also writes its wall time next to its output (``FILE.time``) for the table.
 
 A pairs file has one pair a line, `A B` (paths relative to where make runs); blank lines and
 `#` comments are ignored.
@@ -23,6 +26,7 @@ from pathlib import Path
 
 from .errors import InputError
 from .formats import format_of
+from .pipeline import PAIR_FILES
 from .stage_table import STAGES as STAGE_TABLE
 
 STAGES = tuple(s.name for s in STAGE_TABLE)
@@ -89,17 +93,11 @@ def make_rules(pairs_path: str, config: str, build: str = "build", out: str = "o
         ca, cb = f"{build}/clips/{key[a]}.h5", f"{build}/clips/{key[b]}.h5"
         bvh = f"{out}/{name}.bvh"
         outputs.append(bvh)
+        artifacts = " ".join(f"{d}/{name}" for _, name in PAIR_FILES)
+        stamps = " ".join(f"{cfg}/{stage}.json" for stage in STAGES if stage != "ingest")
         lines += [
-            f"{d}/init.h5: {ca} {cb} {cfg}/init.json", "\t@mkdir -p $(@D)",
-            f"\t{lsopa} init {ca} {cb} -o $@ --config {config} --time-file $@.time", "",
-            f"{d}/model.h5: {d}/init.h5 {cfg}/fit.json",
-            f"\t{lsopa} fit $< -o $@ --config {config} --quiet --time-file $@.time", "",
-            f"{d}/transition.h5: {d}/model.h5 {cfg}/solve.json",
-            f"\t{lsopa} solve $< -o $@ --config {config} --time-file $@.time", "",
-            f"{d}/refit.h5: {d}/transition.h5 {cfg}/refit.json",
-            f"\t{lsopa} refit $< -o $@ --config {config} --quiet --time-file $@.time", "",
-            f"{bvh}: {d}/refit.h5 {cfg}/export.json", "\t@mkdir -p $(@D)",
-            f"\t{lsopa} export $< -o $@ --config {config} --time-file $@.time", "",
+            f"{artifacts} {bvh} &: {ca} {cb} {stamps}", f"\t@mkdir -p {d} {out}",
+            f"\t{lsopa} chain {ca} {cb} --dir {d} -o {bvh} --config {config} --time-files", "",
         ]
     table = f"{out}/transitions.csv"
     lines += [f"{table}: {' '.join(outputs)}",

@@ -184,6 +184,22 @@ def export_cmd(refit_file, output, transition_only, config_path):
     _report(output, counts)
 
 
+@main.command("chain")
+@click.argument("clip_a", type=click.Path())
+@click.argument("clip_b", type=click.Path())
+@click.option("--dir", "folder", required=True, type=click.Path(),
+              help="Folder of the pair's stage artifacts (init.h5, model.h5, transition.h5, refit.h5).")
+@output_option
+@config_option
+@click.option("--time-files", is_flag=True, help="Write each stage's wall time next to its file (FILE.time).")
+@_clean_errors
+def chain_cmd(clip_a, clip_b, folder, output, config_path, time_files):
+    """init -> export of two clip artifacts in one process, every stage artifact written into
+    --dir as the stage commands write it; one already there and current is kept."""
+    counts = pipeline.run_pair(clip_a, clip_b, folder, output, _config(config_path), time_files=time_files)
+    _report(output, counts)
+
+
 @main.command("blend")
 @click.argument("clip_a", type=click.Path())
 @click.argument("clip_b", type=click.Path())

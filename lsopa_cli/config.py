@@ -18,7 +18,7 @@ import yaml
 
 from .errors import InputError
 from .models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNEL_KEYS, KERNELS
-from .stage_table import STAGES
+from .stage_table import BY_NAME, STAGES
 from .transition.methods import NAMES as METHODS
 
 DEFAULTS: dict = {
@@ -66,7 +66,6 @@ DEFAULTS: dict = {
     },
 }
 
-# Which config sections each stage reads (refit reuses the fit's kernel, priors and bounds).
 MAX_TRANSITION_S = 10.0   # the longest transition solve.frames may ask for (seconds)
 
 
@@ -76,6 +75,7 @@ def _lsopa_estimate_s(n_frames: int) -> float:
     return 0.1 * n_frames
 
 
+# Which config sections each stage reads (refit reuses the fit's kernel, priors and bounds).
 STAGE_SECTIONS = {s.name: s.sections for s in STAGES}
 
 KERNEL_MODES = ("fixed", "map")
@@ -296,8 +296,9 @@ def with_frames(config: dict, frames: int | None) -> dict:
 
 
 def stage_config(config: dict, stage: str) -> dict:
-    """The part of the config a stage reads: {section: {...}}."""
-    return {section: config[section] for section in STAGE_SECTIONS[stage]}
+    """The part of the config a stage reads and records: {section: {...}} (stage_table's
+    Stage.config: its sections, or what its view says)."""
+    return BY_NAME[stage].config(config)
 
 
 def canonical_json(obj) -> str:

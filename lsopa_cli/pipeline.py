@@ -1,34 +1,57 @@
-"""The stages as file-to-file steps (what each subcommand runs), and `blend`, which chains them.
+"""The runner: the one place the stage functions (stage_table) are called, each given its inputs'
+stage data and only the part of the config it reads (Stage.config).
 
-Each step reads its input artifact(s), makes the groups its stage needs into stage data
-(stage_data's from_group), runs the stage's pure function and writes its artifact atomically:
-the input's groups as read, the stage's own output (to_group), its config section and its
-inputs' hashes. `blend` runs exactly these steps through artifacts on disk, so it gives the
-same bytes as running the stages by hand.
+Two ways through the same chain, ingest -> init -> fit -> solve -> refit -> export:
+
+* file to file (``run_ingest`` ... ``run_export``, what each subcommand runs, and ``run_pair``,
+  what `make batch` runs for a pair): each step reads its input artifact(s), makes the groups
+  its stage needs into stage data (stage_data's from_group), runs the stage and writes its
+  artifact atomically: the input's groups as read, the stage's own output (to_group), the
+  config it read and its inputs' hashes;
+* in memory (``Chain``: `blend`, `evaluate` and `plot`): each stage's output is handed on as it
+  would be read back from its artifact (``_as_read``), so the frames are the ones the file
+  steps make, to the bit. A Chain runs each stage once per config it reads, so the variants of
+  one pair (methods, transition lengths) share what does not depend on them.
+
+export makes the frames (stages.export.Frames); only ``run_export`` and ``blend`` write them.
 """
 
 from __future__ import annotations
 
 import contextlib
+import copy
 import fcntl
+import json
+import os
 import sys
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .artifacts import read_artifact, write_artifact
-from .config import stage_config
+from .config import canonical_json
 from .errors import InputError
-from .stage_data import LatentTransition, from_artifact
+from .stage_data import GROUP_TYPES, Clip, LatentTransition, from_artifact
 from .stage_table import BY_NAME as STAGE
-from .fileio import check_input, check_output, display_path, same_file, sha256_file
+from .fileio import atomic_write, check_input, check_output, display_path, same_file, sha256_file
 from .formats.bvh import write_bvh
 
 
 def _say(message: str) -> None:
     print(message, file=sys.stderr)
+
+
+def _warn(message: str) -> None:
+    _say(f"warning: {message}")
+
+
+def run_stage(name: str, *inputs, config: dict, **options):
+    """Stage `name` on its inputs' stage data, given only the part of `config` it reads."""
+    stage = STAGE[name]
+    return stage.function(*inputs, stage.config(config), **options)
 
 
 def progress_printer(stage: str, every: int = 25):
@@ -38,6 +61,43 @@ def progress_printer(stage: str, every: int = 25):
             _say(f"{stage}: iteration {iteration:4d}  objective {objective:.6g}")
     return report
 
+
+def _report_fit(stage: str, model) -> None:
+    if model.skipped:
+        _say(f"{stage}: skipped ({model.reason})")
+    else:
+        _say(f"{stage}: stopped after {model.n_iter} iterations ({model.stop_reason}), objective {model.objective:.6g}")
+
+
+# GP predictive variance above which a decoded pose is mostly the mean pose of the two windows
+# rather than either clip's motion. It is in the pose-map kernel's own units: nothing known there
+# is its prior k(x, x), which is 1 for the default rbf kernel (the threshold is set for that one).
+VARIANCE_WARNING = 0.5
+
+
+def _check_variance(trans) -> None:
+    variance = trans.variance if isinstance(trans, LatentTransition) else None
+    if variance is not None and variance.max() > VARIANCE_WARNING:
+        far = np.flatnonzero(variance > VARIANCE_WARNING) + 1
+        _say(f"warning: the latent path leaves the data at transition frame(s) {_ranges(far)} of "
+             f"{len(variance)} (GP variance up to {variance.max():.2f}; 1 = no data for the default rbf "
+             f"pose-map kernel): those poses fall back toward the mean pose; a pose method (e.g. "
+             f"--method continuation) avoids this")
+
+
+def _ranges(frames) -> str:
+    """[1, 2, 3, 7] -> '1-3, 7'."""
+    parts, start = [], None
+    for i, f in enumerate(frames):
+        if start is None:
+            start = f
+        if i + 1 == len(frames) or frames[i + 1] != f + 1:
+            parts.append(f"{start}" if start == f else f"{start}-{f}")
+            start = None
+    return ", ".join(parts)
+
+
+# --- file to file --------------------------------------------------------------------------------
 
 def _inputs(*paths) -> list[tuple[str, str]]:
     return [(display_path(p), sha256_file(p)) for p in paths]
@@ -53,88 +113,125 @@ def _check_output(out, *inputs) -> None:
             raise InputError("output would overwrite an input", str(out))
 
 
+def _write(out, stage: str, groups: dict, config: dict, inputs) -> None:
+    write_artifact(out, stage, groups, STAGE[stage].config(config), inputs)
+
+
 def run_ingest(clip, out, config, asf=None, fps=None, frames=None, keep_tpose=None) -> None:
     _check_output(out, clip, *([asf] if asf else []))
-    data, inputs = STAGE["ingest"].run(str(clip), config, asf=asf, fps=fps, frames=frames, keep_tpose=keep_tpose)
-    write_artifact(out, "ingest", {"clip": data}, stage_config(config, "ingest"), inputs)
+    data, inputs = run_stage("ingest", str(clip), config=config, asf=asf, fps=fps, frames=frames,
+                             keep_tpose=keep_tpose)
+    _write(out, "ingest", {"clip": data}, config, inputs)
 
 
 def run_init(clip_a, clip_b, out, config) -> None:
     _check_output(out, clip_a, clip_b)
     a = read_artifact(clip_a, "ingest", "init")
     b = read_artifact(clip_b, "ingest", "init")
-    data = STAGE["init"].run(*from_artifact(a, "clip"), *from_artifact(b, "clip"), config,
-                             warn=lambda msg: _say(f"warning: {msg}"))
-    write_artifact(out, "init", {"clip_a": a["clip"], "clip_b": b["clip"], "init": data},
-                   stage_config(config, "init"), _inputs(clip_a, clip_b))
+    data = run_stage("init", *from_artifact(a, "clip"), *from_artifact(b, "clip"), config=config, warn=_warn)
+    _write(out, "init", {"clip_a": a["clip"], "clip_b": b["clip"], "init": data}, config, _inputs(clip_a, clip_b))
 
 
 def run_fit(init_file, out, config, quiet=False) -> None:
     _check_output(out, init_file)
     art = read_artifact(init_file, "init", "fit")
-    model = STAGE["fit"].run(*from_artifact(art, "init"), config, progress=None if quiet else progress_printer("fit"))
+    model = run_stage("fit", *from_artifact(art, "init"), config=config,
+                      progress=None if quiet else progress_printer("fit"))
     if not quiet:
-        _say(f"fit: stopped after {model.n_iter} iterations ({model.stop_reason}), "
-             f"objective {model.objective:.6g}")
-    write_artifact(out, "fit", {**art.groups, "model": model}, stage_config(config, "fit"), _inputs(init_file))
-
-
-# GP predictive variance above which a decoded pose is mostly the mean pose of the two windows
-# rather than either clip's motion. It is in the pose-map kernel's own units: nothing known there
-# is its prior k(x, x), which is 1 for the default rbf kernel (the threshold is set for that one).
-VARIANCE_WARNING = 0.5
+        _report_fit("fit", model)
+    _write(out, "fit", {**art.groups, "model": model}, config, _inputs(init_file))
 
 
 def run_solve(model_file, out, config) -> None:
     _check_output(out, model_file)
     art = read_artifact(model_file, "fit", "solve")
-    trans = STAGE["solve"].run(*from_artifact(art, "clip_a", "clip_b", "init", "model"), config)
-    variance = trans.variance if isinstance(trans, LatentTransition) else None
-    if variance is not None and variance.max() > VARIANCE_WARNING:
-        far = np.flatnonzero(variance > VARIANCE_WARNING) + 1
-        _say(f"warning: the latent path leaves the data at transition frame(s) {_ranges(far)} of "
-             f"{len(variance)} (GP variance up to {variance.max():.2f}; 1 = no data for the default rbf "
-             f"pose-map kernel): those poses fall back toward the mean pose; a pose method (e.g. "
-             f"--method continuation) avoids this")
-    write_artifact(out, "solve", {**art.groups, "transition": trans}, stage_config(config, "solve"),
-                   _inputs(model_file))
-
-
-def _ranges(frames) -> str:
-    """[1, 2, 3, 7] -> '1-3, 7'."""
-    parts, start = [], None
-    for i, f in enumerate(frames):
-        if start is None:
-            start = f
-        if i + 1 == len(frames) or frames[i + 1] != f + 1:
-            parts.append(f"{start}" if start == f else f"{start}-{f}")
-            start = None
-    return ", ".join(parts)
+    trans = run_stage("solve", *from_artifact(art, "clip_a", "clip_b", "init", "model"), config=config)
+    _check_variance(trans)
+    _write(out, "solve", {**art.groups, "transition": trans}, config, _inputs(model_file))
 
 
 def run_refit(transition_file, out, config, quiet=False) -> None:
     _check_output(out, transition_file)
     art = read_artifact(transition_file, "solve", "refit")
-    data = STAGE["refit"].run(*from_artifact(art, "model", "transition"), config,
-                              progress=None if quiet else progress_printer("refit"))
-    if not quiet and data.skipped:
-        _say(f"refit: skipped ({data.reason})")
-    elif not quiet:
-        m = data.model
-        _say(f"refit: stopped after {m.n_iter} iterations ({m.stop_reason}), objective {m.objective:.6g}")
-    write_artifact(out, "refit", {**art.groups, "refit": data}, stage_config(config, "refit"),
-                   _inputs(transition_file))
+    data = run_stage("refit", *from_artifact(art, "model", "transition"), config=config,
+                     progress=None if quiet else progress_printer("refit"))
+    if not quiet:
+        _report_fit("refit", data.model if not data.skipped else data)
+    _write(out, "refit", {**art.groups, "refit": data}, config, _inputs(transition_file))
 
 
 def run_export(refit_file, out, config, transition_only=False) -> dict:
     _check_output(out, refit_file)
     art = read_artifact(refit_file, "refit", "export")
-    data = from_artifact(art, "clip_a", "clip_b", "init", "transition", "refit")
-    skeleton, values, fps, counts = STAGE["export"].run(*data, transition_only=transition_only,
-                                                        seam=config["export"]["seam"], feet=config["export"]["feet"])
-    write_bvh(out, skeleton, values, fps, precision=int(config["export"]["precision"]))
+    frames = run_stage("export", *from_artifact(art, *STAGE["export"].inputs), config=config)
+    return write_frames(out, frames, config, transition_only)
+
+
+def write_frames(out, frames, config, transition_only=False) -> dict:
+    """Write export's frames as a BVH (export.precision decimals); the frame counts written."""
+    write_bvh(out, frames.skeleton, frames.channel_values(transition_only), frames.fps,
+              precision=int(config["export"]["precision"]))
+    counts = frames.counts
+    return {"a": 0, "transition": counts["transition"], "b": 0} if transition_only else counts
+
+
+# A pair's artifacts in its folder, and the stage that makes each from the one before.
+PAIR_FILES = (("init", "init.h5"), ("fit", "model.h5"), ("solve", "transition.h5"), ("refit", "refit.h5"))
+
+
+def run_pair(clip_a, clip_b, folder, out, config, time_files=False) -> dict:
+    """init -> export of two clip artifacts in one process, as the stage commands run them one
+    by one: init.h5, model.h5, transition.h5 and refit.h5 in `folder`, then the BVH `out`. An
+    artifact already there that records the config its stage reads now and the hashes of its
+    inputs as they are now is kept (its modification time renewed, so make sees it current) and
+    not remade; every later stage then runs only if something before it changed. With
+    `time_files`, each stage that ran writes its wall time to <file>.time (as --time-file)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    previous = (clip_a, clip_b)
+    remade = False
+    for stage, name in PAIR_FILES:
+        target = folder / name
+        t0 = time.perf_counter()
+        if not remade and _current(target, stage, config, previous):
+            os.utime(target)
+        else:
+            remade = True
+            if stage == "init":
+                run_init(clip_a, clip_b, target, config)
+            else:
+                {"fit": run_fit, "solve": run_solve, "refit": run_refit}[stage](
+                    previous[0], target, config, **({} if stage == "solve" else {"quiet": True}))
+            if time_files:
+                _time_file(target, t0)
+        previous = (target,)
+    t0 = time.perf_counter()
+    counts = run_export(previous[0], out, config)
+    if time_files:
+        _time_file(out, t0)
     return counts
 
+
+def _current(target: Path, stage: str, config: dict, inputs) -> bool:
+    """Whether artifact `target` is what `stage` would write now: the config the stage reads and
+    the hashes of `inputs` are the ones it records."""
+    if not target.is_file():
+        return False
+    try:
+        meta = read_artifact(target, stage, stage).meta
+    except InputError:
+        return False          # damaged or of another kind: remade
+    recorded = [item["sha256"] for item in json.loads(meta["inputs"])]
+    return (meta["stage_config"] == canonical_json(STAGE[stage].config(config))
+            and recorded == [sha256_file(p) for p in inputs])
+
+
+def _time_file(path, t0: float) -> None:
+    with atomic_write(f"{path}.time") as fh:
+        fh.write(f"{time.perf_counter() - t0:.3f}\n")
+
+
+# --- in memory -----------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class ClipInput:
@@ -145,18 +242,94 @@ class ClipInput:
     fps: float | None = None
 
 
+def _copied(group: dict) -> dict:
+    """A group with every array a fresh C-ordered copy, as h5py hands arrays back."""
+    return {k: _copied(v) if isinstance(v, dict) else np.array(v, order="C") if isinstance(v, np.ndarray) else v
+            for k, v in group.items()}
+
+
+def _as_read(data, name: str):
+    """Stage data as it would be read back from its artifact: the same values laid out the same
+    in memory (BLAS rounds arrays fresh from the maths and arrays read from HDF5 differently in
+    the last bit, and an artifact's reader sees the latter)."""
+    return GROUP_TYPES[name].from_group(_copied(data.to_group()), None, name)
+
+
+class Chain:
+    """One pair's stages in memory. ``run(config)`` gives every stage's output for that config:
+    {"clip_a", "clip_b", "init", "model", "transition", "refit", "frames"}. A stage already run
+    with the same config (the part it reads) and the same inputs is not run again.
+
+    A clip is a ClipInput (ingested here, with `keep_tpose`) or a Clip already made (the gap
+    filling test cuts A and B from one take). place_b=False keeps B where it is (gap filling:
+    its placement is the truth) instead of placing it by the root rule (a blend)."""
+
+    def __init__(self, clip_a: ClipInput | Clip, clip_b: ClipInput | Clip, place_b: bool = True,
+                 keep_tpose: bool | None = None, quiet: bool = True, warn=_warn):
+        self.clips = (clip_a, clip_b)
+        self.place_b, self.keep_tpose, self.quiet, self.warn = place_b, keep_tpose, quiet, warn
+        self._done: dict = {}
+
+    def _once(self, key, make):
+        if key not in self._done:
+            self._done[key] = make()
+        return self._done[key]
+
+    def _clip(self, clip, config: dict) -> Clip:
+        if isinstance(clip, Clip):
+            return clip
+        view = canonical_json(STAGE["ingest"].config(config))
+        return self._once(("ingest", clip, view), lambda: _as_read(run_stage(
+            "ingest", str(clip.path), config=config, asf=clip.asf, fps=clip.fps, keep_tpose=self.keep_tpose,
+            warn=self.warn)[0], "clip"))
+
+    def run(self, config: dict, until: str = "export") -> dict:
+        data = {"clip_a": self._clip(self.clips[0], config), "clip_b": self._clip(self.clips[1], config)}
+        ingested = canonical_json(STAGE["ingest"].config(config))
+        keys = {"clip_a": ("clip_a", ingested), "clip_b": ("clip_b", ingested)}
+        options = {"init": {"warn": self.warn},
+                   "fit": {"progress": None if self.quiet else progress_printer("fit")},
+                   "solve": {"place_b": self.place_b},
+                   "refit": {"progress": None if self.quiet else progress_printer("refit")},
+                   "export": {"place_b": self.place_b}}
+        for name in ("init", "fit", "solve", "refit", "export"):
+            stage = STAGE[name]
+            key = (name, canonical_json(stage.config(config)), tuple(keys[i] for i in stage.inputs))
+
+            def make(stage=stage, name=name):
+                out = run_stage(name, *(data[i] for i in stage.inputs), config=config, **options[name])
+                self._announce(name, out)
+                return out if name == "export" else _as_read(out, stage.output)
+
+            data[stage.output], keys[stage.output] = self._once(key, make), key
+            if name == until:
+                break
+        return data
+
+    def _announce(self, name: str, out) -> None:
+        """What the file steps print for a stage (fit results, the variance warning)."""
+        if name == "solve":
+            _check_variance(out)
+        elif name in ("fit", "refit") and not self.quiet:
+            _report_fit(name, out.model if name == "refit" and not out.skipped else out)
+
+
+# --- blend ---------------------------------------------------------------------------------------
+
 def blend(clip_a: ClipInput | str | Path, clip_b: ClipInput | str | Path, out, config, keep_artifacts=None,
           keep_tpose=None, quiet=False) -> dict:
-    """Run ingest -> init -> fit -> solve -> refit -> export; returns the frame counts. A clip
-    given as a bare path is ClipInput(path)."""
+    """Run ingest -> init -> fit -> solve -> refit -> export and write the BVH; returns the frame
+    counts. A clip given as a bare path is ClipInput(path). With keep_artifacts the chain runs
+    through the stage artifacts in that folder (the file steps); without, in memory (the same
+    frames, no files)."""
     a, b = (c if isinstance(c, ClipInput) else ClipInput(c) for c in (clip_a, clip_b))
     _check_output(out, a.path, b.path, *[c.asf for c in (a, b) if c.asf])
     if keep_artifacts is not None:
         Path(keep_artifacts).mkdir(parents=True, exist_ok=True)
         with _only_user(Path(keep_artifacts)):
             return _blend_in(Path(keep_artifacts), a, b, out, config, keep_tpose, quiet)
-    with tempfile.TemporaryDirectory(prefix="lsopa-") as tmp:
-        return _blend_in(Path(tmp), a, b, out, config, keep_tpose, quiet)
+    frames = Chain(a, b, keep_tpose=keep_tpose, quiet=quiet).run(config)["frames"]
+    return write_frames(out, frames, config)
 
 
 @contextlib.contextmanager
@@ -184,3 +357,12 @@ def _blend_in(d: Path, a: ClipInput, b: ClipInput, out, config, keep_tpose, quie
     run_solve(d / "model.h5", d / "transition.h5", config)
     run_refit(d / "transition.h5", d / "refit.h5", config, quiet=quiet)
     return run_export(d / "refit.h5", out, config)
+
+
+def with_method(config: dict, method: str, frames: int | None = None) -> dict:
+    """A copy of `config` with solve.method (and solve.frames, when given) set."""
+    cfg = copy.deepcopy(config)
+    cfg["solve"]["method"] = method
+    if frames is not None:
+        cfg["solve"]["frames"] = frames
+    return cfg

@@ -1,13 +1,24 @@
 """The stages, in one table: what each is called, the artifact it writes, the config sections it
 reads, the groups its artifact holds and the function that does it. The config (which sections
-a stage's stamp covers), the artifacts (schemas and required groups), the batch rules and the
-docs all read this table; nothing else lists the stages.
+a stage's stamp covers), the artifacts (schemas and required groups), the runner
+(:mod:`lsopa_cli.pipeline`, the only caller of the functions), the batch rules and the docs all
+read this table; nothing else lists the stages.
+
+A stage function takes its inputs' stage data, then the part of the config it reads
+(``Stage.config``: its own sections and nothing else), then options that are not config (a
+progress callback, a warning sink, the clip's file options).
 """
 
 from __future__ import annotations
 
-from importlib import import_module
-from typing import NamedTuple
+from typing import Callable, NamedTuple
+
+from .stages.export import export
+from .stages.fit import fit, model_used
+from .stages.ingest import ingest
+from .stages.init import init
+from .stages.refit import refit
+from .stages.solve import solve
 
 
 class Stage(NamedTuple):
@@ -15,21 +26,37 @@ class Stage(NamedTuple):
     schema: str | None           # the artifact it writes (export writes a BVH)
     sections: tuple[str, ...]    # the config sections it reads
     groups: tuple[str, ...]      # the groups its artifact must hold
-    function: str                # module:function of its pure step
+    function: Callable           # its pure step
+    inputs: tuple[str, ...]      # the stage data it takes, by group name (ingest takes a file)
+    output: str                  # the group it adds ("frames": export's, which no artifact holds)
+    # The config the stage is given and records, when it is not simply its sections: the fit of
+    # a method that uses no model reads only the method's name (and makes no model).
+    view: Callable[[dict], dict] | None = None
 
-    def run(self, *args, **kwargs):
-        module, name = self.function.split(":")
-        return getattr(import_module(module, __package__), name)(*args, **kwargs)
+    def config(self, config: dict) -> dict:
+        """The part of `config` this stage reads: {section: {...}}."""
+        if self.view is not None:
+            return self.view(config)
+        return {section: config[section] for section in self.sections}
+
+
+def _fit_view(config: dict) -> dict:
+    """fit reads its section when the method uses the model; otherwise only solve.method, so
+    editing fit with a pose method reruns nothing, and switching to a latent method reruns it."""
+    if model_used(config["solve"]["method"]):
+        return {"fit": config["fit"]}
+    return {"solve": {"method": config["solve"]["method"]}}
 
 
 STAGES = (
-    Stage("ingest", "lsopa.clip", ("ingest",), ("clip",), ".stages.ingest:ingest"),
-    Stage("init", "lsopa.init", ("init",), ("clip_a", "clip_b", "init"), ".stages.init:init"),
-    Stage("fit", "lsopa.model", ("fit",), ("clip_a", "clip_b", "init", "model"), ".stages.fit:fit"),
-    Stage("solve", "lsopa.transition", ("solve",), ("clip_a", "clip_b", "init", "model", "transition"),
-          ".stages.solve:solve"),
+    Stage("ingest", "lsopa.clip", ("ingest",), ("clip",), ingest, (), "clip"),
+    Stage("init", "lsopa.init", ("init",), ("clip_a", "clip_b", "init"), init, ("clip_a", "clip_b"), "init"),
+    Stage("fit", "lsopa.model", ("fit",), ("clip_a", "clip_b", "init", "model"), fit, ("init",), "model",
+          _fit_view),
+    Stage("solve", "lsopa.transition", ("solve",), ("clip_a", "clip_b", "init", "model", "transition"), solve,
+          ("clip_a", "clip_b", "init", "model"), "transition"),
     Stage("refit", "lsopa.refit", ("fit", "refit"), ("clip_a", "clip_b", "init", "model", "transition", "refit"),
-          ".stages.refit:refit"),
-    Stage("export", None, ("export",), (), ".stages.export:export"),
+          refit, ("model", "transition"), "refit"),
+    Stage("export", None, ("export",), (), export, ("clip_a", "clip_b", "init", "transition", "refit"), "frames"),
 )
 BY_NAME = {s.name: s for s in STAGES}

@@ -1,6 +1,7 @@
 """`lsopa plot`: transitions between two unrelated clips, one filmstrip row per method (by default
 LSOPA, LI and RI: the paper's Figure 4), and the latent paths of the latent methods (its
-Figures 1 and 3). There is no ground truth here: this is for looking."""
+Figures 1 and 3). Each row is what `lsopa blend` writes with that method (the runner's chain,
+finishing included). There is no ground truth here: this is for looking."""
 
 from __future__ import annotations
 
@@ -8,45 +9,34 @@ from pathlib import Path
 
 import numpy as np
 
-from ..motion_ops import heading
+from ..pipeline import Chain, ClipInput, with_method
 from ..skeleton import global_transforms
-from ..stages.export import decode_transition
-from ..stages.ingest import ingest
+from ..stage_data import LatentTransition
 from .figures import filmstrip_figure, latent_figure
-from ..transition import methods as registry
-from ..transition.gap import blend_gap, transition_frame_count
-from ..pipeline import ClipInput
-from .runner import fit_model, transition_for
 
 
 def compare_blend(clip_a: ClipInput, clip_b: ClipInput, config, out_dir, warn=None,
                   methods=("lsopa", "linear", "random")) -> list[Path]:
+    """filmstrip.png (A's last frame, the transition, B's first, per method) and, when a method
+    uses the model, latent.png; returns the paths written."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    a, b = (ingest(str(c.path), config, asf=c.asf, fps=c.fps, warn=warn)[0].motion for c in (clip_a, clip_b))
-    fitted = fit_model(a, b, config)
-    paths, variances, rows = {}, {}, []
-    k = transition_frame_count(int(config["solve"]["frames"]), float(config["init"]["model_fps"]), a.fps)
-    gap = blend_gap(a, b, k)
-    ends = (gap.a_rotations[-1:], gap.a_root[-1:]), (gap.b_rotations[:1], gap.b_root[:1])
+    chain = Chain(clip_a, clip_b, **({"warn": warn} if warn else {}))
+    paths, variances, rows, model = {}, {}, [], None
     for method in methods:
-        if registry.get(method).uses_model:
-            solved, refitted = transition_for(fitted, config, method)
-            rots, pos, _ = decode_transition(fitted.init, refitted, a.fps, a.root_positions[-1],
-                                             float(heading(a.rotations[-1, 0])), b_position=gap.b_root[0],
-                                             b_heading=float(heading(gap.b_rotations[0, 0])),
-                                             seam=config["export"]["seam"], headings=gap.headings)
-            paths[method] = solved.latents
-            variances[method] = solved.variance
-        else:
-            rots, pos = registry.get(method).fill(gap)
-            rots = np.concatenate([ends[0][0], rots, ends[1][0]])
-            pos = np.concatenate([ends[0][1], pos, ends[1][1]])
-        _, p = global_transforms(a.skeleton, rots, pos)
-        rows.append((method, p * a.skeleton.unit_cm))
-    title = f"{Path(clip_a.path).name} -> {Path(clip_b.path).name}: A's last frame, transition, B's first frame"
-    filmstrip_figure(rows, a.skeleton.parents, out / "filmstrip.png", title)
-    m = fitted.model
-    latent_figure(m.X, int(m.starts[1]), paths, out / "latent.png",
-                  f"{Path(clip_a.path).name} -> {Path(clip_b.path).name}", variances)
-    return [out / "filmstrip.png", out / "latent.png"]
+        made = chain.run(with_method(config, method))
+        frames, trans = made["frames"], made["transition"]
+        if isinstance(trans, LatentTransition):
+            paths[method], variances[method], model = trans.latents, trans.variance, made["model"]
+        rots = np.concatenate([frames.a_rotations[-1:], frames.rotations, frames.b_rotations[:1]])
+        pos = np.concatenate([frames.a_root[-1:], frames.root_positions, frames.b_root[:1]])
+        _, p = global_transforms(frames.skeleton, rots, pos)
+        rows.append((method, p * frames.skeleton.unit_cm))
+    names = f"{Path(clip_a.path).name} -> {Path(clip_b.path).name}"
+    sk = made["clip_a"].motion.skeleton
+    filmstrip_figure(rows, sk.parents, out / "filmstrip.png", f"{names}: A's last frame, transition, B's first frame")
+    written = [out / "filmstrip.png"]
+    if model is not None:
+        latent_figure(model.X, int(model.starts[1]), paths, out / "latent.png", names, variances)
+        written.append(out / "latent.png")
+    return written

@@ -1,17 +1,15 @@
 """The no-truth suite: blends of unrelated clips, judged against the clips' own motion.
 
 A pairs suite (``configs/suites/pairs.yaml``) lists pairs of takes and the transition lengths N'
-to blend them at. Each pair runs through the product's own stage steps (the ones `lsopa blend`
-chains, artifacts on disk): ingest, init and fit once per pair, then solve, refit and export for
-every N' and method. The written BVH is read back and measured from the file alone with
+to blend them at. Each pair runs through the runner's chain (pipeline.Chain, what `lsopa blend`
+runs): ingest, init and fit once per pair, then solve, refit and export for every N' and
+method. Export's frames (what `lsopa blend` would write) are measured with
 :func:`metrics.plausibility`, against A's last and B's first 2 s, and the figures are checked
 against the limits below (the acceptance limits of a transition a person would keep).
 """
 
 from __future__ import annotations
 
-import copy
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -106,7 +104,11 @@ def _frames(value, what: str, path: str) -> tuple[int, ...]:
 
 def measure_bvh(path, t0: int, t1: int, window_s: float) -> dict:
     """:func:`metrics.plausibility` of the blend in BVH file `path` (transition = frames t0..t1-1)."""
-    motion = read_bvh(str(path))
+    return measure_motion(read_bvh(str(path)), t0, t1, window_s)
+
+
+def measure_motion(motion, t0: int, t1: int, window_s: float) -> dict:
+    """:func:`metrics.plausibility` of a blend's motion (transition = frames t0..t1-1)."""
     sk = motion.skeleton
     _, pos = global_transforms(sk, motion.rotations, motion.root_positions)
     rest = global_transforms(sk, np.eye(3)[None, None].repeat(sk.n_joints, 1), np.zeros((1, 3)))[1][0]
@@ -132,38 +134,29 @@ def checks(figures: dict, n_frames: int) -> dict:
 def run_pairs(suite: dict, config: dict, out_dir, progress=None) -> dict:
     """Blend every pair at every N' with every method; write cases/<pair>-<N'>/metrics.json,
     summary.json and summary.md; return the summary."""
-    from ..pipeline import run_export, run_fit, run_ingest, run_init, run_refit, run_solve
+    from ..pipeline import Chain, ClipInput, with_method
 
     out = Path(out_dir)
     rows = []
     jobs = [(p, n) for p in suite["pairs"] for n in p.frames]
     done = 0
     for pair in suite["pairs"]:
-        with tempfile.TemporaryDirectory(prefix="lsopa-pairs-") as tmp:
-            d = Path(tmp)
-            run_ingest(pair.a, d / "a.h5", config, asf=pair.asf_a, fps=pair.fps_a)
-            run_ingest(pair.b, d / "b.h5", config, asf=pair.asf_b, fps=pair.fps_b)
-            run_init(d / "a.h5", d / "b.h5", d / "init.h5", config)
-            run_fit(d / "init.h5", d / "model.h5", config, quiet=True)
-            for n in pair.frames:
-                if progress:
-                    progress(done, len(jobs), f"{pair.name} N'={n}")
-                row = {"name": f"{pair.name}-{n}", "pair": pair.name, "a": Path(pair.a).name,
-                       "b": Path(pair.b).name, "frames": n, "methods": {}}
-                for method in suite["methods"]:
-                    cfg = copy.deepcopy(config)
-                    cfg["solve"]["frames"], cfg["solve"]["method"] = n, method
-                    run_solve(d / "model.h5", d / "transition.h5", cfg)
-                    run_refit(d / "transition.h5", d / "refit.h5", cfg, quiet=True)
-                    counts = run_export(d / "refit.h5", d / "out.bvh", cfg)
-                    t0 = counts["a"]
-                    figures = measure_bvh(d / "out.bvh", t0, t0 + counts["transition"], suite["window"])
-                    figures = {k: round(float(v), 4) for k, v in figures.items()}
-                    row["methods"][method] = {**figures, "checks": checks(figures, n)}
-                (out / "cases" / row["name"]).mkdir(parents=True, exist_ok=True)
-                write_json(out / "cases" / row["name"] / "metrics.json", row)
-                rows.append(row)
-                done += 1
+        chain = Chain(ClipInput(pair.a, pair.asf_a, pair.fps_a), ClipInput(pair.b, pair.asf_b, pair.fps_b))
+        for n in pair.frames:
+            if progress:
+                progress(done, len(jobs), f"{pair.name} N'={n}")
+            row = {"name": f"{pair.name}-{n}", "pair": pair.name, "a": Path(pair.a).name,
+                   "b": Path(pair.b).name, "frames": n, "methods": {}}
+            for method in suite["methods"]:
+                frames = chain.run(with_method(config, method, n))["frames"]
+                t0 = frames.counts["a"]
+                figures = measure_motion(frames.motion(), t0, t0 + frames.counts["transition"], suite["window"])
+                figures = {k: round(float(v), 4) for k, v in figures.items()}
+                row["methods"][method] = {**figures, "checks": checks(figures, n)}
+            (out / "cases" / row["name"]).mkdir(parents=True, exist_ok=True)
+            write_json(out / "cases" / row["name"] / "metrics.json", row)
+            rows.append(row)
+            done += 1
     if progress:
         progress(len(jobs), len(jobs), "done")
     summary = {"kind": "pairs", "cases": rows, "limits": LIMITS, "long_frames": LONG_FRAMES,

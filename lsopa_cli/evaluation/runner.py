@@ -1,10 +1,12 @@
 """Run the gap-filling test: cut a gap out of a take, fill it with every method, measure.
 
-The latent methods (lsopa, linear = LI, random = RI) go through the same stage functions as
-`lsopa blend`, in memory, with the same config; B's placement is fixed (it is ground truth), so
-the rebuilt root is made to land on B's first frame. The fit is shared by them (it does not
-depend on the method); each gets its own solve and refit. The pose methods fill the same gap
-with B where the take has it.
+Every method goes through the runner's chain (pipeline.Chain) as `lsopa blend` does, in memory,
+with the same config, from init on: A and B are cut from the take (no ingest), and B's placement
+is fixed (it is ground truth, place_b=False), so a latent method's rebuilt root lands on B's
+first frame and a pose method fills the gap with B where the take has it. The latent methods
+(lsopa, linear = LI, random = RI) share one fit (it does not depend on the method); each gets
+its own solve, refit and export. What is measured is export's frames, finished as `lsopa blend`
+finishes them.
 """
 
 from __future__ import annotations
@@ -16,18 +18,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from ..finishing import finish_transition
-from ..motion_ops import heading, leading_setup_frames
+from ..motion_ops import leading_setup_frames
+from ..pipeline import Chain, with_method
 from ..skeleton import Motion, global_transforms
-from ..stages.export import decode_transition
-from ..stages.fit import fit
-from ..stage_data import Clip, InitData, Model, Refit, Transition, slice_motion
+from ..stage_data import Clip, LatentTransition, slice_motion
 from ..stages.ingest import read_clip
-from ..stages.init import init
-from ..stages.refit import refit
-from ..stages.solve import solve
 from ..transition import methods as registry
-from ..transition.gap import Gap, transition_frame_count
+from ..transition.gap import transition_frame_count
 from . import metrics
 from .cases import Case
 
@@ -53,30 +50,6 @@ class CaseResult:
     model_latents: np.ndarray | None = None   # [N, q] fitted latents of A's and B's windows
     n_a: int = 0
     metrics: dict = field(default_factory=dict)
-
-
-@dataclass
-class FittedPair:
-    """What init and fit made of two clips: what solve and refit start from."""
-    clip_a: Clip
-    clip_b: Clip
-    init: InitData
-    model: Model
-
-
-def fit_model(clip_a: Motion, clip_b: Motion, config: dict) -> FittedPair:
-    """init + fit in memory (the stage functions of `lsopa blend`)."""
-    a, b = Clip(clip_a), Clip(clip_b)
-    init_data = init(a, b, config)
-    return FittedPair(a, b, init_data, fit(init_data, config))
-
-
-def transition_for(fitted: FittedPair, config: dict, method: str) -> tuple[Transition, Refit]:
-    """solve + refit in memory with one method."""
-    cfg = copy.deepcopy(config)
-    cfg["solve"]["method"] = method
-    solved = solve(fitted.clip_a, fitted.clip_b, fitted.init, fitted.model, cfg)
-    return solved, refit(fitted.model, solved, cfg)
 
 
 def evaluate_case(case: Case, config: dict, methods, context_s: float | None = None,
@@ -120,46 +93,37 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
         truth_cm=take_cm[a_last: b_first + 1], parents=take.skeleton.parents,
         ground_cm=float(take_cm[setup:, feet, 1].min()) if feet else 0.0)
 
-    gap = Gap(take.skeleton, a.rotations, a.root_positions, b.rotations, b.root_positions, k, fps)
-    feet_on = bool(cfg["export"]["feet"])
+    chain = Chain(Clip(a), Clip(b), place_b=False)
     model_methods = [m for m in methods if registry.get(m).uses_model]
+    fit_s = 0.0
     if model_methods:
         t0 = time.perf_counter()
-        fitted = fit_model(a, b, cfg)
+        fitted = chain.run(with_method(cfg, model_methods[0]), until="fit")["model"]
         fit_s = time.perf_counter() - t0
-        result.model_latents = fitted.model.X
-        result.n_a = int(fitted.model.starts[1])
-        for method in model_methods:
-            t0 = time.perf_counter()
-            trans, refitted = transition_for(fitted, cfg, method)
-            rots, pos, _ = decode_transition(
-                fitted.init, refitted, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
-                b_position=b.root_positions[0], b_heading=float(heading(b.rotations[0, 0])),
-                seam=cfg["export"]["seam"])
-            result.methods[method] = _result(gap, rots[1:-1], pos[1:-1], feet_on, t0, fit_s,
-                                             trans.latents, trans.variance,
-                                             float(trans.residuals.max()) if method == "lsopa" else None)
+        result.model_latents = fitted.X
+        result.n_a = int(fitted.starts[1])
     for method in methods:
-        if method in model_methods:
-            continue
         t0 = time.perf_counter()
-        rots, pos = registry.get(method).fill(gap)
-        result.methods[method] = _result(gap, rots, pos, feet_on, t0)
+        made = chain.run(with_method(cfg, method))
+        trans, frames = made["transition"], made["frames"]
+        wall = time.perf_counter() - t0 + (fit_s if method in model_methods else 0.0)
+        latent = isinstance(trans, LatentTransition)
+        result.methods[method] = _result(frames, wall, trans.latents if latent else None,
+                                         trans.variance if latent else None,
+                                         float(trans.residuals.max()) if method == "lsopa" else None)
 
     result.metrics = case_metrics(result, take)
     return result
 
 
-def _result(gap, rots, pos, feet_on, t0, extra_s=0.0, latents=None, variance=None, residual=None) -> MethodResult:
-    """The method's frames with the feet finished as `lsopa blend` finishes them (export.feet),
-    timed from t0 (plus extra_s, the shared fit), and the unfinished positions kept beside."""
-    sk = gap.skeleton
+def _result(frames, wall_s: float, latents=None, variance=None, residual=None) -> MethodResult:
+    """A method's transition frames (export's: finished when export.feet is on), their joint
+    positions, and the positions as the method made them kept beside."""
+    sk = frames.skeleton
+    rots, pos = frames.unfinished
     raw = global_transforms(sk, rots, pos)[1] * sk.unit_cm
-    if feet_on:
-        rots, pos = finish_transition(gap, rots, pos)
-    wall = extra_s + time.perf_counter() - t0
-    p = global_transforms(sk, rots, pos)[1] * sk.unit_cm if feet_on else raw
-    return MethodResult(rots, p, wall, raw, latents, variance, residual)
+    p = global_transforms(sk, frames.rotations, frames.root_positions)[1] * sk.unit_cm
+    return MethodResult(frames.rotations, p, wall_s, raw, latents, variance, residual)
 
 
 def case_metrics(result: CaseResult, take: Motion) -> dict:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from .clip import Clip, slice_motion
 from .init_data import InitData
-from .model import DEFAULT_KERNELS, Model, gpdm_options, run_fit
+from .model import DEFAULT_KERNELS, Model, SkippedModel, gpdm_options, run_fit
 from .refit import Refit
 from .transition import LatentTransition, PoseTransition, Transition
 
@@ -22,5 +22,5 @@ def from_artifact(art, *names: str) -> tuple:
     return tuple(GROUP_TYPES[name].from_group(art[name], art.path, name) for name in names)
 
 
-__all__ = ["Clip", "InitData", "Model", "Transition", "LatentTransition", "PoseTransition", "Refit",
+__all__ = ["Clip", "InitData", "Model", "SkippedModel", "Transition", "LatentTransition", "PoseTransition", "Refit",
            "DEFAULT_KERNELS", "GROUP_TYPES", "from_artifact", "gpdm_options", "run_fit", "slice_motion"]

@@ -1,9 +1,11 @@
 """The model group (lsopa.model; a refit group holds the same keys and more): a fitted GPDM's
-learned state and the record of its fit, and the fit that makes one."""
+learned state and the record of its fit, and the fit that makes one; or, for a method that uses
+no model, the record that the fit was skipped (SkippedModel)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -43,6 +45,8 @@ class Model:
     n_iter: int | None = None
     lam: float | None = None
 
+    skipped: ClassVar[bool] = False
+
     def kernels(self) -> dict:
         """{"dynamics_kernel": name, "observation_kernel": name}, defaults filled in."""
         return {key: default if getattr(self, key) is None else getattr(self, key)
@@ -59,13 +63,27 @@ class Model:
                         **{key: getattr(self, name) for name, key in RECORD.items()}})
 
     @classmethod
-    def from_group(cls, group: dict, path: str | None = None, name: str = "model") -> "Model":
-        """The model of a group; name = "refit" reads a refit group's model under the refit
-        layout (the keys of its own it ignores)."""
+    def from_group(cls, group: dict, path: str | None = None, name: str = "model") -> "Model | SkippedModel":
+        """The model of a group (a SkippedModel if the fit was skipped); name = "refit" reads a
+        refit group's model under the refit layout (the keys of its own it ignores)."""
+        if group.get("skipped", 0):
+            return SkippedModel(group.get("reason"))
         check_group(name, group, path)
         return cls(**{key: group[key] for key in ("X", "alpha", "beta", "w", "Y", "mean")},
                    **{key: group.get(key) for key in ("starts", *DEFAULT_KERNELS)},
                    **{field: group.get(key) for field, key in RECORD.items()})
+
+
+@dataclass
+class SkippedModel:
+    """No model: the fit was skipped because the method uses none (`reason` says so). A pose
+    method's solve and the refit read nothing of it."""
+    reason: str | None = None
+    skipped: ClassVar[bool] = True
+    stop_reason: ClassVar[str] = "skipped"
+
+    def to_group(self) -> dict:
+        return present({"skipped": 1, "reason": self.reason})
 
 
 def gpdm_options(config: dict, n_features: int, q: int) -> dict:

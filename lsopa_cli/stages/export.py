@@ -16,11 +16,17 @@ How the transition is made into frames at A's frame rate (docs/method.md section
    placed first frame (position, height and heading) is spread over the transition, so the root
    lands on B.
 
-A pose method's transition (kind = poses) is already frames at A's rate: export writes them
+A pose method's transition (kind = poses) is already frames at A's rate: export puts them
 between A and the same placement of B.
+
+Then the frames are finished (finishing.finish_transition: joint limits, ground, feet). export
+makes the frames (Frames) and writes nothing: the runner (pipeline) writes them as a BVH, and
+evaluation measures them as they are.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -30,8 +36,8 @@ from ..finishing import finish_transition
 from ..features import integrate_root, local_rotations, unstandardise
 from ..formats.bvh import channels_from_motion
 from ..motion_ops import heading
-from ..skeleton import Motion
-from ..transition.gap import blend_gap, transition_frame_count
+from ..skeleton import Motion, Skeleton
+from ..transition.gap import blend_gap, given_gap, transition_frame_count
 from ..stage_data import Clip, InitData, PoseTransition, Refit, Transition
 
 
@@ -91,34 +97,69 @@ def decode_transition(init: InitData, refit: Refit, fps: float, start_position, 
     return local_rotations(raw, spec.reference, psi), pos, psi
 
 
-def export(clip_a: Clip, clip_b: Clip, init: InitData, transition: Transition, refit: Refit,
-           transition_only: bool = False, seam: str = "velocity", feet: bool = True):
-    """(skeleton, channel rows [F, C], fps, frame counts {a, transition, b}) for the output BVH."""
+@dataclass
+class Frames:
+    """What export makes, before anything is written: A's channel rows as they came in, the
+    transition's K frames (finished when export.feet is on; ``unfinished`` keeps them as the
+    method made them) and B re-placed, at A's frame rate on A's skeleton. The BVH writer takes
+    ``channel_values()``; evaluation measures the rotations directly."""
+    skeleton: Skeleton
+    fps: float
+    a_values: np.ndarray | None      # [Fa, C] A's channel rows as read (None: made from its rotations)
+    a_rotations: np.ndarray          # [Fa, J, 3, 3]
+    a_root: np.ndarray               # [Fa, 3]
+    rotations: np.ndarray            # [K, J, 3, 3] the transition
+    root_positions: np.ndarray       # [K, 3]
+    b_rotations: np.ndarray          # [Fb, J, 3, 3] B as placed
+    b_root: np.ndarray               # [Fb, 3]
+    unfinished: tuple[np.ndarray, np.ndarray]   # the transition's rotations and root before finishing
+
+    @property
+    def counts(self) -> dict:
+        """Frames of A, of the transition and of B in the output."""
+        return {"a": len(self.a_rotations), "transition": len(self.rotations), "b": len(self.b_rotations)}
+
+    def channel_values(self, transition_only: bool = False) -> np.ndarray:
+        """The output's channel rows [F, C]: A's as read, then the transition's and B's, each
+        angle unwrapped from the row before it (only the transition's with transition_only)."""
+        a_values = self.a_values if self.a_values is not None else channels_from_motion(
+            self.skeleton, self.a_rotations, self.a_root)
+        t_values = channels_from_motion(self.skeleton, self.rotations, self.root_positions,
+                                        previous=a_values[-1])
+        if transition_only:
+            return t_values
+        previous = t_values[-1] if len(t_values) else a_values[-1]
+        b_values = channels_from_motion(self.skeleton, self.b_rotations, self.b_root, previous=previous)
+        return np.concatenate([a_values, t_values, b_values])
+
+    def motion(self) -> Motion:
+        """A, the transition and B as one motion (rotations, not channel rows)."""
+        return Motion(self.skeleton, np.concatenate([self.a_rotations, self.rotations, self.b_rotations]),
+                      np.concatenate([self.a_root, self.root_positions, self.b_root]), self.fps)
+
+
+def export(clip_a: Clip, clip_b: Clip, init: InitData, transition: Transition, refit: Refit, config: dict,
+           place_b: bool = True) -> Frames:
+    """The output's frames (config: the export section). B is placed by the root rule of
+    transition.gap; with place_b=False (gap filling: A and B cut from one take) it stays where
+    it is and the latent path lands on it."""
+    seam, feet = config["export"]["seam"], bool(config["export"]["feet"])
     a, b = clip_a.motion, clip_b.motion
     fps = a.fps
-    a_values = a.channel_values if a.channel_values is not None else channels_from_motion(
-        a.skeleton, a.rotations, a.root_positions)
+    make_gap = blend_gap if place_b else given_gap
 
     if isinstance(transition, PoseTransition):
         rots, pos = transition.rotations, transition.root_positions
-        gap = blend_gap(a, b, len(rots))
+        gap = make_gap(a, b, len(rots))
     else:
         n_t = int(refit.n_transition)
-        gap = blend_gap(a, b, transition_frame_count(n_t, float(init.model_fps), fps))
+        gap = make_gap(a, b, transition_frame_count(n_t, float(init.model_fps), fps))
         rots, pos, _ = decode_transition(init, refit, fps, a.root_positions[-1], float(heading(a.rotations[-1, 0])),
                                          b_position=gap.b_root[0], b_heading=float(heading(gap.b_rotations[0, 0])),
                                          seam=seam, headings=gap.headings)
         rots, pos = rots[1:-1], pos[1:-1]
+    unfinished = (rots, pos)
     if feet:
         rots, pos = finish_transition(gap, rots, pos)
-    b_rot, b_pos = gap.b_rotations, gap.b_root
-
-    trans_motion = Motion(a.skeleton, rots, pos, fps)
-    t_values = channels_from_motion(a.skeleton, trans_motion.rotations, trans_motion.root_positions,
-                                    previous=a_values[-1])
-    counts = {"a": a.n_frames, "transition": trans_motion.n_frames, "b": len(b_rot)}
-    if transition_only:
-        return a.skeleton, t_values, fps, {"a": 0, "transition": trans_motion.n_frames, "b": 0}
-    previous = t_values[-1] if len(t_values) else a_values[-1]
-    b_values = channels_from_motion(a.skeleton, b_rot, b_pos, previous=previous)
-    return a.skeleton, np.concatenate([a_values, t_values, b_values]), fps, counts
+    return Frames(a.skeleton, fps, a.channel_values, a.rotations, a.root_positions, rots, pos,
+                  gap.b_rotations, gap.b_root, unfinished)

@@ -1,13 +1,28 @@
-"""Stage 3, fit: GPDM MAP on the two context windows (two sequences, docs/method.md section 2)."""
+"""Stage 3, fit: GPDM MAP on the two context windows (two sequences, docs/method.md section 2).
+
+A method that does not use the model (a pose method: it fills the gap from the clips alone) gets
+no fit: the model says it was skipped and why, as a pose method's refit does.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..stage_data import InitData, Model, gpdm_options, run_fit
+from ..stage_data import InitData, Model, SkippedModel, gpdm_options, run_fit
+from ..transition import methods
 
 
-def fit(init: InitData, config: dict, progress=None) -> Model:
+def model_used(method: str) -> bool:
+    """Whether transition method `method` reads the fitted GPDM (its registry entry says so)."""
+    return methods.get(method).uses_model
+
+
+def fit(init: InitData, config: dict, progress=None) -> Model | SkippedModel:
+    """`config` is the fit's view (stage_table): {"fit": ...}, or {"solve": {"method": m}} for a
+    method that uses no model."""
+    if "fit" not in config:
+        method = config["solve"]["method"]
+        return SkippedModel(f"method {method} makes poses from the clips, not from the model")
     Y, X0 = init.Y, init.X0
     cfg = config["fit"]
     options = gpdm_options(config, Y.shape[1], X0.shape[1])

@@ -9,12 +9,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from ..stage_data import Model, PoseTransition, Refit, Transition, gpdm_options, run_fit
+from ..stage_data import Model, PoseTransition, Refit, SkippedModel, Transition, gpdm_options, run_fit
 
 
-def refit(model: Model, transition: Transition, config: dict, progress=None) -> Refit:
+def refit(model: Model | SkippedModel, transition: Transition, config: dict, progress=None) -> Refit:
     if isinstance(transition, PoseTransition):
         return Refit.skip(f"method {transition.method} makes poses, not latents")
+    if model.skipped:
+        raise InputError(f"the transition has latents but the fit was skipped ({model.reason}): "
+                         "run fit and solve again with one config")
     n_a = int(model.starts[1])
     Y, X = model.Y, model.X
     Y_new = np.concatenate([Y[:n_a], transition.features, Y[n_a:]])

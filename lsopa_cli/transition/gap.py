@@ -129,6 +129,12 @@ def blend_gap(a: Motion, b: Motion, n_frames: int) -> Gap:
     return Gap(a.skeleton, a.rotations, a.root_positions, b_rot, b_pos, n_frames, a.fps, psi)
 
 
+def given_gap(a: Motion, b: Motion, n_frames: int) -> Gap:
+    """The gap of gap filling: A and B cut from one take, B where the take has it (its placement
+    is the truth), so no root rule and no headings."""
+    return Gap(a.skeleton, a.rotations, a.root_positions, b.rotations, b.root_positions, n_frames, a.fps)
+
+
 def transition_frame_count(n_transition: int, model_fps: float, fps: float) -> int:
     """Output frames strictly between A's last and B's first frame: the N'+1 model steps between
     them last (N'+1)/model_fps seconds."""
