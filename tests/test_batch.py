@@ -1,5 +1,6 @@
 """`make batch`: pairs through stage artifacts as make targets, in parallel, incremental."""
 
+import os
 import shutil
 import subprocess
 import sys
@@ -11,10 +12,19 @@ from lsopa_cli.batch import make_rules, read_pairs
 from lsopa_cli.errors import InputError
 
 REPO = Path(__file__).resolve().parents[1]
-LSOPA = Path(sys.executable).with_name("lsopa")
+
+
+def lsopa_here(folder: Path) -> Path:
+    """An `lsopa` command that runs this checkout's package (an installed entry point may run
+    another copy)."""
+    path = folder / "lsopa"
+    path.write_text(f"#!/bin/sh\nPYTHONPATH={REPO}${{PYTHONPATH:+:$PYTHONPATH}} exec {sys.executable} -m lsopa_cli \"$@\"\n")
+    path.chmod(0o755)
+    return path
 
 
 def _make(tmp_path, config, *extra):
+    LSOPA = tmp_path / "lsopa"
     cmd = ["make", "--no-print-directory", "-C", str(REPO), "-j2", "batch", f"BUILD={tmp_path}/build",
            f"OUT={tmp_path}/out", f"CONFIG={config}", f"LSOPA={LSOPA}", "PAIRS=data_samples/pairs.txt",
            # The venv stamp is the set-up's business, not this test's.
@@ -24,13 +34,21 @@ def _make(tmp_path, config, *extra):
     return [line.split()[1] for line in done.stdout.splitlines() if line.startswith(str(LSOPA))]
 
 
-@pytest.mark.skipif(shutil.which("make") is None or not LSOPA.exists(), reason="needs make and the installed lsopa")
+def _stamps(tmp_path) -> dict:
+    """{stage file: (its bytes, its .time file's mtime)} of every pair's artifacts and BVH: a
+    stage that ran rewrote its .time file."""
+    files = [p for p in (tmp_path / "build" / "pairs").rglob("*.h5")] + list((tmp_path / "out").rglob("*.bvh"))
+    return {p.relative_to(tmp_path): (p.read_bytes(), Path(f"{p}.time").stat().st_mtime_ns) for p in files}
+
+
+@pytest.mark.skipif(shutil.which("make") is None, reason="needs make")
 def test_batch_runs_in_parallel_then_has_nothing_to_do(tmp_path):
+    lsopa_here(tmp_path)
     config = tmp_path / "config.yaml"
-    config.write_text("fit:\n  max_iter: 60\nrefit:\n  max_iter: 20\n")
+    config.write_text("solve:\n  method: linear\nfit:\n  max_iter: 60\nrefit:\n  max_iter: 20\n")
     first = _make(tmp_path, config)
     pairs = read_pairs(REPO / "data_samples" / "pairs.txt")
-    assert first.count("export") == len(pairs)
+    assert first.count("chain") == len(pairs)              # a pair's stages in one call
     assert first.count("ingest") == 3                      # each clip ingested once
     assert first.count("table") == 1                       # and the transition table at the end
     outputs = sorted((tmp_path / "out" / "batch").glob("*.bvh"))
@@ -38,10 +56,16 @@ def test_batch_runs_in_parallel_then_has_nothing_to_do(tmp_path):
     assert (tmp_path / "out" / "batch" / "transitions.csv").read_text().count("\n") == len(pairs) + 1
     assert _make(tmp_path, config) == []                     # second run: nothing to do
     # An edit to the solve section reruns solve and what follows it, nothing before.
-    config.write_text("fit:\n  max_iter: 60\nrefit:\n  max_iter: 20\nsolve:\n  frames: 10\n")
+    before = _stamps(tmp_path)
+    config.write_text("solve:\n  method: linear\n  frames: 10\nfit:\n  max_iter: 60\nrefit:\n  max_iter: 20\n")
     third = _make(tmp_path, config)
-    assert sorted(set(third)) == ["export", "refit", "solve", "table"]
-    assert third.count("solve") == len(pairs)
+    assert sorted(set(third)) == ["chain", "table"] and third.count("chain") == len(pairs)
+    after = _stamps(tmp_path)
+    ran = {p.name for p in after if after[p][1] != before[p][1]}
+    kept = {p.name for p in after if after[p] == before[p]}
+    assert ran == {"transition.h5", "refit.h5"} | {p.name for p in outputs}
+    assert kept == {"init.h5", "model.h5"}
+    assert _make(tmp_path, config) == []                     # and then nothing again
 
 
 def test_pairs_file_errors(tmp_path):

@@ -110,7 +110,15 @@ def test_transition_only_and_inspect(blended, tmp_path):
 
 
 def test_methods_and_frames_options(blended, tmp_path):
-    model = blended / "art" / "model.h5"
+    # The blend's model is a skipped fit (its method, continuation, uses none): a latent method
+    # on it is one clear line naming the fit; fitted with a latent method's config, it solves.
+    refused = run("solve", blended / "art" / "model.h5", "-o", tmp_path / "x.h5", "--method", "linear")
+    assert refused.exit_code == 2 and "fit was skipped" in refused.output and "run fit again" in refused.output
+    assert not (tmp_path / "x.h5").exists()
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("solve:\n  method: linear\nfit:\n  max_iter: 20\n")
+    model = tmp_path / "model.h5"
+    assert run("fit", blended / "art" / "init.h5", "-o", model, "--config", cfg, "--quiet").exit_code == 0
     for method in ("linear", "random"):
         result = run("solve", model, "-o", tmp_path / f"{method}.h5", "--method", method, "--frames", 8)
         assert result.exit_code == 0, result.output
@@ -118,6 +126,26 @@ def test_methods_and_frames_options(blended, tmp_path):
     rnd = read_artifact(tmp_path / "random.h5", "solve", "t")["transition"]["latents"]
     assert lin.shape == rnd.shape == (8, 3)
     assert not np.allclose(lin, rnd)
+
+
+def test_a_pose_method_skips_the_fit_and_says_so(blended, tmp_path):
+    # The default method (continuation) never reads the model: no fit ran, the model artifact says
+    # why, inspect says so, and a blend prints no fit progress, only that it was skipped.
+    model = read_artifact(blended / "art" / "model.h5", "fit", "t")["model"]
+    assert model == {"skipped": 1, "reason": model["reason"]} and "continuation" in model["reason"]
+    shown = run("inspect", blended / "art" / "model.h5")
+    assert shown.exit_code == 0 and "model: skipped (method continuation" in shown.output
+    r = run("blend", WALK, SWING, "-o", tmp_path / "o.bvh")
+    assert r.exit_code == 0, r.output
+    assert "fit: iteration" not in r.output and "fit: skipped (method continuation" in r.output
+    r = run("blend", WALK, SWING, "-o", tmp_path / "l.bvh", "--method", "linear", "--config", _capped(tmp_path))
+    assert r.exit_code == 0 and "fit: stopped after" in r.output and "fit: skipped" not in r.output
+
+
+def _capped(tmp_path):
+    cfg = tmp_path / "capped.yaml"
+    cfg.write_text("fit:\n  max_iter: 20\nrefit:\n  max_iter: 10\n")
+    return cfg
 
 
 def test_wrong_artifact_kind_is_one_clear_line(blended, tmp_path):

@@ -131,18 +131,21 @@ def test_mutated_clips_through_the_cli_leave_no_files_behind(tmp_path):
 
 def test_mutated_artifacts_are_named_damaged_or_give_the_undamaged_output(tmp_path):
     from lsopa_cli.artifacts import read_artifact
+    from lsopa_cli.config import load_config
+    from lsopa_cli.pipeline import run_stage
     from lsopa_cli.stage_data import from_artifact
-    from lsopa_cli.stages.export import export
 
     def export_of(art):
-        return export(*from_artifact(art, "clip_a", "clip_b", "init", "transition", "refit"))
+        frames = run_stage("export", *from_artifact(art, "clip_a", "clip_b", "init", "transition", "refit"),
+                           config=load_config(None))
+        return frames.channel_values()
 
     d = tmp_path / "art"
     r = CliRunner().invoke(main, ["blend", str(SAMPLES / "walk.bvh"), str(SAMPLES / "swing.bvh"), "-o",
                                   str(tmp_path / "o.bvh"), "--keep-artifacts", str(d)])
     assert r.exit_code == 0, r.output
     good = (d / "refit.h5").read_bytes()
-    _, reference, _, _ = export_of(read_artifact(d / "refit.h5", "refit", "export"))
+    reference = export_of(read_artifact(d / "refit.h5", "refit", "export"))
     rng = np.random.default_rng(5)
     damaged = 0
     for k in range(60):
@@ -157,8 +160,7 @@ def test_mutated_artifacts_are_named_damaged_or_give_the_undamaged_output(tmp_pa
             continue
         except Exception as e:   # noqa: BLE001
             pytest.fail(f"artifact {kind} mutation {k}: {e.__class__.__name__}: {e}")
-        _, values, _, _ = export_of(art)
-        np.testing.assert_array_equal(values, reference)
+        np.testing.assert_array_equal(export_of(art), reference)
     assert damaged > 30
 
 

@@ -34,11 +34,9 @@ def test_the_stage_table_names_every_stage_module_and_its_function():
 
     modules = {p.stem for p in (PKG / "stages").glob("*.py") if p.stem != "__init__"}
     assert {s.name for s in STAGES} == modules == STAGES_SET
+    import importlib
     for stage in STAGES:
-        module, name = stage.function.split(":")
-        assert module == f".stages.{stage.name}" and name == stage.name
-        import importlib
-        assert callable(getattr(importlib.import_module(f"lsopa_cli.stages.{stage.name}"), name))
+        assert stage.function is getattr(importlib.import_module(f"lsopa_cli.stages.{stage.name}"), stage.name)
     # every artifact-writing stage's groups include the previous stage's (artifacts accumulate)
     written = [s for s in STAGES if s.schema]
     for before, after in zip(written, written[1:]):
@@ -46,3 +44,25 @@ def test_the_stage_table_names_every_stage_module_and_its_function():
 
 
 STAGES_SET = {"ingest", "init", "fit", "solve", "refit", "export"}
+
+
+def test_only_the_runner_calls_a_stage_function():
+    """The stage functions are called in lsopa_cli/pipeline.py alone (the stage table holds them):
+    no other module imports one, imports a stage module whole, or takes a stage's `.function`."""
+    allowed = {PKG / "pipeline.py", PKG / "stage_table.py"}
+    for path in sorted(PKG.rglob("*.py")):
+        if path in allowed or path.parent == PKG / "stages":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            where = f"{path.relative_to(PKG)}:{getattr(node, 'lineno', '?')}"
+            if isinstance(node, ast.ImportFrom):
+                parts = (node.module or "").split(".")
+                names = {a.name for a in node.names}
+                if parts[-1:] == ["stages"] or (node.level and not node.module and path.parent == PKG):
+                    assert not names & STAGES, f"{where} imports a stage module"
+                if len(parts) >= 2 and parts[-2] == "stages" and parts[-1] in STAGES:
+                    assert parts[-1] not in names, f"{where} imports the stage function {parts[-1]}"
+            elif isinstance(node, ast.Import):
+                assert not any(a.name.startswith("lsopa_cli.stages.") for a in node.names), where
+            elif isinstance(node, ast.Attribute):
+                assert node.attr != "function", f"{where} takes a stage's function"

@@ -1,12 +1,13 @@
 """Each stage function's output, as its group, is exactly what the pipeline wrote; and the
-stages chained in memory agree with the pipeline's artifacts."""
+runner's in-memory chain (pipeline.Chain) hands each stage exactly what the file steps read
+back, so both give the same frames to the bit."""
 
 import numpy as np
 import pytest
 from stage_samples import SAMPLES, assert_same_group, small_config
 
+from lsopa_cli.pipeline import Chain, ClipInput, run_stage
 from lsopa_cli.stage_data import from_artifact
-from lsopa_cli.stages.export import export
 from lsopa_cli.stages.fit import fit
 from lsopa_cli.stages.ingest import ingest
 from lsopa_cli.stages.init import init
@@ -32,14 +33,14 @@ def test_each_stage_returns_the_group_the_pipeline_wrote(artifact, kind):
 
 
 @pytest.mark.parametrize("kind", ["latents", "poses"])
-def test_the_stages_chained_in_memory_agree_with_the_artifacts(artifact, chain, kind):
-    # Not to the bit: arrays fresh from the maths and arrays read back from HDF5 lie differently
-    # in memory, and BLAS may then round differently (1e-15 here).
+def test_the_chain_in_memory_makes_the_artifacts_groups_and_frames_to_the_bit(artifact, kind):
     stored = artifact(kind, "refit.h5")
-    made = {"clip_a": chain["clip_a"], "clip_b": chain["clip_b"], "init": chain["init"],
-            "model": chain["model"], **chain[kind]}
-    assert set(made) == set(stored.groups)
-    for name, data in made.items():
-        assert_same_group(data.to_group(), stored[name], name, rtol=1e-9)
-    mine, theirs = export(*(made[n] for n in EXPORTED))[1], export(*from_artifact(stored, *EXPORTED))[1]
-    np.testing.assert_allclose(mine, theirs, rtol=1e-9, atol=1e-9)
+    made = Chain(ClipInput(SAMPLES / "walk.bvh"), ClipInput(SAMPLES / "swing.bvh")).run(small_config(METHOD[kind]))
+    for name in stored.groups:
+        if kind == "poses" and name == "model":
+            # The stored pose run reused the latent run's model; the chain fits none for a pose method.
+            assert made["model"].skipped and "hermite" in made["model"].reason
+            continue
+        assert_same_group(made[name].to_group(), stored[name], name)
+    theirs = run_stage("export", *from_artifact(stored, *EXPORTED), config=small_config(METHOD[kind]))
+    np.testing.assert_array_equal(made["frames"].channel_values(), theirs.channel_values())

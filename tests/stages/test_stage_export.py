@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+from stage_samples import small_config
+
 from lsopa_cli.stages.export import decode_transition, export
 from lsopa_cli.transition.gap import transition_frame_count
 
@@ -13,13 +15,12 @@ def test_export_frame_counts(chain, kind):
     trans, refit = chain[kind]["transition"], chain[kind]["refit"]
     a, b = clip_a.motion, clip_b.motion
     k = transition_frame_count(5, 30.0, a.fps)
-    skeleton, values, fps, counts = export(clip_a, clip_b, init, trans, refit)
-    assert counts == {"a": a.n_frames, "transition": k, "b": b.n_frames} and fps == a.fps
+    frames = export(clip_a, clip_b, init, trans, refit, small_config())
+    values = frames.channel_values()
+    assert frames.counts == {"a": a.n_frames, "transition": k, "b": b.n_frames} and frames.fps == a.fps
     assert values.shape == (a.n_frames + k + b.n_frames, a.channel_values.shape[1])
     np.testing.assert_array_equal(values[: a.n_frames], a.channel_values)     # A passes through as read
-    _, only, _, counts = export(clip_a, clip_b, init, trans, refit, transition_only=True)
-    assert counts == {"a": 0, "transition": k, "b": 0}
-    np.testing.assert_array_equal(only, values[a.n_frames: a.n_frames + k])
+    np.testing.assert_array_equal(frames.channel_values(transition_only=True), values[a.n_frames: a.n_frames + k])
 
 
 def test_decode_transition_starts_on_a(chain):
