@@ -39,6 +39,7 @@ bench: $(VENV)/.installed
 	$(BIN)/python bench/bench_fit.py
 	$(BIN)/python bench/bench_blend.py
 	$(BIN)/python bench/bench_library.py
+	$(BIN)/python bench/bench_batch.py
 
 samples: $(VENV)/.installed
 	$(BIN)/python -m lsopa_cli.samples data_samples

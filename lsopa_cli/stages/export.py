@@ -1,4 +1,4 @@
-"""Stage 6, export: A as it came in, the decoded transition, then B re-placed -> BVH channel rows.
+"""Stage 6, export: A as it came in, the decoded transition, then B re-placed -> the output's frames.
 
 How the transition is made into frames at A's frame rate (docs/method.md section 5):
 
