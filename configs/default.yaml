@@ -2,6 +2,8 @@
 # A config file passed with --config may set any subset of these keys; the others keep the values
 # below. An unknown key, a wrong type or a list of the wrong length is an error naming the key.
 # Each stage reads only its own section(s) (refit also reads `fit`), and records them in its artifact.
+# The fit runs only for a method that uses the model (lsopa, linear, random); for a pose method
+# (continuation, hermite, slerp) it is skipped and reads only solve.method.
 
 ingest:
   # The cgspeed CMU BVH conversions add a T-pose as frame 1; the DAZ ones then ease in over four

@@ -184,19 +184,17 @@ def run_pair(clip_a, clip_b, folder, out, config, time_files=False) -> dict:
     by one: init.h5, model.h5, transition.h5 and refit.h5 in `folder`, then the BVH `out`. An
     artifact already there that records the config its stage reads now and the hashes of its
     inputs as they are now is kept (its modification time renewed, so make sees it current) and
-    not remade; every later stage then runs only if something before it changed. With
+    not remade, so a stage runs only if its config or something before it changed. With
     `time_files`, each stage that ran writes its wall time to <file>.time (as --time-file)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     previous = (clip_a, clip_b)
-    remade = False
     for stage, name in PAIR_FILES:
         target = folder / name
         t0 = time.perf_counter()
-        if not remade and _current(target, stage, config, previous):
+        if _current(target, stage, config, previous):
             os.utime(target)
         else:
-            remade = True
             if stage == "init":
                 run_init(clip_a, clip_b, target, config)
             else:
