@@ -12,8 +12,12 @@
     OUT/transitions.csv, .json    the transition table (`lsopa table`), one row per pair
 
 The stages are pattern rules (their size does not grow with the pairs: a 1,000-clip library's
-999,000 pairs are one list of outputs). Every stage command also writes its wall time next to
-its output (``--time-file $@.time``) for the table.
+999,000 pairs are one list of outputs). Ingest is one rule per clip; a pair's four artifacts and
+its BVH are one pattern rule with five targets (make runs such a rule once for all of them) run
+by one `lsopa chain` call: the stages of a pair in one process, not five. It keeps every artifact
+whose stage's config and inputs have not changed and reruns the stages from the first that has,
+so an edit to one config section still reruns only the stages that read it and those after
+them. Every stage also writes its wall time next to its output (``FILE.time``) for the table.
 
 A pairs file has one pair a line, `A B` (paths relative to where make runs); blank lines and
 `#` comments are ignored. Every path a rule names must be a *portable path* (SAFE_PATH): make
@@ -34,6 +38,7 @@ from .errors import InputError, quote
 from .fileio import atomic_write, display_path, read_bounded, sha256_file
 from .formats import format_of
 from .limits import LIMITS
+from .pipeline import PAIR_FILES
 from .stage_table import STAGES as STAGE_TABLE
 
 STAGES = tuple(s.name for s in STAGE_TABLE)
@@ -165,16 +170,11 @@ def make_rules(pairs_path: str, config: str, build: str = "build", out: str = "o
     lines += [
         f"{build}/clips/%.h5: {build}/inputs/%.sha256 {cfg}/ingest.json", "\t@mkdir -p $(@D)",
         f"\t{lsopa} ingest '$(CLIP_$*)' -o '$@' --config {q} --time-file '$@.time'", "",
-        f"{d}/init.h5: {first} {second} {cfg}/init.json", "\t@mkdir -p $(@D)",
-        f"\t{lsopa} init '$(word 1,$^)' '$(word 2,$^)' -o '$@' --config {q} --time-file '$@.time'", "",
-        f"{d}/model.h5: {d}/init.h5 {cfg}/fit.json",
-        f"\t{lsopa} fit '$<' -o '$@' --config {q} --quiet --time-file '$@.time'", "",
-        f"{d}/transition.h5: {d}/model.h5 {cfg}/solve.json",
-        f"\t{lsopa} solve '$<' -o '$@' --config {q} --time-file '$@.time'", "",
-        f"{d}/refit.h5: {d}/transition.h5 {cfg}/refit.json",
-        f"\t{lsopa} refit '$<' -o '$@' --config {q} --quiet --time-file '$@.time'", "",
-        f"{out}/%.bvh: {build}/pairs/%/refit.h5 {cfg}/export.json", "\t@mkdir -p $(@D)",
-        f"\t{lsopa} export '$<' -o '$@' --config {q} --time-file '$@.time'", "",
+        f"{' '.join(f'{d}/{name}' for _, name in PAIR_FILES)} {out}/%.bvh: {first} {second} "
+        + " ".join(f"{cfg}/{stage}.json" for stage in STAGES if stage != "ingest"),
+        f"\t@mkdir -p '{build}/pairs/$*' '{out}'",
+        f"\t{lsopa} chain '$(word 1,$^)' '$(word 2,$^)' --dir '{build}/pairs/$*' -o '{out}/$*.bvh' "
+        f"--config {q} --time-files", "",
     ]
     table = f"{out}/transitions.csv"
     lines += ["BATCH_BVHS := \\"] + [f" {out}/{pair_name(key[a], key[b])}.bvh \\" for a, b in pairs] + [""]
