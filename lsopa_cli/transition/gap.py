@@ -48,7 +48,9 @@ class Gap:
     """A's frames up to its last, B's from its first (placed), at one frame rate, one skeleton
     (A's; lengths in A's file units). ``n_frames`` frames are to be made strictly between them.
     ``headings`` [n_frames + 2] is the root rule's heading from A's last frame to B's first in a
-    blend (None where B's placement is given, as in gap filling)."""
+    blend (None where B's placement is given, as in gap filling); ``path`` [n_frames + 2, 3] the
+    rule's root path along them. ``library`` is a motion_graph.GraphClips of more clips of the
+    skeleton a long transition may draw segments from (``--library``), or None."""
 
     skeleton: Skeleton
     a_rotations: np.ndarray      # [Fa, J, 3, 3] local rotations
@@ -58,6 +60,8 @@ class Gap:
     n_frames: int
     fps: float
     headings: np.ndarray | None = None
+    path: np.ndarray | None = None
+    library: object | None = None
 
 
 def _end_rates(rotations, root, fps, at_end: bool):
@@ -125,8 +129,8 @@ def blend_gap(a: Motion, b: Motion, n_frames: int) -> Gap:
     b_pos = b_pos.copy()
     b_pos[:, 1] += (ground_height(a.skeleton, a.rotations, a.root_positions, a.fps)
                     - ground_height(a.skeleton, b_rot, b_pos, a.fps))
-    b_rot, b_pos, _, psi = place_b(a, b_rot, b_pos, n_frames)
-    return Gap(a.skeleton, a.rotations, a.root_positions, b_rot, b_pos, n_frames, a.fps, psi)
+    b_rot, b_pos, path, psi = place_b(a, b_rot, b_pos, n_frames)
+    return Gap(a.skeleton, a.rotations, a.root_positions, b_rot, b_pos, n_frames, a.fps, psi, path)
 
 
 def transition_frame_count(n_transition: int, model_fps: float, fps: float) -> int:

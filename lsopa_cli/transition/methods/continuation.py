@@ -35,6 +35,7 @@ from ...motion_ops import heading, yaw_matrix
 from ...finishing.contacts import legs, motion_foot_points_cm
 from ...skeleton import global_transforms
 from ..gap import LONG_GAP_S, smoothstep
+from .. import motion_graph
 from ..rotations import slerp_towards
 from .base import PoseMethod
 from .hermite import faded, hermite
@@ -167,10 +168,9 @@ def _long_fill(gap):
     return out_rot, out_pos
 
 
-def fill(gap):
+def _short_fill(gap):
+    """The short-gap curve: Hermite bent toward the clips' continuations."""
     k = gap.n_frames
-    if (k + 1) / gap.fps > LONG_GAP_S:
-        return _long_fill(gap)
     ends = gap.a_rotations[-3:], gap.a_root[-3:], gap.b_rotations[:3], gap.b_root[:3], k
     rots, root = hermite(*ends, span=2)
     found = continuations(gap)
@@ -182,6 +182,20 @@ def fill(gap):
     c_pos = (1 - w)[:, None] * f_pos + w[:, None] * g_pos
     g = float(np.exp(-(max(d_a, d_b) / SIGMA_CM) ** 2))
     return slerp_towards(rots, c_rot, np.full(k, g)), (1 - g) * root + g * c_pos
+
+
+def fill(gap):
+    """A gap of motion_graph.PARAMS.min_gap_s or longer is made of the clips' own frames (and the
+    library's) by the motion graph, its joins and any bridge by the short-gap curve; where the
+    graph finds no path, the long fill (a rest pose) above LONG_GAP_S; shorter gaps, the curve."""
+    seconds = (gap.n_frames + 1) / gap.fps
+    if seconds >= motion_graph.PARAMS.min_gap_s:
+        found = motion_graph.fill(gap, _short_fill, library=gap.library)
+        if found is not None:
+            return found
+    if seconds > LONG_GAP_S:
+        return _long_fill(gap)
+    return _short_fill(gap)
 
 
 METHOD = PoseMethod("continuation", "Hermite bent toward a phase-aligned continuation of A and B", fill)
