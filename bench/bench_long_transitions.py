@@ -84,11 +84,6 @@ def main() -> int:
     frames = [int(f) for f in args.frames.split(",")]
     method = methods.get(args.method)
     lib = None
-    if args.library:
-        from lsopa_cli.transition.motion_graph import load_library
-        t = time.perf_counter()
-        lib = load_library(args.library)
-        print(f"library: {args.library} loaded in {time.perf_counter() - t:.1f} s")
     rows = []
     print(f"{'case':28s} {'still':>6s} {'clips':>6s} {'skate':>6s} {'(clips)':>7s} {'speed':>6s} "
           f"{'level%':>6s} {'rootx':>6s} {'turn':>5s} {'s':>5s}  failed")
@@ -99,7 +94,13 @@ def main() -> int:
             k = transition_frame_count(n, DEFAULTS["init"]["model_fps"], a.fps)
             t = time.perf_counter()
             gap = blend_gap(a, b, k)
-            if lib is not None:
+            if args.library:
+                from lsopa_cli.graph_library import library_graph
+                t_lib = time.perf_counter()
+                lib, path, built = library_graph(args.library, a.skeleton)
+                print(f"library graph {'built' if built else 'read from cache'} in "
+                      f"{time.perf_counter() - t_lib:.1f} s ({sum(len(r) for r in lib.rotations)} frames): {path}")
+                t = time.perf_counter()
                 gap.library = lib
             rots, pos = method.fill(gap)
             rots, pos = finish_transition(gap, rots, pos)

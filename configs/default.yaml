@@ -92,6 +92,10 @@ solve:
   C: auto
   # Seed of the random (RI) method.
   seed: 0
+  # A folder of clips of A's skeleton (found as `lsopa pairs` finds them) whose frames a long
+  # continuation transition (1.25 s or more) may also use; its motion graph is cached
+  # ($LSOPA_CACHE, else ~/.cache/lsopa). `lsopa blend --library DIR` sets it. null: A and B only.
+  library: null
 
 refit:
   # L-BFGS-B iteration cap of the paper's step 4 (GPDM refit on [A; transition; B]); 0 skips it.

@@ -199,13 +199,18 @@ def export_cmd(refit_file, output, transition_only, config_path):
 @click.option("--fps-a", type=float, default=None, help="Frame rate of A (overrides its header).")
 @click.option("--fps-b", type=float, default=None, help="Frame rate of B (overrides its header).")
 @click.option("--keep-tpose/--drop-tpose", default=None, help="Keep detected leading T-pose frames.")
+@click.option("--library", type=click.Path(), default=None,
+              help="Folder of clips of A's skeleton a long transition may draw segments from (solve.library).")
 @click.option("--quiet", is_flag=True, help="No progress on stderr.")
 @_clean_errors
 def blend_cmd(clip_a, clip_b, output, config_path, frames, method, keep_artifacts, asf_a, asf_b,
-              fps_a, fps_b, keep_tpose, quiet):
+              fps_a, fps_b, keep_tpose, library, quiet):
     """One BVH: CLIP_A, a generated transition, then CLIP_B continuing from where it ends."""
+    config = _config(config_path, frames, method)
+    if library is not None:
+        config["solve"]["library"] = str(Path(library).resolve())
     counts = pipeline.blend(pipeline.ClipInput(clip_a, asf_a, fps_a), pipeline.ClipInput(clip_b, asf_b, fps_b),
-                            output, _config(config_path, frames, method), keep_artifacts=keep_artifacts,
+                            output, config, keep_artifacts=keep_artifacts,
                             keep_tpose=keep_tpose, quiet=quiet)
     _report(output, counts)
 

@@ -55,6 +55,7 @@ DEFAULTS: dict = {
         "theta": {"schedule": "constant", "value": 45.0},
         "C": "auto",
         "seed": 0,
+        "library": None,
     },
     "refit": {
         "max_iter": 3000,
@@ -250,6 +251,8 @@ def _check_solve(config: dict, path: str | None) -> None:
     if solve["method"] not in METHODS:
         raise InputError(f"config key 'solve.method' must be one of {', '.join(METHODS)}", path)
     _number(config, "solve.seed", path, integer=True, positive=False, minimum=0)
+    if solve.get("library") is not None and not isinstance(solve["library"], str):
+        raise InputError("config key 'solve.library' must be a folder of clips or null", path)
     for key in ("l", "theta"):
         _schedule(solve[key], f"solve.{key}", n_frames, path)
     if solve["C"] != "auto":

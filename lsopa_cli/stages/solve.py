@@ -23,5 +23,9 @@ def solve(clip_a: Clip, clip_b: Clip, init: InitData, model: Model, config: dict
                                 variance=gp.predict_var(found["latents"]), **found)
     a, b = clip_a.motion, clip_b.motion
     k = transition_frame_count(int(config["solve"]["frames"]), float(init.model_fps), a.fps)
-    rotations, root = method.fill(blend_gap(a, b, k))
+    gap = blend_gap(a, b, k)
+    if config["solve"].get("library"):
+        from ..graph_library import library_graph
+        gap.library = library_graph(config["solve"]["library"], a.skeleton)[0]
+    rotations, root = method.fill(gap)
     return PoseTransition(rotations, root, method=method.name)

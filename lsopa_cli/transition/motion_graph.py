@@ -116,9 +116,14 @@ def frame_features(skeleton, rotations, root, fps: float, params: GraphParams = 
     origin = p[:, 0].copy()
     origin[:, 1] = 0.0
     parts = []
+    # Past a clip's ends the window is extrapolated at the end frame's velocity: a clipped
+    # window would make every last frame look like a stop and match nothing.
+    v_first, v_last = (p[1] - p[0], p[-1] - p[-2]) if n > 1 else (0 * p[0], 0 * p[0])
     for off in params.window:
-        idx = np.clip(np.arange(n) + off, 0, n - 1)
-        parts.append(np.einsum("fab,fjb->fja", turn, p[idx] - origin[:, None]).reshape(n, -1))
+        raw = np.arange(n) + off
+        idx = np.clip(raw, 0, n - 1)
+        q = p[idx] + np.minimum(raw, 0)[:, None, None] * v_first + np.maximum(raw - (n - 1), 0)[:, None, None] * v_last
+        parts.append(np.einsum("fab,fjb->fja", turn, q - origin[:, None]).reshape(n, -1))
     feats = np.concatenate(parts, axis=1) / np.sqrt(len(params.window) * p.shape[1])
     step = np.gradient(p[:, 0], axis=0) if n > 1 else np.zeros((n, 3))
     local = np.einsum("fab,fb->fa", turn, step) * fps
