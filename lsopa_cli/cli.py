@@ -208,6 +208,8 @@ def blend_cmd(clip_a, clip_b, output, config_path, frames, method, keep_artifact
     """One BVH: CLIP_A, a generated transition, then CLIP_B continuing from where it ends."""
     config = _config(config_path, frames, method)
     if library is not None:
+        if not Path(library).is_dir():
+            raise InputError("not a folder of clips", library)
         config["solve"]["library"] = str(Path(library).resolve())
     counts = pipeline.blend(pipeline.ClipInput(clip_a, asf_a, fps_a), pipeline.ClipInput(clip_b, asf_b, fps_b),
                             output, config, keep_artifacts=keep_artifacts,

@@ -46,8 +46,10 @@ class GraphParams:
     """The motion graph's constants, each with the reason for its value."""
 
     # Transitions at least this long (seconds between A's last and B's first frame) are made by
-    # the graph. Measured on the pairs suite (bench/bench_long_transitions.py): at 1.03 s (N' 30)
-    # the short-gap curve never stands still and passes every limit; from 1.5 s it holds a pose.
+    # the graph. Measured on the pairs suite (bench/bench_long_transitions.py, 14 pairs): at
+    # 1.03 s (N' 30) the short-gap curve never stands still (longest 0.02 s) and skates less
+    # (mean 0.052 cm/frame against the graph's 0.063); at 1.53 s (N' 45) the curve's rest pose
+    # stands up to 0.33 s and fails one limit, the graph stands 0 s and passes all 14.
     min_gap_s: float = 1.25
     # Graph rate: mocap poses change little in 1/30 s, and 30 Hz keeps a library of thousands
     # of frames small enough to compare every frame with every other.

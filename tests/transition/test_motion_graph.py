@@ -139,3 +139,15 @@ def test_a_library_of_another_skeleton_is_a_clear_error(tmp_path):
     shutil.copy(SAMPLES / "walk.bvh", tmp_path / "lib" / "walk.bvh")
     with pytest.raises(InputError, match="no clip of this skeleton"):
         library_graph(tmp_path / "lib", _skeleton(), cache=tmp_path / "cache")
+
+
+def test_blend_refuses_a_missing_library_folder_before_any_work(tmp_path):
+    from click.testing import CliRunner
+
+    from lsopa_cli.cli import main
+
+    out = tmp_path / "o.bvh"
+    result = CliRunner().invoke(main, ["blend", str(SAMPLES / "walk.bvh"), str(SAMPLES / "swing.bvh"), "-o", str(out),
+                                       "--frames", "60", "--library", str(tmp_path / "none")])
+    assert result.exit_code == 2 and "not a folder of clips" in result.output
+    assert not out.exists()
