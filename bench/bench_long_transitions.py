@@ -7,7 +7,7 @@ STILL_FRACTION of the figure's height per second; clips_still_s: the same over A
 first `window` seconds (the larger). A transition "freezes" when still_s > clips_still_s + 0.5.
 
     python bench/bench_long_transitions.py [SUITE.yaml] [--frames 60,120] [--method continuation]
-        [--library DIR]
+        [--library DIR] [--no-graph]
 Needs the suite's data (../shared/data/cmu for configs/suites/pairs.yaml); skips otherwise.
 """
 
@@ -71,7 +71,12 @@ def main() -> int:
     ap.add_argument("--frames", default="60,120")
     ap.add_argument("--method", default="continuation")
     ap.add_argument("--library", default=None)
+    ap.add_argument("--no-graph", action="store_true", help="the method as it was before the motion graph")
     args = ap.parse_args()
+    if args.no_graph:
+        import dataclasses
+        from lsopa_cli.transition import motion_graph
+        motion_graph.PARAMS = dataclasses.replace(motion_graph.PARAMS, min_gap_s=float("inf"))
     try:
         suite = load_pairs(args.suite)
     except Exception as exc:  # noqa: BLE001

@@ -88,6 +88,10 @@ class GraphParams:
     # ... and costs this much (cm a graph frame): 1.5 s of standing costs as much as a bridge
     # and a half, so a path stands only where moving costs more (the clips stand still too).
     still_cm: float = 0.8
+    # What the path's root misses of B's placement is spread along the distance the root
+    # travels, and this share along time: most of it is hidden in the body's own travel, a
+    # standing path still gets some (else a path that never moves could not arrive).
+    spread_floor: float = 0.2
 
 
 PARAMS = GraphParams()
@@ -459,17 +463,22 @@ def _after_bridge(g: _Graph, prev, u, v, bridge_steps, rate):
     return _placement(prev[0], prev[1] + ahead / g.unit_cm, g.rot[v], g.root[v])
 
 
-def _spread(rot, pos, hole, miss_xz, dpsi, upto: int):
+def _spread(rot, pos, hole, miss_xz, dpsi, upto: int, floor: float):
     """Turn and shift frames 1..upto of a sequence [A's last, frames..., arrival] smoothly (0 at
     A's last, all of it at `upto`) by heading dpsi and planar miss: every planar step is turned
     by its share of the turn, and the miss added by the same share (hole frames are refilled
-    later)."""
+    later). The share grows with the distance the root has travelled (and by `floor` with time):
+    a correction made while the body moves is hidden in its steps, one made while it stands
+    slides its planted feet."""
     n = len(pos)
-    w = smoothstep(np.arange(n) / upto)
     p = pos.copy()
     idx = np.flatnonzero(~hole)
     for c in (0, 2):
         p[:, c] = np.interp(np.arange(n), idx, pos[idx, c])
+    travel = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p[:, [0, 2]], axis=0), axis=1))])
+    time = np.arange(n) / upto
+    u = time if travel[upto] <= 0 else (1 - floor) * travel / travel[upto] + floor * time
+    w = smoothstep(u)
     steps = np.einsum("fab,fb->fa", yaw_matrix(w[1:] * dpsi), np.diff(p, axis=0))
     q = p[0] + np.concatenate([np.zeros((1, 3)), np.cumsum(steps, axis=0)])
     q[:, 0] += w * miss_xz[0]
@@ -536,11 +545,13 @@ def fill(gap, short_fill, library: GraphClips | None = None, params: GraphParams
     dpsi = float(np.angle(np.exp(1j * (heading(rot[-1, 0]) - heading(est[0][0])))))
     # The arrival estimate turned with the run (about A's last frame's root) and shifted.
     rr, pp = _spread(np.concatenate([rot[:-1], est[0][None]]), np.concatenate([pos[:-1], est[1][None]]),
-                     np.concatenate([hole[:-1], [False]]), np.zeros(2), dpsi, upto if hole[-2] else n - 1)
+                     np.concatenate([hole[:-1], [False]]), np.zeros(2), dpsi, upto if hole[-2] else n - 1,
+                     params.spread_floor)
     arrive = pp[upto] if hole[-2] else pp[-1]
     miss = (pos[-1] - arrive)[[0, 2]]
     rr, pp = _spread(np.concatenate([rot[:-1], est[0][None]]), np.concatenate([pos[:-1], est[1][None]]),
-                     np.concatenate([hole[:-1], [False]]), miss, dpsi, upto if hole[-2] else n - 1)
+                     np.concatenate([hole[:-1], [False]]), miss, dpsi, upto if hole[-2] else n - 1,
+                     params.spread_floor)
     rot[:-1], pos[:-1] = rr[:-1], pp[:-1]
     if not hole[-2]:
         # Blend the pose (joints, the root's tilt and height) into B's first frame.

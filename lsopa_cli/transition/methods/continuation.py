@@ -19,8 +19,10 @@ cubic cannot follow. This method looks for that in the clips themselves:
 
 SIGMA_CM was chosen on the CMU gap-filling suite (the README says so next to its numbers).
 
-Gaps longer than transition.gap.LONG_GAP_S (longer than any the suite measures) are filled
-differently (`_long_fill`): A eases into the pose the clips stand best in (`rest_frame`), stays,
+Gaps of transition.motion_graph.PARAMS.min_gap_s (1.25 s) or longer are made of the clips' own
+frames (and a --library's) by the motion graph (transition/motion_graph.py), its bridges by the
+short-gap curve above. Where the graph finds no path, gaps longer than transition.gap.LONG_GAP_S
+are filled as before (`_long_fill`): A eases into the pose the clips stand best in (`rest_frame`), stays,
 and eases out into B, each part along the curve of hermite.faded (which fades a part's end
 velocities only when the part itself is longer than LONG_GAP_S, and carries them otherwise;
 the rest pose's side has none), so a 2-4 s transition neither swings
