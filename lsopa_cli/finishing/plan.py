@@ -98,13 +98,20 @@ def _join(plants: list[Plant], c: SpanContacts, li: int, t0: int, t1: int, param
         if e <= s or s < cursor:
             continue
         if s > cursor:
-            kind = "free"
-            length = 0.0
-            if previous is not None:
+            if previous is None:
+                phases.append(Phase("free", cursor, s))
+            else:
                 length = float(np.linalg.norm((plant.position - previous.position)[[0, 2]]))
                 if length > params.step_min_cm and s - cursor >= 2:
-                    kind = "swing"
-            phases.append(Phase(kind, cursor, s, length_cm=length))
+                    phases.append(Phase("swing", cursor, s, length_cm=length))
+                elif plant.point != previous.point:
+                    phases.append(Phase("free", cursor, s))
+                else:
+                    # Two plants this close are one: the foot slides the few cm between them
+                    # rather than being let go and caught again in a handful of frames.
+                    u = smoothstep((np.arange(cursor, s) - (cursor - 1)) / (s - cursor + 1))[:, None]
+                    spot = previous.position + u * (plant.position - previous.position)
+                    phases.append(Phase("plant", cursor, s, previous.point, spot))
         phases.append(_held(plant, s, e))
         cursor, previous = e, plant
     if cursor < t1:
