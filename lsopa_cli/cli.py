@@ -310,8 +310,10 @@ def table_cmd(pairs, build, out, output):
     guard.check_not_over(Path(output).with_suffix(".json"), [pairs], "the pairs file", "the table's JSON")
     rows = transition_table(pairs, build, out)
     csv_path, json_path = write_table(rows, output, protect=[pairs, *{c for r in rows for c in (r["a"], r["b"])}])
-    bad = sum(bool(r["failed_limits"]) for r in rows)
-    click.echo(f"wrote {csv_path} and {json_path}: {len(rows)} transitions, {bad} outside the limits", err=True)
+    from .evaluation.pairs import SEPARATE
+    bad = sum(any(k not in SEPARATE for k in r["failed_limits"]) for r in rows)
+    click.echo(f"wrote {csv_path} and {json_path}: {len(rows)} transitions, {bad} outside the limits "
+               f"({', '.join(SEPARATE)} apart)", err=True)
 
 
 @main.command("evaluate")
@@ -343,7 +345,7 @@ def evaluate_cmd(take, asf, fps, gap, context, methods, suite, no_figures, outpu
             raise InputError("--suite takes its cases, methods, skeletons and frame rates from the "
                              "suite file; give either --suite or TAKE --gap [options], not both")
         from .config import read_yaml
-        from .evaluation.pairs import is_pairs_suite, load_pairs, run_pairs
+        from .evaluation.pairs import SEPARATE, is_pairs_suite, load_pairs, run_pairs
 
         if is_pairs_suite(read_yaml(suite, "suite")):
             if context is not None:
@@ -352,7 +354,8 @@ def evaluate_cmd(take, asf, fps, gap, context, methods, suite, no_figures, outpu
             summary = run_pairs(load_pairs(suite), config, output, progress=_progress_bar)
             passed = {m: f"{s['passed']}/{s['cases']}" for m, s in summary["methods"].items()}
             click.echo(f"wrote {output}/summary.md: {len(summary['cases'])} transitions; passing every "
-                       f"limit: " + ", ".join(f"{m} {v}" for m, v in passed.items()), err=True)
+                       f"limit ({', '.join(SEPARATE)} apart): " + ", ".join(f"{m} {v}" for m, v in passed.items()),
+                       err=True)
             return
         spec = load_suite(suite, model_fps)
         if context is not None:

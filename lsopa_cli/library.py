@@ -10,7 +10,10 @@ every clip of a folder (``--from A --to DIR2``), or all pairs within one CMU sub
 under OUT and the ``.time`` files the stage commands wrote) and makes one row per pair: the
 stage wall times, the fit's stop reason, the GP's largest predictive variance along the path,
 and the transition's plausibility figures against the clips' own 2 s
-(:func:`lsopa_cli.evaluation.metrics.plausibility`), worst first.
+(:func:`lsopa_cli.evaluation.metrics.plausibility`: skating, sinking, speed and the animator's
+measures -- novelty, legs, root dip, seam acceleration, stillness; feet and ground from
+:mod:`lsopa_cli.body`), worst first. ``failed_limits`` lists the limits of
+:data:`lsopa_cli.evaluation.pairs.LIMITS` a row misses (``still`` among them; it is read apart).
 """
 
 from __future__ import annotations
@@ -157,7 +160,8 @@ def transition_table(pairs_path: str, build: str, out: str) -> list[dict]:
 
 COLUMNS = (["a", "b", "frames", "method"] + [f"t_{s}_s" for s in TIMED_STAGES]
            + ["fit_stop_reason", "max_variance", "skate_cm", "clips_skate_cm", "skate_ratio", "penetration_pct",
-              "speed_ratio", "foot_level_pct", "root_speed_ratio", "turning_deg", "required_turning_deg",
+              "speed_ratio", "novelty_ratio", "legs_ratio", "root_dip_pct", "seam_acc_ratio",
+              "foot_level_pct", "root_speed_ratio", "turning_deg", "required_turning_deg", "still_s", "clips_still_s",
               "failed_limits", "bvh"])
 
 

@@ -6,9 +6,13 @@ true and the estimated joint position.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from ..skeleton import foot_joints  # noqa: F401  (part of this module's vocabulary)
+from . import animator
+from ..body import Ground, contact_ground, planted_clearance
+from ..skeleton import foot_joints  # noqa: F401  (the preview's contact marks; no metric uses it)
 
 
 def er_per_frame(truth: np.ndarray, estimate: np.ndarray) -> np.ndarray:
@@ -39,15 +43,22 @@ def smoothness_ratio(truth_span: np.ndarray, est_span: np.ndarray) -> float:
     return mean_acceleration(est_span) / max(mean_acceleration(truth_span), 1e-12)
 
 
-def foot_skating(positions: np.ndarray, feet: list[int], ground: float, contact_cm: float = 3.0) -> float:
-    """Mean horizontal slide (cm per frame) of feet while in ground contact (within contact_cm of
-    the take's ground level, at both ends of the step). 0 when no foot touches the ground."""
-    if not feet:
+def foot_skating(points: np.ndarray, ground: float, contact_cm: float = 3.0,
+                 clearance: np.ndarray | float = 0.0) -> float:
+    """Mean horizontal slide (cm per frame) of foot points [F, ..., 3] while in ground contact.
+
+    A point is in contact over a frame step when it is within `contact_cm` of its own planted
+    height (``ground + clearance``; `clearance` broadcasts against the point axes, e.g. [n_legs, 2]
+    from :func:`lsopa_cli.body.planted_clearance`: an ankle stands several cm up, a toe at 0) at
+    both ends of the step. The contact test is on height alone, not speed: a foot that slides fast
+    on the ground is exactly what this measures. 0 when no point touches the ground.
+    """
+    p = np.asarray(points, dtype=float)
+    if p.size == 0 or len(p) < 2:
         return 0.0
-    p = positions[:, feet]
-    low = p[..., 1] < ground + contact_cm
+    low = p[..., 1] < ground + np.asarray(clearance, dtype=float) + contact_cm
     contact = low[1:] & low[:-1]
-    slide = np.linalg.norm(np.diff(p[..., [0, 2]], axis=0), axis=2)
+    slide = np.linalg.norm(np.diff(p[..., [0, 2]], axis=0), axis=-1)
     return float(slide[contact].mean()) if contact.any() else 0.0
 
 
@@ -55,12 +66,13 @@ def foot_skating(positions: np.ndarray, feet: list[int], ground: float, contact_
 # These need no ground truth, so they also apply to long transitions where nothing was cut out.
 
 
-def penetration_cm(positions: np.ndarray, feet: list[int], ground: float) -> float:
-    """How far (cm, >= 0) the deepest foot joint of any frame goes below the ground height
-    `ground`; 0 when no foot joint is ever below it (or `feet` is empty)."""
-    if not feet or len(positions) == 0:
+def penetration_cm(points: np.ndarray, floor: float) -> float:
+    """How far (cm, >= 0) the deepest foot point [F, ..., 3] of any frame goes below the height
+    `floor`; 0 when no point is ever below it (or there are no points)."""
+    p = np.asarray(points, dtype=float)
+    if p.size == 0:
         return 0.0
-    return float(max(0.0, ground - positions[:, feet, 1].min()))
+    return float(max(0.0, floor - p[..., 1].min()))
 
 
 def speed_ratio(span: np.ndarray, reference: np.ndarray, fps: float) -> float:
@@ -131,33 +143,18 @@ def npss(truth: np.ndarray, estimate: np.ndarray) -> float:
 
 
 def foot_contacts(positions: np.ndarray, feet: list[int], ground: float, height_cm: float = 3.0) -> np.ndarray:
-    """[F, len(feet)] bool: each foot joint within `height_cm` of the ground height in each frame
-    (strictly below ``ground + height_cm``, the rule of :func:`foot_skating`)."""
+    """[F, len(feet)] bool: each joint of `feet` strictly below ``ground + height_cm`` in each
+    frame. Kept for the preview's contact marks (drawing, not measuring)."""
     return positions[:, feet, 1] < ground + height_cm
 
 
-def foot_skate_contact(positions: np.ndarray, feet: list[int], ground: float, fps: float,
-                       height_cm: float = 3.0, per_second: bool = False) -> float:
-    """Mean horizontal foot speed while in ground contact: cm per frame (cm/s if `per_second`).
-
-    Same semantics as :func:`foot_skating` with ``contact_cm=height_cm``: a foot joint is in
-    contact over a frame step when it is within `height_cm` of `ground` at both ends of the step
-    (:func:`foot_contacts`); the horizontal (XZ) displacement over such steps is averaged over all
-    of them and all foot joints. 0 when no foot is ever in contact. `fps` is only used to turn
-    the figure into cm/s (``per_second=True``), which compares clips of different frame rates.
-    """
-    if not fps > 0:
-        raise ValueError(f"fps must be positive, got {fps}")
-    per_frame = foot_skating(positions, feet, ground, contact_cm=height_cm)
-    return per_frame * fps if per_second else per_frame
-
-
-def lowest_foot_median(positions: np.ndarray, feet: list[int]) -> float:
-    """Median over frames of the lowest foot joint's height (cm) in each frame: the level the
-    feet actually stand on, robust to a few frames that sink or jump. NaN if `feet` is empty."""
-    if not feet or len(positions) == 0:
+def lowest_foot_median(points: np.ndarray) -> float:
+    """Median over frames of the lowest foot point's height (cm) of points [F, ..., 3]: the level
+    the feet actually stand on, robust to a few frames that sink or jump. NaN without points."""
+    p = np.asarray(points, dtype=float)
+    if p.size == 0:
         return float("nan")
-    return float(np.median(positions[:, feet, 1].min(axis=1)))
+    return float(np.median(p[..., 1].reshape(len(p), -1).min(axis=1)))
 
 
 def root_planar_speed_max(root_positions_cm: np.ndarray, fps: float) -> float:
@@ -184,50 +181,78 @@ def figure_height_cm(rest_positions_cm: np.ndarray) -> float:
     return float(y.max() - y.min())
 
 
-def plausibility(positions_cm: np.ndarray, headings: np.ndarray, t0: int, t1: int, feet: list[int],
-                 fps: float, height_cm: float, window_s: float = 2.0) -> dict:
+def plausibility(positions_cm: np.ndarray, headings: np.ndarray, t0: int, t1: int, feet_cm: np.ndarray,
+                 fps: float, height_cm: float, window_s: float = 2.0, shins=(),
+                 contact_cm: float = 3.0, params: animator.MeasureParams | None = None) -> dict:
     """Plausibility of the transition frames t0..t1-1 of a blend against the clips next to it.
 
     `positions_cm` [F, J, 3] are the global joint positions of the whole output (A = frames
     before t0, B = frames from t1; joint 0 is the root), `headings` [F] the root's heading in
-    radians. The clips' own figures come from A's last and B's first `window_s` seconds. Ground is
-    A's lowest foot height. The transition's span includes A's last and B's first frame, so a jump
-    at a seam counts. Keys (cm and cm/frame unless a ratio or a % of `height_cm`):
+    radians, `feet_cm` [F, n_legs, 2, 3] the foot points (ankle, toe point) of
+    :func:`lsopa_cli.body.motion_foot_points_cm` (found from the hierarchy, whatever the joints
+    are called), `shins` the legs' (knee, ankle) joint indices. The clips' own figures come from
+    A's last and B's first `window_s` seconds (the windows).
 
-    * ``skate_cm``, ``clips_skate_cm``: foot skating in contact (:func:`foot_skating`) of the
-      transition, and the larger of the two windows';
-    * ``penetration_pct``: deepest foot joint of the transition under the ground;
+    The ground is the one model of :mod:`lsopa_cli.body`: each clip's :class:`~lsopa_cli.body.Ground`
+    from its own contact frames (A's from the frames before t0, B's from t1 on). The world's
+    ground is A's (B is placed to meet it): the transition's foot points are judged against A's
+    level and A's points' planted heights, B's window against B's own. The transition's span
+    includes A's last and B's first frame, so a jump at a seam counts. Keys (cm and cm/frame
+    unless a ratio, seconds or a % of `height_cm`):
+
+    * ``skate_cm``, ``clips_skate_cm``: foot skating in contact (:func:`foot_skating`: a point
+      within `contact_cm` of its planted height) of the transition, and the larger of the windows';
+    * ``penetration_pct``: deepest foot point of the transition under the floor, the lower of the
+      two clips' floors (how deep each clip's own contacts go, ``Ground.floor_cm``): the
+      transition may go as deep as either clip's feet do when they stand, no deeper;
     * ``speed_ratio``: largest joint speed of the transition over the windows' largest;
     * ``foot_level_pct``: how far the transition's lowest-foot median height
       (:func:`lowest_foot_median`) lies outside the range of the two windows' medians;
     * ``root_speed_ratio``: largest planar root speed of the transition over the windows';
     * ``turning_deg``, ``required_turning_deg``: total turning of the transition, and the heading
-      difference between A's last and B's first frame it has to make up (the short way round).
+      difference between A's last and B's first frame it has to make up (the short way round);
+    * the animator's measures (:mod:`lsopa_cli.evaluation.animator`): ``novelty_ratio``,
+      ``legs_ratio``, ``root_dip_pct``, ``seam_acc_ratio``, ``still_s`` and ``clips_still_s``.
     """
-    w = max(2, int(round(window_s * fps)))
-    ctx_a = positions_cm[max(0, t0 - w): t0]
-    ctx_b = positions_cm[t1: t1 + w]
+    params = animator.MEASURES if params is None else params
+    if window_s != params.window_s:
+        params = replace(params, window_s=float(window_s))
+    wa, wb = animator.windows(len(positions_cm), t0, t1, fps, params.window_s)
+    feet_cm = np.asarray(feet_cm, dtype=float)
+    has_feet = feet_cm.size > 0
+    ground_a = contact_ground(feet_cm[:t0], fps) if has_feet else Ground(0.0, 0.0)
+    ground_b = contact_ground(feet_cm[t1:], fps) if has_feet else Ground(0.0, 0.0)
+    clear_a = planted_clearance(feet_cm[:t0], ground_a.level_cm) if has_feet else 0.0
+    clear_b = planted_clearance(feet_cm[t1:], ground_b.level_cm) if has_feet else 0.0
     span = positions_cm[t0 - 1: t1 + 1]
-    inner = positions_cm[t0:t1]
-    ground = float(positions_cm[:t0, feet, 1].min()) if feet else 0.0
-    clips_skate = max(foot_skating(ctx_a, feet, ground), foot_skating(ctx_b, feet, ground))
-    speed = max_joint_speed(span, fps) / max(max_joint_speed(ctx_a, fps), max_joint_speed(ctx_b, fps), 1e-12)
-    level_t = lowest_foot_median(inner, feet)
-    levels = [lowest_foot_median(ctx_a, feet), lowest_foot_median(ctx_b, feet)]
-    outside = max(0.0, min(levels) - level_t, level_t - max(levels)) if feet else 0.0
+    feet_span = feet_cm[t0 - 1: t1 + 1]
+    clips_skate = max(foot_skating(feet_cm[wa], ground_a.level_cm, contact_cm, clear_a),
+                      foot_skating(feet_cm[wb], ground_b.level_cm, contact_cm, clear_b))
+    speed = max_joint_speed(span, fps) / max(max_joint_speed(positions_cm[wa], fps),
+                                             max_joint_speed(positions_cm[wb], fps), 1e-12)
+    level_t = lowest_foot_median(feet_cm[t0:t1])
+    levels = [lowest_foot_median(feet_cm[wa]), lowest_foot_median(feet_cm[wb])]
+    outside = max(0.0, min(levels) - level_t, level_t - max(levels)) if has_feet else 0.0
     root = positions_cm[:, 0]
-    root_clips = max(root_planar_speed_max(root[max(0, t0 - w): t0], fps),
-                     root_planar_speed_max(root[t1: t1 + w], fps))
+    root_clips = max(root_planar_speed_max(root[wa], fps), root_planar_speed_max(root[wb], fps))
     h = np.asarray(headings, dtype=float)
     required = abs(float(np.degrees(np.angle(np.exp(1j * (h[t1] - h[t0 - 1]))))))
     pct = 100.0 / height_cm
+    still, clips_still = animator.still_s(positions_cm, t0, t1, fps, height_cm, params)
     return {
-        "skate_cm": foot_skating(span, feet, ground),
+        "skate_cm": foot_skating(feet_span, ground_a.level_cm, contact_cm, clear_a),
         "clips_skate_cm": clips_skate,
-        "penetration_pct": penetration_cm(inner, feet, ground) * pct,
+        "penetration_pct": penetration_cm(feet_cm[t0:t1], min(ground_a.floor_cm, ground_b.floor_cm)) * pct,
         "speed_ratio": speed,
         "foot_level_pct": outside * pct,
         "root_speed_ratio": root_planar_speed_max(root[t0 - 1: t1 + 1], fps) / max(root_clips, 1e-12),
         "turning_deg": total_turning_deg(h[t0 - 1: t1 + 1]),
         "required_turning_deg": required,
+        "novelty_ratio": animator.novelty_ratio(positions_cm, h, t0, t1, fps, params),
+        "legs_ratio": animator.legs_ratio(positions_cm, t0, t1, list(shins), fps, params),
+        "root_dip_pct": animator.root_dip_pct(positions_cm, t0, t1, ground_a.level_cm, ground_b.level_cm,
+                                              fps, height_cm, params),
+        "seam_acc_ratio": animator.seam_acc_ratio(positions_cm, t0, t1, fps, params),
+        "still_s": still,
+        "clips_still_s": clips_still,
     }

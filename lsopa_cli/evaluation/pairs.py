@@ -20,22 +20,35 @@ from ..errors import InputError
 from ..fileio import atomic_write, write_json
 from ..formats.bvh import read_bvh
 from ..motion_ops import heading
-from ..skeleton import foot_joints, global_transforms
+from ..body import legs, motion_foot_points_cm
+from ..skeleton import global_transforms
 from . import metrics
 from .cases import item_name, positive, suite_methods
 
-# Limits a transition must meet (ratios are to the clips' own 2 s next to it).
+# Limits a transition must meet (ratios are to the clips' own 2 s next to it). The figures are
+# defined in metrics.plausibility and evaluation/animator.py (docs/measures.md).
 LIMITS = {
     "skate": 1.5,          # foot skating in contact, x the larger of the clips'
     "penetration": 1.0,    # % of the figure's height under the ground
     "speed": 1.25,         # largest joint speed, x the clips' largest
+    "novelty": 1.1,        # novelty_ratio: an interpolation of the end poses scores <= 1; 10 % more
+                           # is still a pose between the clips, beyond it one neither clip has
+    "legs": 0.3,           # legs_ratio >= this: shins may come closer than in the clips (a step
+                           # across) but under 0.3 of the clips' closest they pass through each other
+    "root_dip": 3.0,       # root_dip_pct: 3 % of the height (5 cm) lower than either clip goes is a
+                           # knee bend one sees; under it, the ease of a step
+    "seam_acc": 1.25,      # seam_acc_ratio: a seam may accelerate like the clips' hardest 1 % and a
+                           # quarter more (the speed limit's margin); beyond it the seam pops
     "foot_level": 1.5,     # N' >= LONG_FRAMES: % of height off the clips' lowest-foot level
     "root_speed": 1.5,     # N' >= LONG_FRAMES: largest planar root speed, x the clips'
     "turning": 90.0,       # N' >= LONG_FRAMES: degrees, unless the clips' headings need more
+    "still": 0.5,          # N' >= LONG_FRAMES: still_s may exceed the clips' own longest still run
+                           # by half a second (a held pose); longer reads as a frozen body. Reported
+                           # apart from the others (it belongs to the next issue): see SEPARATE
 }
 LONG_FRAMES = 60           # the long-transition limits apply from this N' (2 s at 30 fps)
 SKATE_FLOOR_CM = 0.05      # cm/frame of skating no one sees; a still clip's 0.01 is not a bar
-
+SEPARATE = ("still",)      # limits counted on their own, not in "within every limit"
 
 @dataclass
 class Pair:
@@ -108,13 +121,17 @@ def measure_bvh(path, t0: int, t1: int, window_s: float) -> dict:
 
 
 def measure_motion(motion, t0: int, t1: int, window_s: float) -> dict:
-    """:func:`metrics.plausibility` of a blend's motion (transition = frames t0..t1-1)."""
+    """:func:`metrics.plausibility` of a blend's :class:`~lsopa_cli.skeleton.Motion`. Feet, shins
+    and ground come from the hierarchy (:mod:`lsopa_cli.body`), whatever the joints are called."""
     sk = motion.skeleton
     _, pos = global_transforms(sk, motion.rotations, motion.root_positions)
     rest = global_transforms(sk, np.eye(3)[None, None].repeat(sk.n_joints, 1), np.zeros((1, 3)))[1][0]
     headings = np.array([heading(r) for r in motion.rotations[:, 0]])
-    return metrics.plausibility(pos * sk.unit_cm, headings, t0, t1, foot_joints(sk.names), motion.fps,
-                                metrics.figure_height_cm(rest * sk.unit_cm), window_s)
+    leg_list = legs(sk)
+    feet = motion_foot_points_cm(sk, motion.rotations, motion.root_positions, leg_list)
+    return metrics.plausibility(pos * sk.unit_cm, headings, t0, t1, feet, motion.fps,
+                                metrics.figure_height_cm(rest * sk.unit_cm), window_s,
+                                shins=[(leg.knee, leg.ankle) for leg in leg_list])
 
 
 def checks(figures: dict, n_frames: int) -> dict:
@@ -123,12 +140,22 @@ def checks(figures: dict, n_frames: int) -> dict:
         "skate": figures["skate_cm"] <= LIMITS["skate"] * max(figures["clips_skate_cm"], SKATE_FLOOR_CM),
         "penetration": figures["penetration_pct"] <= LIMITS["penetration"],
         "speed": figures["speed_ratio"] <= LIMITS["speed"],
+        "novelty": figures["novelty_ratio"] <= LIMITS["novelty"],
+        "legs": figures["legs_ratio"] >= LIMITS["legs"],
+        "root_dip": figures["root_dip_pct"] <= LIMITS["root_dip"],
+        "seam_acc": figures["seam_acc_ratio"] <= LIMITS["seam_acc"],
     }
     if n_frames >= LONG_FRAMES:
         out["foot_level"] = figures["foot_level_pct"] <= LIMITS["foot_level"]
         out["root_speed"] = figures["root_speed_ratio"] <= LIMITS["root_speed"]
         out["turning"] = figures["turning_deg"] <= max(LIMITS["turning"], figures["required_turning_deg"] + 1.0)
+        out["still"] = figures["still_s"] <= figures["clips_still_s"] + LIMITS["still"]
     return out
+
+
+def within_limits(check: dict) -> bool:
+    """Every limit met, the SEPARATE ones (stillness) aside."""
+    return all(ok for k, ok in check.items() if k not in SEPARATE)
 
 
 def run_pairs(suite: dict, config: dict, out_dir, progress=None) -> dict:
@@ -167,18 +194,43 @@ def run_pairs(suite: dict, config: dict, out_dir, progress=None) -> dict:
     return summary
 
 
+# The worst figure of each measure over the cases, and whether the worst is the largest or the
+# smallest value (the legs ratio fails low).
+WORST = {"skate_ratio": max, "penetration_pct": max, "speed_ratio": max, "novelty_ratio": max,
+         "legs_ratio": min, "root_dip_pct": max, "seam_acc_ratio": max, "foot_level_pct": max,
+         "root_speed_ratio": max, "turning_deg": max, "still_excess_s": max}
+
+
+def _derived(f: dict) -> dict:
+    """The figures with the two the limits compare to the clips': skating x the clips' (floored as
+    in :func:`checks`) and seconds of stillness beyond the clips' own."""
+    return {**f, "skate_ratio": f["skate_cm"] / max(f["clips_skate_cm"], SKATE_FLOOR_CM),
+            "still_excess_s": f["still_s"] - f["clips_still_s"]}
+
+
 def summarise_pairs(rows: list[dict], methods) -> dict:
-    """Per method: cases that pass every limit, failures per limit, and the worst figures."""
+    """Per method: cases within every limit (stillness apart: ``passed_still`` counts it too),
+    failures per limit, the same per N', and the worst figures."""
     out = {}
     for m in methods:
         figs = [r["methods"][m] for r in rows]
         fails = {k: sum(not f["checks"][k] for f in figs if k in f["checks"]) for k in LIMITS}
+        by_frames = {}
+        for n in sorted({r["frames"] for r in rows}):
+            sub = [r["methods"][m] for r in rows if r["frames"] == n]
+            by_frames[str(n)] = {
+                "cases": len(sub),
+                "passed": sum(within_limits(f["checks"]) for f in sub),
+                "passed_still": sum(all(f["checks"].values()) for f in sub),
+                "failures": {k: sum(not f["checks"][k] for f in sub if k in f["checks"]) for k in LIMITS}}
+        derived = [_derived(f) for f in figs]
         out[m] = {
             "cases": len(figs),
-            "passed": sum(all(f["checks"].values()) for f in figs),
+            "passed": sum(within_limits(f["checks"]) for f in figs),
+            "passed_still": sum(all(f["checks"].values()) for f in figs),
             "failures": fails,
-            "worst": {k: max(f[k] for f in figs) for k in ("penetration_pct", "speed_ratio", "foot_level_pct",
-                                                           "root_speed_ratio", "turning_deg")},
+            "by_frames": by_frames,
+            "worst": {k: round(float(pick(d[k] for d in derived)), 4) for k, pick in WORST.items()},
             "mean_skate_cm": round(float(np.mean([f["skate_cm"] for f in figs])), 4),
             "mean_clips_skate_cm": round(float(np.mean([f["clips_skate_cm"] for f in figs])), 4),
         }
@@ -186,24 +238,39 @@ def summarise_pairs(rows: list[dict], methods) -> dict:
 
 
 def pairs_markdown(summary: dict, methods) -> str:
-    lines = ["| case | method | skating cm/frame (clips) | under ground % | joint speed x | "
-             "foot level % | root speed x | turning deg (needed) | ok |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---|"]
+    lines = ["| case | method | skating cm/frame (clips) | under ground % | joint speed x | novelty x | "
+             "legs x | root dip % | seam acc x | foot level % | root speed x | turning deg (needed) | "
+             "still s (clips) | ok |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
     for r in summary["cases"]:
         for m in methods:
             f = r["methods"][m]
             bad = [k for k, ok in f["checks"].items() if not ok]
-            long_ = r["frames"] >= LONG_FRAMES
+            star = "" if r["frames"] >= LONG_FRAMES else "*"
             lines.append(
                 f"| {r['name']} | {m} | {f['skate_cm']:.3f} ({f['clips_skate_cm']:.3f}) | {f['penetration_pct']:.2f} | "
-                f"{f['speed_ratio']:.2f} | {f['foot_level_pct']:.2f}{'' if long_ else '*'} | "
-                f"{f['root_speed_ratio']:.2f}{'' if long_ else '*'} | "
-                f"{f['turning_deg']:.0f} ({f['required_turning_deg']:.0f}){'' if long_ else '*'} | "
+                f"{f['speed_ratio']:.2f} | {f['novelty_ratio']:.2f} | {f['legs_ratio']:.2f} | "
+                f"{f['root_dip_pct']:.2f} | {f['seam_acc_ratio']:.2f} | {f['foot_level_pct']:.2f}{star} | "
+                f"{f['root_speed_ratio']:.2f}{star} | "
+                f"{f['turning_deg']:.0f} ({f['required_turning_deg']:.0f}){star} | "
+                f"{f['still_s']:.2f} ({f['clips_still_s']:.2f}){star} | "
                 f"{'yes' if not bad else 'no: ' + ', '.join(bad)} |")
+    sep = ", ".join(SEPARATE)
     lines += ["", f"* not checked below N' = {LONG_FRAMES}.", "",
-              "| method | cases passing every limit | " + " | ".join(LIMITS) + " |",
-              "|---|---:|" + "---:|" * len(LIMITS)]
+              f"Within every limit: all but {sep} (counted apart, in its own column and in "
+              f"'with {sep}').", "",
+              "| method | N' | within every limit | with " + sep + " | " + " | ".join(LIMITS) + " |",
+              "|---|---|---:|---:|" + "---:|" * len(LIMITS)]
     for m in methods:
         s = summary["methods"][m]
-        lines.append(f"| {m} | {s['passed']}/{s['cases']} | " + " | ".join(str(s["failures"][k]) for k in LIMITS) + " |")
+        for n, b in s["by_frames"].items():
+            lines.append(f"| {m} | {n} | {b['passed']}/{b['cases']} | {b['passed_still']}/{b['cases']} | "
+                         + " | ".join(str(b["failures"][k]) for k in LIMITS) + " |")
+        lines.append(f"| {m} | all | {s['passed']}/{s['cases']} | {s['passed_still']}/{s['cases']} | "
+                     + " | ".join(str(s["failures"][k]) for k in LIMITS) + " |")
+    lines += ["", "| method | " + " | ".join(f"{k} ({'min' if p is min else 'max'})" for k, p in WORST.items()) + " |",
+              "|---|" + "---:|" * len(WORST)]
+    for m in methods:
+        w = summary["methods"][m]["worst"]
+        lines.append(f"| {m} | " + " | ".join(f"{w[k]:.2f}" for k in WORST) + " |")
     return "\n".join(lines) + "\n"

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..body import Ground, contact_ground, motion_foot_points_cm, planted_clearance
 from ..errors import InputError
 from ..motion_ops import leading_setup_frames
 from ..pipeline import Chain, with_method
@@ -45,7 +46,7 @@ class CaseResult:
     case: dict
     truth_cm: np.ndarray           # [K + 2, J, 3] A's last frame, the cut frames, B's first
     parents: np.ndarray
-    ground_cm: float               # the feet's lowest height over the take (set-up frames aside)
+    ground: Ground                 # the take's ground (set-up frames aside), lsopa_cli.body's model
     methods: dict[str, MethodResult] = field(default_factory=dict)
     model_latents: np.ndarray | None = None   # [N, q] fitted latents of A's and B's windows
     n_a: int = 0
@@ -84,14 +85,14 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
     span = int(np.ceil(max(ctx_a, ctx_b) / model_fps * fps)) + 2
     a = slice_motion(take, max(setup, a_last - span), a_last + 1)
     b = slice_motion(take, b_first, min(take.n_frames, b_first + span))
-    feet = metrics.foot_joints(take.skeleton.names)
+    feet = motion_foot_points_cm(take.skeleton, take.rotations, take.root_positions)
     result = CaseResult(
         case={"name": case.name, "take": case.take, "gap_start": case.gap_start,
               "gap_length": case.gap_length, "fps": fps, "model_fps": model_fps,
               "context_a": ctx_a, "context_b": ctx_b, "transition_frames": k,
               "a_last_frame": a_last, "setup_frames": setup},
         truth_cm=take_cm[a_last: b_first + 1], parents=take.skeleton.parents,
-        ground_cm=float(take_cm[setup:, feet, 1].min()) if feet else 0.0)
+        ground=contact_ground(feet[setup:], fps) if feet.size else Ground(0.0, 0.0))
 
     chain = Chain(Clip(a), Clip(b), place_b=False)
     model_methods = [m for m in methods if registry.get(m).uses_model]
@@ -127,19 +128,28 @@ def _result(frames, wall_s: float, latents=None, variance=None, residual=None) -
 
 
 def case_metrics(result: CaseResult, take: Motion) -> dict:
+    """The figures of every method against the truth. Feet are the foot points of
+    :mod:`lsopa_cli.body` (found from the hierarchy); skating counts a point within 3 cm of its
+    own planted height above the take's ground level, penetration is depth under its floor."""
+    sk = take.skeleton
     truth = result.truth_cm
     inner = truth[1:-1]
-    feet = metrics.foot_joints(take.skeleton.names)
-    ground = result.ground_cm
     a_last = result.case["a_last_frame"]
+    setup = result.case["setup_frames"]
+    take_feet = motion_foot_points_cm(sk, take.rotations, take.root_positions)
+    truth_feet = take_feet[a_last: a_last + len(truth)]
+    level, floor = result.ground
+    clearance = planted_clearance(take_feet[setup:], level) if take_feet.size else 0.0
     truth_rot = take.rotations[a_last + 1: a_last + 1 + len(inner)]
     fps = result.case["fps"]
     out = {"case": result.case, "methods": {},
-           "truth": {"foot_skate_cm": round(metrics.foot_skating(truth, feet, ground), 6),
-                     "penetration_cm": round(metrics.penetration_cm(inner, feet, ground), 6)}}
+           "truth": {"foot_skate_cm": round(metrics.foot_skating(truth_feet, level, clearance=clearance), 6),
+                     "penetration_cm": round(metrics.penetration_cm(truth_feet[1:-1], floor), 6)}}
     for name, m in result.methods.items():
         er = metrics.er_per_frame(inner, m.positions_cm)
         span = np.concatenate([truth[:1], m.positions_cm, truth[-1:]])
+        feet = motion_foot_points_cm(sk, m.rotations, m.positions_cm[:, 0] / sk.unit_cm)
+        feet_span = np.concatenate([truth_feet[:1], feet, truth_feet[-1:]])
         out["methods"][name] = {
             "er_cm": [round(float(v), 6) for v in er],
             "mean_er_cm": round(float(er.mean()), 6),
@@ -147,8 +157,8 @@ def case_metrics(result: CaseResult, take: Motion) -> dict:
             "mean_rot_err_deg": round(float(metrics.rotation_error_deg(truth_rot, m.rotations).mean()), 6),
             "smoothness": round(metrics.smoothness_ratio(truth, span), 6),
             "mean_er_unfinished_cm": round(float(metrics.er_per_frame(inner, m.unfinished_cm).mean()), 6),
-            "foot_skate_cm": round(metrics.foot_skating(span, feet, ground), 6),
-            "penetration_cm": round(metrics.penetration_cm(m.positions_cm, feet, ground), 6),
+            "foot_skate_cm": round(metrics.foot_skating(feet_span, level, clearance=clearance), 6),
+            "penetration_cm": round(metrics.penetration_cm(feet, floor), 6),
             "speed_ratio": round(metrics.speed_ratio(span, truth, fps), 6),
             "npss": round(metrics.npss(inner, m.positions_cm), 6),
             "constraint_residual_max": m.residual_max,

@@ -66,7 +66,10 @@ def test_error_figures():
     foot = np.zeros((6, 1, 3))
     foot[:, 0, 0] = np.arange(6) * 2.0
     foot[4:, 0, 1] = 20.0
-    assert metrics.foot_skating(foot, [0], ground=0.0) == pytest.approx(2.0)
+    assert metrics.foot_skating(foot, ground=0.0) == pytest.approx(2.0)
+    # a point that stands 5 cm up when planted (an ankle) is in contact 5 cm up
+    assert metrics.foot_skating(foot + [0, 5, 0], ground=0.0) == 0.0
+    assert metrics.foot_skating(foot + [0, 5, 0], ground=0.0, clearance=5.0) == pytest.approx(2.0)
     line = np.linspace(0, 1, 10)[:, None, None] * np.ones((1, 2, 3))
     bumpy = line.copy()
     bumpy[5] += 0.5

@@ -10,7 +10,7 @@ from click.testing import CliRunner
 
 from lsopa_cli.cli import main
 from lsopa_cli.errors import InputError
-from lsopa_cli.evaluation.pairs import LIMITS, checks, load_pairs, measure_bvh
+from lsopa_cli.evaluation.pairs import LIMITS, checks, load_pairs, measure_bvh, within_limits
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -40,12 +40,15 @@ def test_load_pairs_defaults_and_errors(tmp_path):
 
 def _figures(**kw):
     base = {"skate_cm": 0.1, "clips_skate_cm": 0.1, "penetration_pct": 0.0, "speed_ratio": 1.0,
-            "foot_level_pct": 0.0, "root_speed_ratio": 1.0, "turning_deg": 10.0, "required_turning_deg": 0.0}
+            "foot_level_pct": 0.0, "root_speed_ratio": 1.0, "turning_deg": 10.0, "required_turning_deg": 0.0,
+            "novelty_ratio": 0.8, "legs_ratio": 0.9, "root_dip_pct": 0.0, "seam_acc_ratio": 1.0,
+            "still_s": 0.0, "clips_still_s": 0.0}
     return {**base, **kw}
 
 
 def test_checks_apply_the_limits():
-    assert all(checks(_figures(), 15).values()) and set(checks(_figures(), 15)) == {"skate", "penetration", "speed"}
+    assert all(checks(_figures(), 15).values()) and set(checks(_figures(), 15)) == {
+        "skate", "penetration", "speed", "novelty", "legs", "root_dip", "seam_acc"}
     assert set(checks(_figures(), 60)) == set(LIMITS)
     assert not checks(_figures(skate_cm=0.16), 15)["skate"]
     assert checks(_figures(skate_cm=0.07, clips_skate_cm=0.0), 15)["skate"]      # under the floor
@@ -55,6 +58,17 @@ def test_checks_apply_the_limits():
     assert checks(_figures(turning_deg=150, required_turning_deg=150), 60)["turning"]   # the clips need it
     assert not checks(_figures(foot_level_pct=2.0), 120)["foot_level"]
     assert not checks(_figures(root_speed_ratio=2.0), 120)["root_speed"]
+    assert not checks(_figures(novelty_ratio=1.15), 15)["novelty"] and checks(_figures(novelty_ratio=1.05), 15)["novelty"]
+    assert not checks(_figures(legs_ratio=0.25), 15)["legs"] and checks(_figures(legs_ratio=0.35), 15)["legs"]
+    assert not checks(_figures(root_dip_pct=3.5), 30)["root_dip"] and checks(_figures(root_dip_pct=2.5), 30)["root_dip"]
+    assert not checks(_figures(seam_acc_ratio=1.3), 15)["seam_acc"]
+    # stillness: from N' 60 on, half a second beyond the clips' own still run
+    assert "still" not in checks(_figures(still_s=3.0), 30)
+    assert not checks(_figures(still_s=1.6, clips_still_s=1.0), 60)["still"]
+    assert checks(_figures(still_s=1.4, clips_still_s=1.0), 60)["still"]
+    # ... counted apart: a still-only failure is still within every limit
+    assert within_limits(checks(_figures(still_s=3.0), 60))
+    assert not within_limits(checks(_figures(legs_ratio=0.1), 60))
 
 
 def test_pairs_suite_measures_what_blend_writes(tmp_path):

@@ -8,15 +8,13 @@ import pytest
 from lsopa_cli.evaluation import metrics
 
 
-def test_penetration_is_the_deepest_foot_point_below_ground():
-    p = np.zeros((5, 3, 3))
-    p[:, :, 1] = 10.0                 # everything 10 cm up
-    p[2, 1, 1] = -2.0                 # foot joint 1 at -2 cm in frame 2
-    p[3, 0, 1] = -50.0                # a non-foot joint far below: not counted
-    assert metrics.penetration_cm(p, [1, 2], ground=0.0) == pytest.approx(2.0)
-    assert metrics.penetration_cm(p, [1, 2], ground=5.0) == pytest.approx(7.0)
-    assert metrics.penetration_cm(p, [2], ground=0.0) == 0.0          # never below: 0, not -10
-    assert metrics.penetration_cm(p, [], ground=0.0) == 0.0
+def test_penetration_is_the_deepest_foot_point_below_the_floor():
+    p = np.full((5, 2, 2, 3), 10.0)   # foot points [F, legs, (ankle, toe), 3], 10 cm up
+    p[2, 1, 1, 1] = -2.0              # one toe at -2 cm in frame 2
+    assert metrics.penetration_cm(p, floor=0.0) == pytest.approx(2.0)
+    assert metrics.penetration_cm(p, floor=5.0) == pytest.approx(7.0)
+    assert metrics.penetration_cm(p[:2], floor=0.0) == 0.0            # never below: 0, not -10
+    assert metrics.penetration_cm(np.zeros((5, 0, 2, 3)), floor=0.0) == 0.0
 
 
 def test_speed_ratio_of_fastest_joints():
@@ -92,33 +90,31 @@ def test_npss_shape_mismatch_and_zero_power():
     assert metrics.npss(np.zeros((16, 1)), _tone(16, 2)[:, None]) == pytest.approx(2.0)
 
 
-def test_foot_skate_contact_keeps_foot_skating_semantics():
-    # the foot slides 2 cm a frame on the ground, then lifts from frame 4 on
+def test_foot_skating_counts_points_low_at_both_ends_of_a_step():
+    # a point slides 2 cm a frame on the ground, then lifts from frame 4 on
     foot = np.zeros((6, 2, 3))
     foot[:, 0, 0] = np.arange(6) * 2.0
     foot[4:, 0, 1] = 20.0
-    foot[:, 1, 1] = 50.0                         # a second joint that never touches down
-    got = metrics.foot_skate_contact(foot, [0, 1], ground=0.0, fps=120)
-    assert got == pytest.approx(2.0)
-    assert got == pytest.approx(metrics.foot_skating(foot, [0, 1], ground=0.0))
-    assert metrics.foot_skate_contact(foot, [0], 0.0, fps=120, per_second=True) == pytest.approx(240.0)
-    # the contact height: 20 cm up counts as contact with a 25 cm threshold -> all 5 steps
-    assert metrics.foot_skate_contact(foot, [0], 0.0, fps=30, height_cm=25.0) == pytest.approx(2.0)
-    assert metrics.foot_skate_contact(foot, [1], 0.0, fps=30) == 0.0
-    with pytest.raises(ValueError):
-        metrics.foot_skate_contact(foot, [0], 0.0, fps=0)
+    foot[:, 1, 1] = 50.0                         # a second point that never touches down
+    assert metrics.foot_skating(foot, ground=0.0) == pytest.approx(2.0)
+    # the contact height: 20 cm up counts with a 25 cm threshold -> all 5 steps
+    assert metrics.foot_skating(foot[:, :1], 0.0, contact_cm=25.0) == pytest.approx(2.0)
+    assert metrics.foot_skating(foot[:, 1:], 0.0) == 0.0
+    # per-point planted heights: the second point stands 50 cm up, so it is in contact (and still):
+    # 3 steps of 2 cm and 5 of 0
+    assert metrics.foot_skating(foot, 0.0, clearance=np.array([0.0, 50.0])) == pytest.approx(6.0 / 8.0)
     contacts = metrics.foot_contacts(foot, [0, 1], 0.0)
     assert contacts.shape == (6, 2)
     assert contacts[:, 0].tolist() == [True] * 4 + [False] * 2 and not contacts[:, 1].any()
 
 
 def test_lowest_foot_median():
-    p = np.zeros((5, 3, 3))
-    p[:, 1, 1] = [1.0, 2.0, 3.0, 4.0, -40.0]     # one frame sinks: the median ignores it
-    p[:, 2, 1] = [5.0, 0.5, 5.0, 5.0, 5.0]
-    # per-frame lowest of joints 1 and 2: 1, 0.5, 3, 4, -40 -> median 1
-    assert metrics.lowest_foot_median(p, [1, 2]) == pytest.approx(1.0)
-    assert np.isnan(metrics.lowest_foot_median(p, []))
+    p = np.zeros((5, 2, 3))
+    p[:, 0, 1] = [1.0, 2.0, 3.0, 4.0, -40.0]     # one frame sinks: the median ignores it
+    p[:, 1, 1] = [5.0, 0.5, 5.0, 5.0, 5.0]
+    # per-frame lowest of the two points: 1, 0.5, 3, 4, -40 -> median 1
+    assert metrics.lowest_foot_median(p) == pytest.approx(1.0)
+    assert np.isnan(metrics.lowest_foot_median(np.zeros((5, 0, 3))))
 
 
 def test_root_planar_speed_max_ignores_height():
@@ -160,10 +156,12 @@ def test_plausibility_on_a_constructed_blend():
     p, t0, t1 = _blend_positions()
     headings = np.zeros(len(p))
     headings[t0:t1] = np.radians(np.linspace(0, 60, t1 - t0))   # turns 60 degrees and back at B
-    f = metrics.plausibility(p, headings, t0, t1, feet=[1], fps=30.0, height_cm=150.0, window_s=1.0)
+    feet = np.repeat(p[:, None, 1:2], 2, axis=2)       # [F, 1 leg, (ankle, toe), 3]: both the foot
+    f = metrics.plausibility(p, headings, t0, t1, feet, fps=30.0, height_cm=150.0, window_s=1.0)
     assert f["clips_skate_cm"] == pytest.approx(0.0)
     # span: A's last frame, 30 transition frames, B's first; the foot moves 2 cm every step and is
-    # in contact (within 3 cm of the ground, at -3 cm strictly below 0 + 3) throughout.
+    # in contact (within 3 cm of the ground, at -3 cm strictly below 0 + 3) throughout. Both clips'
+    # ground (level and floor) is y = 0: their feet stand there.
     assert f["skate_cm"] == pytest.approx(2.0)
     assert f["penetration_pct"] == pytest.approx(3.0 / 150.0 * 100)
     # fastest joint: the foot's 3-D step into the transition, sqrt(2^2 + 3^2) cm per frame, over
