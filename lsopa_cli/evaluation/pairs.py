@@ -5,7 +5,11 @@ to blend them at. Each pair runs through the runner's chain (pipeline.Chain, wha
 runs): ingest, init and fit once per pair, then solve, refit and export for every N' and
 method. Export's frames (what `lsopa blend` would write) are measured with
 :func:`metrics.plausibility`, against A's last and B's first 2 s, and the figures are checked
-against the limits below (the acceptance limits of a transition a person would keep).
+against the limits below (the acceptance limits of a transition a person would keep): skating,
+sinking and speed, the animator's measures (novelty, legs, root dip, seam acceleration; see
+:mod:`.animator` and docs/measures.md), the long-transition ones from N' = 60, and stillness,
+which is counted apart (``passed`` leaves it out, ``passed_still`` takes it in). The summary gives
+each method's count per N', its failures per limit and its worst figures.
 """
 
 from __future__ import annotations
