@@ -160,10 +160,20 @@ def run_refit(transition_file, out, config, quiet=False) -> None:
     _write(out, "refit", {**art.groups, "refit": data}, config, _inputs(transition_file))
 
 
+def _check_legs(frames, config) -> None:
+    """A skeleton without legs has no feet to finish: say so (its joint range and root are
+    still finished)."""
+    from .body import legs
+    if config["export"]["feet"] and not legs(frames.skeleton):
+        _warn("the skeleton has no legs (no hip-knee-ankle chain in its hierarchy): the transition's "
+              "feet are not finished (its joint range and root height are)")
+
+
 def run_export(refit_file, out, config, transition_only=False) -> dict:
     _check_output(out, refit_file)
     art = read_artifact(refit_file, "refit", "export")
     frames = run_stage("export", *from_artifact(art, *STAGE["export"].inputs), config=config)
+    _check_legs(frames, config)
     return write_frames(out, frames, config, transition_only)
 
 
@@ -296,7 +306,7 @@ class Chain:
 
             def make(stage=stage, name=name):
                 out = run_stage(name, *(data[i] for i in stage.inputs), config=config, **options[name])
-                self._announce(name, out)
+                self._announce(name, out, config)
                 return out if name == "export" else _as_read(out, stage.output)
 
             data[stage.output], keys[stage.output] = self._once(key, make), key
@@ -304,10 +314,12 @@ class Chain:
                 break
         return data
 
-    def _announce(self, name: str, out) -> None:
+    def _announce(self, name: str, out, config: dict) -> None:
         """What the file steps print for a stage (fit results, the variance warning)."""
         if name == "solve":
             _check_variance(out)
+        elif name == "export":
+            _check_legs(out, config)
         elif name in ("fit", "refit") and not self.quiet:
             _report_fit(name, out.model if name == "refit" and not out.skipped else out)
 

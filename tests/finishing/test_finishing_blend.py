@@ -36,3 +36,35 @@ def test_finished_feet_stay_on_the_ground_and_a_and_b_are_untouched(cmu, tmp_pat
     parents = fin.skeleton.parents
     bones = lambda p: np.linalg.norm(p[:, 1:] - p[:, parents[1:]], axis=2)   # noqa: E731
     np.testing.assert_allclose(bones(p_fin[n_a:n_a + n_t]), bones(p_raw[n_a:n_a + n_t]), atol=1e-3)
+
+
+def test_a_skeleton_without_legs_is_blended_with_a_warning(tmp_path):
+    """A figure with no hip-knee-ankle chain (a torso with arms) blends: its joint range and root
+    are finished, its feet cannot be, and blend says so once."""
+    from lsopa_cli.formats.bvh import write_bvh
+    from lsopa_cli.formats.bvh import channels_from_motion
+    from lsopa_cli.skeleton import Skeleton
+    from scipy.spatial.transform import Rotation
+
+    sk = Skeleton(["root", "spine", "arm", "hand"], np.array([-1, 0, 1, 2]),
+                  np.array([[0, 0, 0], [0, 20, 0], [15, 0, 0], [25, 0, 0]], float),
+                  [("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")]
+                  + [("Zrotation", "Xrotation", "Yrotation")] * 3, {3: np.array([5.0, 0, 0])}, 1.0)
+    paths = []
+    for name, phase in (("a", 0.0), ("b", 1.0)):
+        n = 300
+        t = np.arange(n) / 120.0
+        rot = np.broadcast_to(np.eye(3), (n, 4, 3, 3)).copy()
+        for j, axis in ((1, [1, 0, 0]), (2, [0, 0, 1]), (3, [0, 1, 0])):
+            wave = 0.6 * np.sin(2 * np.pi * (j * 0.7) * t + phase + j)
+            rot[:, j] = Rotation.from_rotvec(np.outer(wave, axis)).as_matrix()
+        root = np.zeros((n, 3))
+        root[:, 1] = 100.0
+        path = tmp_path / f"{name}.bvh"
+        write_bvh(path, sk, channels_from_motion(sk, rot, root), 120.0)
+        paths.append(path)
+    out = tmp_path / "out.bvh"
+    done = CliRunner().invoke(main, ["blend", str(paths[0]), str(paths[1]), "-o", str(out), "--quiet"])
+    assert done.exit_code == 0, done.output
+    assert done.output.count("has no legs") == 1
+    assert read_bvh(out).n_frames == 300 + 63 + 300
