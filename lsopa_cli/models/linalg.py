@@ -6,7 +6,7 @@ They call LAPACK through scipy, like the kernels' products (see kernels.base for
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import lapack
+from scipy.linalg import blas, lapack
 
 from .kernels import matmul
 
@@ -55,3 +55,22 @@ def chol_inv(c: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     full = np.add(inv, inv.T, out=out)
     full[np.arange(n), np.arange(n)] *= 0.5
     return full
+
+
+def chol_inv_lower(c: np.ndarray) -> np.ndarray:
+    """K^-1 from the factor c of chol (overwritten), Fortran-ordered, only its LOWER triangle set.
+
+    For the objective, which reads K^-1 through symmetric BLAS (symm, syrk), so the mirror pass
+    of chol_inv is not needed. Same two routes by size as chol_inv (syrk forms L^-T L^-1 for
+    small n, in half a GEMM).
+    """
+    n = c.shape[0]
+    if n < POTRI_MIN:
+        Li, info = lapack.dtrtri(c, lower=1, overwrite_c=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"trtri failed (info={info})")
+        return blas.dsyrk(1.0, Li, trans=1, lower=1)
+    inv, info = lapack.dpotri(c, lower=1, overwrite_c=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"potri failed (info={info})")
+    return inv

@@ -19,10 +19,10 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
-from scipy.linalg import cho_solve
+from scipy.linalg import blas, cho_solve
 
-from .kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNELS, Kernel, get_kernel, matmul
-from .linalg import chol, chol_inv, logdet
+from .kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNELS, Kernel, get_kernel
+from .linalg import chol, chol_inv_lower, logdet
 
 
 # ----------------------------------------------------------------------------- sequences
@@ -69,8 +69,7 @@ class GPDMObjective:
         N, M = self.N, self.out_idx.size
         self._obs_work = self.obs.buffers(N)
         self._dyn_work = self.dyn.buffers(M)
-        self._work = {"Kinv": np.empty((N, N)), "Kxinv": np.empty((M, M))}
-        self._work.update({k: np.empty((N, self.D)) for k in ("B", "Bw")})
+        self._YF = np.asfortranarray(self.Y)   # the symm operand, so BLAS takes it uncopied
 
     # -- parameter packing: theta = [X.ravel(), ln alpha, ln beta, ln w]
     def pack(self, X, alpha, beta, w) -> np.ndarray:
@@ -113,26 +112,25 @@ class GPDMObjective:
 
         With G = dL_Y/dK_Y = D/2 K^-1 - 1/2 K^-1 Y W^2 Y^T K^-1 (and G_X = q/2 K_X^-1 - 1/2 C C^T,
         C = K_X^-1 X_out, for K_X), each kernel turns its G into sum_ij G_ij dK_ij/dtheta and
-        sum_ij G_ij dK_ij/dX (Kernel.param_grad, Kernel.x_grad). Uses the objective's work
-        buffers, so one GPDMObjective must not be evaluated from two threads at once; the
-        returned arrays are fresh.
+        sum_ij G_ij dK_ij/dX (Kernel.grads). G is symmetric, so only its lower triangle is ever
+        formed: K^-1 stays as potri leaves it, K^-1 Y is a symm and the rank-D update a syrk
+        (half a GEMM), all in the memory of K, which its Cholesky factor has already taken.
+        Uses the objective's work buffers, so one GPDMObjective must not be evaluated from two
+        threads at once; the returned arrays are fresh.
         """
         X, alpha, beta, w = self._check(X, alpha, beta, w)
-        N, D, q, Y = self.N, self.D, X.shape[1], self.Y
-        wk = self._work
+        N, D, q = self.N, self.D, X.shape[1]
 
         # ---- L_Y: D independent GP outputs y_m w_m sharing K_Y
-        K, cache = self.obs.K(X, beta, out=self._obs_work)
+        K, cache = self.obs.K(X, beta, out=self._obs_work, triangle=True)
         c = chol(K)
         logdet_y = logdet(c)
-        Kinv = chol_inv(c, out=wk["Kinv"])
-        B = matmul(Kinv, Y, out=wk["B"])               # K^-1 Y [N, D]
-        u = np.einsum("ij,ij->j", Y, B)                   # u_m = y_m^T K^-1 y_m
+        Kinv = chol_inv_lower(c)
+        B = blas.dsymm(1.0, Kinv, self._YF, lower=1)      # K^-1 Y [N, D]
+        u = np.einsum("ij,ij->j", self._YF, B)            # u_m = y_m^T K^-1 y_m
         L_Y = 0.5 * D * logdet_y + 0.5 * u @ (w * w) - N * np.log(w).sum()
-        Bw = np.multiply(B, w, out=wk["Bw"])
-        G = matmul(Bw, Bw.T, out=Kinv, alpha=-0.5, beta=0.5 * D)  # in K^-1's memory
-        g_beta = self.obs.param_grad(G, cache, beta)
-        gX = self.obs.x_grad(G, cache, beta, X)
+        G = blas.dsyrk(-0.5, B * w, beta=0.5 * D, c=Kinv, lower=1, overwrite_c=1)
+        g_beta, gX = self.obs.grads(G, cache, beta, X)
         g_w = w * u - N / w
 
         # ---- L_X: dynamics GP x_t -> x_{t+1} on within-sequence pairs, plus start priors
@@ -143,17 +141,17 @@ class GPDMObjective:
         g_alpha = np.zeros(self.dyn.n_params)
         if self.out_idx.size:
             Xi, Xo = X[self.in_idx], X[self.out_idx]
-            Kx, cache_x = self.dyn.K(Xi, alpha, out=self._dyn_work)
+            Kx, cache_x = self.dyn.K(Xi, alpha, out=self._dyn_work, triangle=True)
             cx = chol(Kx)
             logdet_x = logdet(cx)
-            Kxinv = chol_inv(cx, out=wk["Kxinv"])
-            C = matmul(Kxinv, Xo)                               # K_X^-1 X_out [M, q]
+            Kxinv = chol_inv_lower(cx)
+            C = blas.dsymm(1.0, Kxinv, Xo, lower=1)           # K_X^-1 X_out [M, q]
             L_X += 0.5 * q * logdet_x + 0.5 * np.sum(Xo * C)
-            Gx = matmul(C, C.T, out=Kxinv, alpha=-0.5, beta=0.5 * q)
-            g_alpha = self.dyn.param_grad(Gx, cache_x, alpha)
+            Gx = blas.dsyrk(-0.5, C, beta=0.5 * q, c=Kxinv, lower=1, overwrite_c=1)
+            g_alpha, gXi = self.dyn.grads(Gx, cache_x, alpha, Xi)
             # X_in enters through K_X, X_out directly through the trace. in_idx and out_idx
             # each hold no repeats, so fancy-index += is exact.
-            gX_dyn[self.in_idx] += self.dyn.x_grad(Gx, cache_x, alpha, Xi)
+            gX_dyn[self.in_idx] += gXi
             gX_dyn[self.out_idx] += C
 
         # ---- L_prior: 1/theta priors on alpha and beta, N(0, kappa^2) on each w_m

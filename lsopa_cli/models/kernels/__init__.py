@@ -46,9 +46,9 @@ def get_kernel(kernel: str | Kernel) -> Kernel:
 def dyn_kernel(X_in: np.ndarray, alpha, out=None) -> tuple[np.ndarray, ...]:
     """The default K_X on X_in [M, q] -> (K_X, E, r2, lin), each [M, M].
 
-    out: optional (K, E, r2, lin, scratch) buffers [M, M].
+    out: optional (K, E, GE) buffers [M, M]; r2 and lin are computed apart (the kernel's
+    gradients no longer read them).
     """
-    names = ("K", "E", "r2", "lin", "tmp")
+    names = RBFLinear.buffer_names
     K, cache = RBFLinear().K(X_in, alpha, out=None if out is None else dict(zip(names, out)))
-    return K, cache["E"], cache["r2"], cache["lin"]
-
+    return K, cache["E"], sq_dists(X_in), matmul(X_in, X_in.T)

@@ -76,6 +76,78 @@ def add_diag(K: np.ndarray, value: float) -> np.ndarray:
     return K
 
 
+def scaled_sq_dists(X: np.ndarray, scale: float, out: np.ndarray | None = None) -> np.ndarray:
+    """scale * r2 on the centred X [N, q] as one GEMM (see sq_dists), for a kernel's exponent.
+
+    Folding the scale into the GEMM saves a pass over [N, N]; centring (r2 does not depend on
+    the origin) keeps |x|^2 small, so less is cancelled. The symmetric case's diagonal is 0 and
+    the sign is clipped as in sq_dists (scale < 0: the result is clipped at 0 from above).
+    """
+    Xc = X - X.mean(axis=0)
+    n2 = np.einsum("ij,ij->i", Xc, Xc)
+    Aa = np.column_stack([Xc, n2, np.ones(len(X))])
+    Ba = np.column_stack([-2.0 * scale * Xc, np.full(len(X), scale), scale * n2])
+    r = matmul(Aa, Ba.T, out=out)
+    (np.minimum if scale < 0 else np.maximum)(r, 0.0, out=r)
+    np.fill_diagonal(r, 0.0)
+    return r
+
+
+EXP_BLOCK = 32  # rows per exp call in exp_upper: 1/2 + 16/N of the matrix, N/32 calls
+
+
+def exp_upper(A: np.ndarray, triangle: bool = True) -> np.ndarray:
+    """exp(A) in place on the C-ordered square A; with ``triangle`` only where column >= row
+    (rounded out to row blocks), the other entries are left as they are.
+
+    exp is the costliest elementwise step of the fit (about 5 ns an entry here, as much as a
+    Cholesky at N = 240), and the objective reads K and E through one triangle only
+    (chol, symm), so half of it is enough there.
+    """
+    if not triangle:
+        return np.exp(A, out=A)
+    n = A.shape[0]
+    for i in range(0, n, EXP_BLOCK):
+        blk = A[i:i + EXP_BLOCK, i:]
+        np.exp(blk, out=blk)
+    return A
+
+
+def as_order_of(E: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """The symmetric E as a view in G's memory order (E.T is E), so E * G runs contiguously."""
+    return E.T if G.flags.f_contiguous and not G.flags.c_contiguous else E
+
+
+def sym_matmul(G: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """G [n, n] @ B [n, k] for a symmetric G of which only the lower triangle of the
+    Fortran-ordered array (G itself, or G.T of a C-ordered G) is read (BLAS symm)."""
+    a = G if G.flags.f_contiguous else G.T
+    return blas.dsymm(1.0, a, np.asfortranarray(B), lower=1)
+
+
+def hadamard(E: np.ndarray, G: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """G * E elementwise for a symmetric E, in G's memory order; out: a C-ordered [n, n] buffer."""
+    if out is not None and G.flags.f_contiguous and not G.flags.c_contiguous:
+        out = out.T
+    return np.multiply(as_order_of(E, G), G, out=out)
+
+
+def rbf_moments(GE: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """(s = GE 1 [N], GE Xc - s * Xc [N, q], sum_ij GE_ij r2_ij) for GE = G * E, G symmetric as
+    read by sym_matmul, Xc = X centred. d/dX sum GE_ij E_ij = 2 gamma (GE Xc - s * Xc) for
+    E = exp(-gamma/2 r2) (rbf_grad_x; the origin cancels).
+
+    One symm with [Xc, 1] gives the row sums and the product the X gradient needs, and the r2
+    contraction follows without reading r2: sum_ij GE_ij (|x_i|^2 + |x_j|^2 - 2 x_i.x_j) =
+    2 s.|x|^2 - 2 sum_i x_i.(GE X)_i (GE symmetric; any origin, the centred one cancels least).
+    """
+    Xc = X - X.mean(axis=0)
+    P = sym_matmul(GE, np.column_stack([Xc, np.ones(len(X))]))
+    s, GX = P[:, -1], P[:, :-1]
+    r2_dot = 2.0 * (s @ np.einsum("ij,ij->i", Xc, Xc) - float(np.sum(Xc * GX)))
+    return s, GX - s[:, None] * Xc, r2_dot
+
+
 def rbf_grad_x(X: np.ndarray, GE: np.ndarray, gamma: float) -> np.ndarray:
     """d/dX of sum_ij G_ij E_ij for E = exp(-gamma/2 r2) on X [N, q], G symmetric -> [N, q].
 
@@ -113,8 +185,13 @@ class Kernel:
         """Work arrays for ``K(X [n, q], ..., out=...)``, allocated once per objective."""
         return {k: np.empty((n, n)) for k in self.buffer_names}
 
-    def K(self, X, params, out: dict | None = None) -> tuple[np.ndarray, dict]:
-        """(K [n, n] with the noise on its diagonal, cache for the gradients) on X [n, q]."""
+    def K(self, X, params, out: dict | None = None, triangle: bool = False) -> tuple[np.ndarray, dict]:
+        """(K [n, n] with the noise on its diagonal, cache for the gradients) on X [n, q].
+
+        triangle: K (and what ``grads`` reads of the cache) needs to be right only where
+        column >= row (the lower triangle of K.T, all that chol and grads read); a kernel may
+        then skip the rest.
+        """
         raise NotImplementedError
 
     def cross(self, X, Xnew, params) -> np.ndarray:
@@ -140,6 +217,15 @@ class Kernel:
     def x_grad(self, G, cache: dict, params, X) -> np.ndarray:
         """sum_ij G_ij dK_ij/dX -> [n, q], for G = dL/dK symmetric [n, n]."""
         raise NotImplementedError
+
+    def grads(self, G, cache: dict, params, X) -> tuple[np.ndarray, np.ndarray]:
+        """(param_grad, x_grad) in one call, the objective's hot path: G = dL/dK symmetric, of
+        which a kernel may read only one triangle (the lower one of the Fortran-ordered array,
+        see sym_matmul), so the objective never mirrors it. G may be overwritten. Kernels fuse
+        the contractions here; this fallback mirrors G and calls the two methods."""
+        a = G if G.flags.f_contiguous else G.T
+        full = np.tril(a) + np.tril(a, -1).T
+        return self.param_grad(full, cache, params), self.x_grad(full, cache, params, X)
 
     def cross_grad_x(self, X, x, params, k=None) -> np.ndarray:
         """d k(x_i, x)/dx for one point x [q] -> [n, q]; k = cross(X, x[None]) if known."""

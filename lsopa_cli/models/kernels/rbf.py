@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .base import Kernel, add_diag, inner, rbf, rbf_grad_x, sq_dists
+from .base import Kernel, exp_upper, add_diag, hadamard, rbf, rbf_moments, scaled_sq_dists, sq_dists
 
 
 class RBF(Kernel):
@@ -20,19 +20,19 @@ class RBF(Kernel):
     name = "rbf"
     param_names = ("inverse_width", "noise_precision")
     presets = (1.0, math.e)          # the paper's beta: unit width, noise variance 1/e
-    buffer_names = ("K", "E", "r2", "GE")
+    buffer_names = ("K", "E", "GE")
 
-    def K(self, X, params, out=None):
-        """(K, {"E", "r2", "GE"}): E and r2 [n, n] are what the gradients need, GE a buffer."""
+    def K(self, X, params, out=None, triangle=False):
+        """(K, {"E", "X", "GE"}): E [n, n] and X are what the gradients need, GE a buffer."""
         out = out or {}
-        r2 = sq_dists(X, out=out.get("r2"))
-        E = rbf(r2, params[0], out=out.get("E"))
+        E = scaled_sq_dists(X, -0.5 * params[0], out=out.get("E"))
+        exp_upper(E, triangle)
         K = out.get("K")
         if K is None:
             K = E.copy()
         else:
             np.copyto(K, E)
-        return add_diag(K, 1.0 / params[1]), {"E": E, "r2": r2, "GE": out.get("GE")}
+        return add_diag(K, 1.0 / params[1]), {"E": E, "X": X, "GE": out.get("GE")}
 
     def cross(self, X, Xnew, params):
         return rbf(sq_dists(X, Xnew), params[0])
@@ -47,12 +47,15 @@ class RBF(Kernel):
         return 1.0 / params[1]
 
     def param_grad(self, G, cache, params):
-        GE = np.multiply(cache["E"], G, out=cache["GE"])
-        return np.array([-0.5 * inner(GE, cache["r2"]), -np.trace(G) / params[1] ** 2])
+        return self.grads(G, cache, params, cache["X"])[0]
 
     def x_grad(self, G, cache, params, X):
-        # G * E is formed again (not kept from param_grad) so the two calls stay independent.
-        return rbf_grad_x(X, np.multiply(cache["E"], G, out=cache["GE"]), params[0])
+        return self.grads(G, cache, params, X)[1]
+
+    def grads(self, G, cache, params, X):
+        # one G * E and one symm give both (rbf_moments); only G's lower triangle is read
+        s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, out=cache["GE"]), X)
+        return np.array([-0.5 * r2_dot, -np.trace(G) / params[1] ** 2]), 2.0 * params[0] * d
 
     def cross_grad_x(self, X, x, params, k=None):
         # dk_i/dx = -beta_1 (x - x_i) k_i

@@ -12,7 +12,8 @@ import math
 
 import numpy as np
 
-from .base import Kernel, add_diag, inner, matmul, rbf, rbf_grad_x, sq_dists
+from .base import (Kernel, exp_upper, add_diag, hadamard, matmul, rbf, rbf_moments, scaled_sq_dists, sq_dists,
+                   sym_matmul)
 
 
 class RBFLinear(Kernel):
@@ -21,18 +22,16 @@ class RBFLinear(Kernel):
     name = "rbf_linear"
     param_names = ("rbf_scale", "inverse_width", "linear_scale", "noise_precision")
     presets = (0.9, 1.0, 0.1, math.e)   # the paper's alpha
-    # "tmp" holds alpha_3 lin while K is built, then G * E in the gradients.
-    buffer_names = ("K", "E", "r2", "lin", "tmp")
+    buffer_names = ("K", "E", "GE")
 
-    def K(self, X, params, out=None):
-        """(K, {"E", "r2", "lin", "GE"}), each [n, n] (GE a buffer)."""
+    def K(self, X, params, out=None, triangle=False):
+        """(K, {"E", "X", "GE"}): E [n, n] and X are what the gradients need, GE a buffer."""
         out = out or {}
-        lin = matmul(X, X.T, out=out.get("lin"))
-        r2 = sq_dists(X, out=out.get("r2"))
-        E = rbf(r2, params[1], out=out.get("E"))
+        E = scaled_sq_dists(X, -0.5 * params[1], out=out.get("E"))
+        exp_upper(E, triangle)
         K = np.multiply(E, params[0], out=out.get("K"))
-        K += np.multiply(lin, params[2], out=out.get("tmp"))
-        return add_diag(K, 1.0 / params[3]), {"E": E, "r2": r2, "lin": lin, "GE": out.get("tmp")}
+        K = matmul(X, X.T, out=K, alpha=params[2], beta=1.0)   # += alpha_3 X X^T in the GEMM
+        return add_diag(K, 1.0 / params[3]), {"E": E, "X": X, "GE": out.get("GE")}
 
     def cross(self, X, Xnew, params):
         return params[0] * rbf(sq_dists(X, Xnew), params[1]) + params[2] * matmul(X, Xnew.T)
@@ -47,14 +46,19 @@ class RBFLinear(Kernel):
         return 1.0 / params[3]
 
     def param_grad(self, G, cache, params):
-        ga1 = inner(G, cache["E"])
-        GE = np.multiply(cache["E"], G, out=cache["GE"])
-        return np.array([ga1, -0.5 * params[0] * inner(GE, cache["r2"]), inner(G, cache["lin"]),
-                         -np.trace(G) / params[3] ** 2])
+        return self.grads(G, cache, params, cache["X"])[0]
 
     def x_grad(self, G, cache, params, X):
-        GE = np.multiply(cache["E"], G, out=cache["GE"])
-        return params[0] * rbf_grad_x(X, GE, params[1]) + 2.0 * params[2] * matmul(G, X)
+        return self.grads(G, cache, params, X)[1]
+
+    def grads(self, G, cache, params, X):
+        # sum G * E = sum of GE's row sums and sum G * X X^T = sum X * (G X): the contractions
+        # come from two symm products, not from [n, n] passes (only G's lower triangle is read).
+        s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, out=cache["GE"]), X)
+        GX = sym_matmul(G, X)
+        gp = np.array([s.sum(), -0.5 * params[0] * r2_dot, float(np.sum(X * GX)),
+                       -np.trace(G) / params[3] ** 2])
+        return gp, 2.0 * params[0] * params[1] * d + 2.0 * params[2] * GX
 
     def cross_grad_x(self, X, x, params, k=None):
         # k holds the linear part too, so the RBF factor is recomputed rather than read off k.
