@@ -351,14 +351,17 @@ def channels_from_motion(skeleton: Skeleton, rotations: np.ndarray, root_positio
     joints = [j for j in range(skeleton.n_joints) if skeleton.rotation_order(j)]
     full = [j for j in joints if len(skeleton.rotation_order(j)) == 3]
     angles = np.zeros((n_frames, skeleton.n_joints, 3))
+    by_order: dict[str, list[int]] = {}
+    for j in joints:
+        # Fewer than 3 channels: decompose with the missing axes appended (exact when the
+        # rotation only turns about the listed axes) and keep the listed angles.
+        order = skeleton.rotation_order(j)
+        by_order.setdefault(order + "".join(a for a in "XYZ" if a not in order), []).append(j)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)   # gimbal lock: any valid solution is fine
-        for j in joints:
-            order = skeleton.rotation_order(j)
-            # Fewer than 3 channels: decompose with the missing axes appended (exact when the
-            # rotation only turns about the listed axes) and keep the listed angles.
-            order3 = order + "".join(a for a in "XYZ" if a not in order)
-            angles[:, j] = Rotation.from_matrix(rotations[:, j]).as_euler(order3, degrees=True)
+        for order3, js in by_order.items():           # one batched scipy call per order
+            mats = rotations[:, js].reshape(-1, 3, 3)
+            angles[:, js] = Rotation.from_matrix(mats).as_euler(order3, degrees=True).reshape(n_frames, len(js), 3)
     cols = {j: [start[j] + k for k, c in enumerate(skeleton.channels[j]) if c in ROTATION_CHANNELS]
             for j in joints}
     prev = None
@@ -368,33 +371,110 @@ def channels_from_motion(skeleton: Skeleton, rotations: np.ndarray, root_positio
             prev[j, :len(cols[j])] = np.asarray(previous, dtype=float)[cols[j]]
     alt = np.zeros(skeleton.n_joints, bool)
     alt[full] = True     # the second solution only exists when all three axes are channels
-    shift = np.array([180.0, 180.0, 180.0])
-    for f in range(n_frames):
-        a = angles[f]
-        if prev is None:
-            chosen = a
-        else:
-            b = a.copy()
-            b[alt] = a[alt] * np.array([1.0, -1.0, 1.0]) + shift
-            a = a + 360.0 * np.round((prev - a) / 360.0)
-            b = b + 360.0 * np.round((prev - b) / 360.0)
-            take_b = alt & (np.abs(b - prev).sum(1) < np.abs(a - prev).sum(1))
-            chosen = np.where(take_b[:, None], b, a)
-        angles[f] = chosen
-        prev = chosen
+    angles = _continuous(angles, alt, prev)
     for j in joints:
         out[:, cols[j]] = angles[:, j, :len(cols[j])]
     return out
 
 
-_TRAILING = re.compile(r"(\.\d*?)0+(?=[ \n])")
-_BARE_POINT = re.compile(r"\.(?=[ \n])")
-_MINUS_ZERO = re.compile(r"(?<![\w.])-0(?=[ \n])")
+_SECOND = (np.array([1.0, -1.0, 1.0]), np.array([180.0, 180.0, 180.0]))  # (a, b, c) -> (a+180, 180-b, c+180)
 
 
-def _fmt(text: str) -> str:
-    """Strip trailing zeros of fixed-point numbers in text ending in ' ' or '\\n', and '-0'."""
-    return _MINUS_ZERO.sub("0", _BARE_POINT.sub("", _TRAILING.sub(r"\1", text)))
+def _step(prev: np.ndarray, a: np.ndarray, b: np.ndarray, alt: np.ndarray) -> np.ndarray:
+    """The frame rule: a and b [..., J, 3] unwrapped to prev by multiples of 360, then the one
+    of the two nearer prev (L1) where alt, else a."""
+    a = a + 360.0 * np.round((prev - a) / 360.0)
+    b = b + 360.0 * np.round((prev - b) / 360.0)
+    take_b = alt & (np.abs(b - prev).sum(-1) < np.abs(a - prev).sum(-1))
+    return np.where(take_b[..., None], b, a)
+
+
+def _wrapped_l1(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    d = x - y
+    return np.abs(d - 360.0 * np.round(d / 360.0)).sum(-1)
+
+
+def _continuous(angles: np.ndarray, alt: np.ndarray, prev: np.ndarray | None, depth: int = 0) -> np.ndarray:
+    """Euler angles [F, J, 3] made continuous by the frame rule (_step) applied frame after
+    frame from ``prev`` [J, 3] (None: the first frame is kept as it is).
+
+    The rule's choice of solution depends on the previous frame only modulo 360, so whether
+    each frame takes a or b is a chain of two-state maps (keep, flip, or reset to one state),
+    solved with cumulative sums; the multiples of 360 then add up along the frames. The result
+    is checked against the rule applied to it in one pass; from a frame where rounding made the
+    two disagree (a tie, a jump of exactly 180), the rule is applied again from there, so the
+    angles are always those of the frame-by-frame rule.
+    """
+    n = angles.shape[0]
+    if n == 0:
+        return angles
+    sign, shift = _SECOND
+    A = angles
+    B = A.copy()
+    B[:, alt] = A[:, alt] * sign + shift
+    if depth >= 8:     # many ties: the plain loop
+        out = np.empty_like(A)
+        p = prev
+        for f in range(n):
+            p = A[f] if p is None else _step(p, A[f], B[f], alt)
+            out[f] = p
+        return out
+    # which solution each frame takes, given the previous frame took a (x) or b (y)
+    x = alt & (_wrapped_l1(B[1:], A[:-1]) < _wrapped_l1(A[1:], A[:-1]))    # [F-1, J]
+    y = alt & (_wrapped_l1(B[1:], B[:-1]) < _wrapped_l1(A[1:], B[:-1]))
+    s0 = np.zeros(len(alt), bool) if prev is None else alt & (_wrapped_l1(B[0], prev) < _wrapped_l1(A[0], prev))
+    reset = np.vstack([np.ones((1, len(alt)), bool), x == y])               # state set outright
+    value = np.vstack([s0[None], x])
+    flips = np.cumsum(np.vstack([np.zeros((1, len(alt)), bool), x & ~y]), axis=0)
+    frame = np.arange(n)[:, None]
+    last = np.maximum.accumulate(np.where(reset, frame, 0), axis=0)        # last reset frame
+    state = np.take_along_axis(value, last, 0) ^ ((flips - np.take_along_axis(flips, last, 0)) & 1).astype(bool)
+    c = np.where(state[..., None], B, A)
+    turns = np.round((c[:-1] - c[1:]) / 360.0)
+    k0 = np.zeros_like(c[:1]) if prev is None else np.round((prev - c[:1]) / 360.0)
+    out = c + 360.0 * np.cumsum(np.concatenate([k0, turns]), axis=0)
+    # check: the rule applied to each frame's predecessor must give the frame itself
+    first = A[:1] if prev is None else _step(prev, A[:1], B[:1], alt)
+    ruled = np.concatenate([first, _step(out[:-1], A[1:], B[1:], alt)])
+    wrong = np.flatnonzero(np.any(ruled != out, axis=(1, 2)))
+    if wrong.size:
+        f = int(wrong[0])
+        out[f] = ruled[f]
+        out[f + 1:] = _continuous(A[f + 1:], alt, out[f], depth + 1)
+    return out
+
+
+def _format_rows(values: np.ndarray, precision: int) -> str:
+    """Rows of values [R, C] as text: each number fixed-point with ``precision`` decimals, its
+    trailing zeros (and then a bare point) stripped, no "-0"; one space between, a newline
+    after each row.
+
+    %-formatting every row in one go, then stripping with plain string replaces: every number
+    has exactly ``precision`` decimals, so ``precision`` passes of '0 ' -> ' ' (and '0\\n') strip
+    at most its decimals, never a digit before the point. Numbers printing as -0.000 are set to
+    +0 first. About 3x faster than the earlier three regular-expression passes over the text,
+    with the same bytes (tests/formats/test_bvh_writer_bytes.py).
+    """
+    values = np.array(values, dtype=np.float64, order="C", ndmin=2)   # a copy: -0 fixed in it
+    # -x prints as -0.000 iff x rounds to 0 at `precision` decimals: below half a unit of the
+    # last decimal; the few within 1e-9 of that edge are decided by printing them.
+    half = 0.5 * 10.0 ** -precision
+    neg = np.signbit(values)
+    mag = np.abs(values)
+    values[neg & (mag < half * (1 - 1e-9))] = 0.0
+    edge = np.flatnonzero(neg & (np.abs(mag - half) <= half * 1e-9))
+    if edge.size:
+        flat, zero = values.reshape(-1), "-" + f"{0:.{precision}f}"
+        for i in edge:
+            if f"{flat[i]:.{precision}f}" == zero:
+                flat[i] = 0.0
+    row = " ".join([f"%.{precision}f"] * values.shape[1]) + "\n"
+    text = "".join([row % tuple(r) for r in values.tolist()])
+    if precision > 0:
+        for _ in range(precision):
+            text = text.replace("0 ", " ").replace("0\n", "\n")
+        text = text.replace(". ", " ").replace(".\n", "\n")
+    return text
 
 
 def write_bvh(path: str | Path, skeleton: Skeleton, channel_values: np.ndarray, fps: float,
@@ -409,10 +489,8 @@ def write_bvh(path: str | Path, skeleton: Skeleton, channel_values: np.ndarray, 
     for name in skeleton.names:
         if not name or any(ch.isspace() for ch in name):
             raise ValueError(f"joint name {name!r} cannot be written to BVH (empty or has spaces)")
-    num = f"%.{precision}f"
-
     def vec(v) -> str:
-        return _fmt(" ".join(num % x for x in v) + "\n")
+        return _format_rows(v, precision)
 
     children = {j: [] for j in range(skeleton.n_joints)}
     for j, p in enumerate(skeleton.parents):
@@ -440,7 +518,6 @@ def write_bvh(path: str | Path, skeleton: Skeleton, channel_values: np.ndarray, 
     # Nested writing is depth first; permute columns in case the skeleton was in another order.
     cols = [c for j in order for c in range(start[j], start[j + 1])]
     out.append(f"MOTION\nFrames: {values.shape[0]}\nFrame Time: {1.0 / fps!r}\n")
-    row = " ".join([num] * values.shape[1]) + "\n"
-    out.append(_fmt("".join(row % tuple(r) for r in values[:, cols].tolist())))
+    out.append(_format_rows(values[:, cols], precision))
     with atomic_write(path, "w") as f:
         f.write("".join(out))
