@@ -259,6 +259,69 @@ def _parse_amc(path: Path, asf: Asf) -> tuple[dict[str, np.ndarray], bool]:
     """Per bone with an AMC line (root included): values [F, n_dofs] (file angle unit), and deg?"""
     ndof = {"root": len(asf.root_order)} | {n: len(b.dofs) for n, b in asf.bones.items() if b.dofs}
     text, _ = read_text(path)
+    regular = _parse_regular_amc(text, ndof, asf.angle_deg)
+    if regular is not None:
+        return regular
+    return _parse_amc_lines(path, asf, ndof, text)
+
+
+def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
+    """The common case in bulk: frames numbered 1, 2, .. (or from any n), each with the same
+    bone lines in the same order as the first, nothing else between them. Returns what
+    _parse_amc returns, or None for any other file (and for any bad value), which
+    _parse_amc_lines then reads line by line, with its errors.
+
+    Every check is on whole strings or lists (C loops): line i of every frame must start with
+    its bone's name, the bone's lines together must hold exactly one name every 1 + n_dofs
+    tokens (so every line holds exactly its n_dofs values), and the frame lines must count up
+    by one.
+    """
+    lines = text.splitlines()
+    first = 0
+    for first, raw in enumerate(lines):      # the header: comments, :KEYWORDS, blank lines
+        s = raw.strip()
+        if s.isascii() and s.isdigit():
+            break
+        if s and s[0] == ":":
+            deg = {":DEGREES": True, ":RADIANS": False}.get(s.upper(), deg)
+        elif s and s[0] != "#":
+            return None
+    else:
+        return None
+    end = len(lines)
+    while end > first and not lines[end - 1].strip():
+        end -= 1
+    body = lines[first:end]
+    k = next((i for i, raw in enumerate(body[1:], 1) if raw.strip().isdigit()), len(body))
+    layout = [raw.split(None, 1)[0] if raw.strip() else "" for raw in body[1:k]]
+    if sorted(layout) != sorted(ndof) or len(body) % k:
+        return None
+    n_frames = len(body) // k
+    start = int(body[0].strip())
+    if [m.strip() for m in body[0::k]] != [str(f) for f in range(start, start + n_frames)]:
+        return None
+    values = {}
+    for p, name in enumerate(layout, 1):
+        text = "\n" + "\n".join(body[p::k])
+        if text.count("\n" + name) != n_frames:      # F newlines: every line starts with the name
+            return None
+        tokens = text.split()
+        n = ndof[name]
+        if len(tokens) != n_frames * (n + 1) or tokens[0::n + 1] != [name] * n_frames:
+            return None
+        del tokens[0::n + 1]
+        try:
+            flat = np.array(tokens, dtype=np.float64)
+        except ValueError:
+            return None
+        if not np.all(np.abs(flat) <= MAX_VALUE):    # also false for nan and inf
+            return None
+        values[name] = flat.reshape(n_frames, n)
+    return values, deg
+
+
+def _parse_amc_lines(path: Path, asf: Asf, ndof: dict[str, int], text: str):
+    """_parse_amc line by line, for any file the bulk reader does not take: every error."""
     # One pass over the lines, only appending: grouping by bone keeps the numeric work vectorised.
     rec = {n: ([], [], []) for n in ndof}   # bone -> (line numbers, frame index, value tokens)
     counts = {n: [] for n in ndof}
