@@ -89,7 +89,7 @@ def make_pairs(folder: str, mode: str, clip_from: str | None = None, to: str | N
         clips = library_clips(folder, warn)
         check_not_over(output, clips, "a clip of the library")
         if mode == "within":
-            want = int(subject) if subject is not None and str(subject).isdigit() else None
+            want = int(subject) if subject is not None and formats.is_count(str(subject)) else None
             if want is None:
                 raise InputError(f"--within needs a CMU subject number, got {subject!r}")
             clips = [c for c in clips if (cmu_trial(c) or (None,))[0] == want]

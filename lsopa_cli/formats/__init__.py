@@ -17,6 +17,18 @@ MIN_FPS, MAX_FPS = 1.0, 1000.0   # a frame rate outside this is a damaged header
 MAX_VALUE = 1e6                  # no offset, position (file units) or angle (degrees) is larger
 
 
+def is_count(token: str) -> bool:
+    """A plain count in ASCII digits, which int() reads: str.isdigit() alone also says yes to
+    superscripts and other digit-like characters ('²', '①') that int() refuses."""
+    return token.isascii() and token.isdigit()
+
+
+def is_plain_number(token: str) -> bool:
+    """ASCII and no '_': float() also reads '1_000' and other scripts' digits, which no
+    motion file writes and bvhio would not read the same way."""
+    return token.isascii() and "_" not in token
+
+
 class Companion(NamedTuple):
     """A second file a clip needs (an AMC's ASF skeleton). Given with ``--asf``, else found by
     ``find(clip path) -> Path``; ingest records it as ``<suffix without dot>_path``/``_sha256``."""

@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 
 from ..errors import InputError
 from ..fileio import read_text
-from . import MAX_VALUE
+from . import MAX_VALUE, is_count, is_plain_number
 from .cmu_rates import amc_rate
 from ..skeleton import Motion, Skeleton
 
@@ -68,7 +68,7 @@ def _floats(tokens, n: int, what: str, path, line: int) -> np.ndarray:
     if len(tokens) != n:
         raise InputError(f"expected {n} values for {what}, got {len(tokens)}", str(path), line)
     try:
-        values = np.array([float(t) for t in tokens])
+        values = np.array([float(t) if is_plain_number(t) else float("x") for t in tokens])
     except ValueError:
         raise InputError(f"expected numbers for {what}, got {' '.join(tokens)!r}", str(path), line) from None
     if not np.all(np.isfinite(values)):
@@ -280,7 +280,7 @@ def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
     first = 0
     for first, raw in enumerate(lines):      # the header: comments, :KEYWORDS, blank lines
         s = raw.strip()
-        if s.isascii() and s.isdigit():
+        if is_count(s):
             break
         if s and s[0] == ":":
             deg = {":DEGREES": True, ":RADIANS": False}.get(s.upper(), deg)
@@ -292,7 +292,7 @@ def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
     while end > first and not lines[end - 1].strip():
         end -= 1
     body = lines[first:end]
-    k = next((i for i, raw in enumerate(body[1:], 1) if raw.strip().isdigit()), len(body))
+    k = next((i for i, raw in enumerate(body[1:], 1) if is_count(raw.strip())), len(body))
     layout = [raw.split(None, 1)[0] if raw.strip() else "" for raw in body[1:k]]
     if sorted(layout) != sorted(ndof) or len(body) % k:
         return None
@@ -336,7 +336,7 @@ def _parse_amc_lines(path: Path, asf: Asf, ndof: dict[str, int], text: str):
                 raise InputError(f"expected bone data, got header {s!r} after frame data", str(path), i)
             deg = {":DEGREES": True, ":RADIANS": False}.get(s.upper(), deg)
             continue
-        if s.isascii() and s.isdigit():
+        if is_count(s):
             if markers and int(s) != markers[-1][0] + 1:
                 raise InputError(f"expected frame number {markers[-1][0] + 1}, got {s}", str(path), i)
             markers.append((int(s), i))

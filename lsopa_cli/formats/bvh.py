@@ -27,7 +27,7 @@ with warnings.catch_warnings():   # bvhio's own 'import glm' deprecation notice 
 
 from ..errors import InputError
 from ..fileio import atomic_write, check_clip_frames, read_text
-from . import MAX_FPS, MAX_VALUE, MIN_FPS
+from . import MAX_FPS, MAX_VALUE, MIN_FPS, is_count, is_plain_number
 from .cmu_rates import amc_rate, cmu_trial
 from ..skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Motion, Skeleton, global_transforms
 
@@ -72,6 +72,8 @@ class _Lines:
 
 def _number(token: str, what: str, cur: _Lines) -> float:
     try:
+        if not is_plain_number(token):
+            raise ValueError(token)
         value = float(token)
     except ValueError:
         cur.fail(f"expected a number for {what}, got {token!r}")
@@ -91,7 +93,7 @@ def _offset(cur: _Lines, whose: str) -> np.ndarray:
 
 def _channels(cur: _Lines, name: str, is_root: bool) -> tuple[str, ...]:
     tok = cur.next(f"CHANNELS of joint '{name}'")
-    if tok[0] != "CHANNELS" or len(tok) < 2 or not tok[1].isdigit() or int(tok[1]) != len(tok) - 2:
+    if tok[0] != "CHANNELS" or len(tok) < 2 or not is_count(tok[1]) or int(tok[1]) != len(tok) - 2:
         cur.fail(f"expected 'CHANNELS n name1 .. name_n' for joint '{name}', got {' '.join(tok)!r}")
     channels = tuple(tok[2:])
     bad = [c for c in channels if c not in CHANNEL_NAMES]
@@ -150,7 +152,7 @@ def _validate(lines: list[str], path: str) -> _Header:
     h.motion_line = cur.i - 1
     text = " ".join(cur.next("Frames: n"))
     m = _FRAMES.fullmatch(text)
-    if not m or not m.group(1).isdigit() or int(m.group(1)) < 1:
+    if not m or not is_count(m.group(1)) or int(m.group(1)) < 1:
         cur.fail(f"expected 'Frames: n' with n >= 1, got {text!r}")
     h.n_frames, h.canonical = int(m.group(1)), text.startswith("Frames: ")
     frames_line = cur.line
