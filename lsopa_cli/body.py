@@ -32,7 +32,6 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from scipy.ndimage import uniform_filter1d
 
 from .skeleton import Skeleton, global_transforms
 
@@ -299,6 +298,7 @@ def horizontal_speed(points_cm: np.ndarray, fps: float, smooth_s: float = CONTAC
     """Horizontal (XZ) speed in cm/s of points [F, ..., 3], central differences, then a centred
     moving average of `smooth_s` seconds (mocap marker noise alone is 5-15 cm/s frame to frame
     at 120 fps)."""
+    from scipy.ndimage import uniform_filter1d
     if points_cm.shape[0] < 2:
         return np.zeros(points_cm.shape[:-1])
     v = np.gradient(points_cm[..., [0, 2]], axis=0) * fps

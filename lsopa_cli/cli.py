@@ -1,6 +1,8 @@
 """The `lsopa` command line: parses options and calls lsopa_cli.pipeline; nothing else.
 
 Bad input (InputError) becomes one line on stderr and exit code 2, never a traceback.
+Each command imports the pipeline (and with it scipy's optimisers, h5py, ...) when it runs,
+so `lsopa --version`, `--help` and `config` start in about the time of numpy alone.
 """
 
 from __future__ import annotations
@@ -14,15 +16,12 @@ from pathlib import Path
 import click
 
 from . import __version__
-from .artifacts import describe
-from .batch import make_rules
 from .config import canonical_json, load_config, stage_config, with_frames, STAGE_SECTIONS
 from .errors import InputError, Terminated, printable
 from .fileio import atomic_write, check_output
 from . import guard
 from . import formats
 from .transition.methods import NAMES as METHOD_NAMES
-from . import pipeline
 
 EXIT_BAD_INPUT = 2
 
@@ -114,6 +113,7 @@ def main():
 @_timed
 def ingest_cmd(clip, output, asf, fps, frame_range, keep_tpose, config_path):
     # The help (above) lists the kinds from the format registry, not by hand.
+    from . import pipeline
     pipeline.run_ingest(clip, output, _config(config_path), asf=asf, fps=fps, frames=frame_range,
                         keep_tpose=keep_tpose)
 
@@ -128,6 +128,7 @@ def ingest_cmd(clip, output, asf, fps, frame_range, keep_tpose, config_path):
 @_timed
 def init_cmd(clip_a, clip_b, output, config_path):
     """Context windows of A and B as pose features, and their PCA latents."""
+    from . import pipeline
     pipeline.run_init(clip_a, clip_b, output, _config(config_path))
 
 
@@ -141,6 +142,7 @@ def init_cmd(clip_a, clip_b, output, config_path):
 @_timed
 def fit_cmd(init_file, output, config_path, quiet):
     """Fit the GPDM (MAP, L-BFGS-B) on the init artifact's two sequences."""
+    from . import pipeline
     pipeline.run_fit(init_file, output, _config(config_path), quiet=quiet)
 
 
@@ -156,6 +158,7 @@ def fit_cmd(init_file, output, config_path, quiet):
 @_timed
 def solve_cmd(model_file, output, method, frames, config_path):
     """Find the transition latents between A's last and B's first latent."""
+    from . import pipeline
     pipeline.run_solve(model_file, output, _config(config_path, frames, method))
 
 
@@ -169,6 +172,7 @@ def solve_cmd(model_file, output, method, frames, config_path):
 @_timed
 def refit_cmd(transition_file, output, config_path, quiet):
     """Refit the GPDM on [A; transition; B] as one sequence (the paper's step 4)."""
+    from . import pipeline
     pipeline.run_refit(transition_file, output, _config(config_path), quiet=quiet)
 
 
@@ -182,6 +186,7 @@ def refit_cmd(transition_file, output, config_path, quiet):
 @_timed
 def export_cmd(refit_file, output, transition_only, config_path):
     """Write A, the transition and B (re-placed) as one BVH at A's frame rate."""
+    from . import pipeline
     counts = pipeline.run_export(refit_file, output, _config(config_path), transition_only=transition_only)
     _report(output, counts)
 
@@ -198,6 +203,7 @@ def export_cmd(refit_file, output, transition_only, config_path):
 def chain_cmd(clip_a, clip_b, folder, output, config_path, time_files):
     """init -> export of two clip artifacts in one process, every stage artifact written into
     --dir as the stage commands write it; one already there and current is kept."""
+    from . import pipeline
     counts = pipeline.run_pair(clip_a, clip_b, folder, output, _config(config_path), time_files=time_files)
     _report(output, counts)
 
@@ -224,6 +230,7 @@ def chain_cmd(clip_a, clip_b, folder, output, config_path, time_files):
 def blend_cmd(clip_a, clip_b, output, config_path, frames, method, keep_artifacts, asf_a, asf_b,
               fps_a, fps_b, keep_tpose, library, quiet):
     """One BVH: CLIP_A, a generated transition, then CLIP_B continuing from where it ends."""
+    from . import pipeline
     config = _config(config_path, frames, method)
     if library is not None:
         if not Path(library).is_dir():
@@ -246,6 +253,7 @@ def _report(output, counts) -> None:
 @_clean_errors
 def inspect_cmd(artifact):
     """Show what an artifact holds: its stage, inputs, config and array shapes."""
+    from .artifacts import describe
     click.echo(describe(artifact))
 
 
@@ -270,6 +278,7 @@ def config_cmd(stage, config_path):
 @_clean_errors
 def batch_rules_cmd(pairs, config_path, build, out, lsopa_cmd):
     """Print make rules that blend every `A B` pair of PAIRS through the stage artifacts."""
+    from .batch import make_rules
     load_config(config_path)  # fail now, not in the middle of a make run
     click.echo(make_rules(pairs, config_path, build=build, out=out, lsopa=lsopa_cmd), nl=False)
 
@@ -396,6 +405,7 @@ def _progress_bar(done: int, total: int, name: str) -> None:
 @_clean_errors
 def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, fps_a, fps_b, frames, methods, config_path):
     """Filmstrip and latent figures of transitions from CLIP_A to CLIP_B, one row per method."""
+    from . import pipeline
     from .evaluation.cases import parse_methods
     from .evaluation.compare import compare_blend
 

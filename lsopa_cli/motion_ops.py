@@ -6,7 +6,6 @@ All functions are pure: arrays in, arrays out. The vertical axis is +Y (see skel
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation, Slerp
 
 
 def smoothstep(s) -> np.ndarray:
@@ -21,6 +20,7 @@ def sample(rotations: np.ndarray, root_positions: np.ndarray, fps: float, times:
     Rotations are slerped per joint, the root position interpolated linearly. Times must lie in
     [0, (F-1)/fps]; a time on a frame returns that frame exactly.
     """
+    from scipy.spatial.transform import Rotation, Slerp
     n_frames, n_joints = rotations.shape[:2]
     src_t = np.arange(n_frames) / fps
     times = np.clip(np.asarray(times, dtype=float), 0.0, src_t[-1])

@@ -20,7 +20,6 @@ Only heights change; the planar path is the method's.
 from __future__ import annotations
 
 import numpy as np
-from scipy.ndimage import maximum_filter1d, uniform_filter1d
 
 from ..body import contact_ground, legs as find_legs, motion_foot_points_cm
 from ..motion_ops import smoothstep
@@ -34,6 +33,7 @@ def _ramp(t0: int, t1: int, fps: float, params: FinishingParams) -> np.ndarray:
 
 
 def _smooth(x: np.ndarray, fps: float, params: FinishingParams) -> np.ndarray:
+    from scipy.ndimage import uniform_filter1d
     return uniform_filter1d(x, max(1, int(round(params.root_smooth_s * fps))), mode="nearest")
 
 
@@ -64,6 +64,7 @@ def keep_root_in_range(root_positions: np.ndarray, t0: int, t1: int, fps: float,
     """Root positions [F, 3] with the transition frames [t0, t1) raised where the root goes under
     the lower of A's and B's lowest root heights in the span; the raise is widened (so the
     smoothing cannot leave part of a dip) and smoothed."""
+    from scipy.ndimage import maximum_filter1d
     out = np.array(root_positions, dtype=float)
     if t1 <= t0 or t0 < 1 or t1 >= len(out):
         return out

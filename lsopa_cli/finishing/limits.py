@@ -12,7 +12,6 @@ root joint is left alone: its turning is the root rule's.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from .params import DEFAULT
 
@@ -46,6 +45,7 @@ def clamp_to_clips(rotations: np.ndarray, t0: int, t1: int, fps: float,
     by joint (the root aside), into the range of A's frames [t0 - w, t0) and B's [t1, t1 + w)
     (w = `window_s` of frames) plus `margin_deg`. Frames outside the transition are returned
     unchanged, as are rotations already within range."""
+    from scipy.spatial.transform import Rotation
     out = np.array(rotations, dtype=float)
     if t1 <= t0:
         return out

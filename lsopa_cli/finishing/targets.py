@@ -24,8 +24,6 @@ way for a planted one), so the legs never pass through each other.
 from __future__ import annotations
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
-from scipy.spatial.transform import Rotation, Slerp
 
 from ..motion_ops import smoothstep
 from .contacts import SpanContacts
@@ -85,6 +83,7 @@ def held_frames(plans: list[list[Phase]], n_frames: int, t0: int, t1: int) -> np
 
 def _turn(r0: np.ndarray, r1: np.ndarray, w: np.ndarray) -> np.ndarray:
     """[n, 3, 3] rotations from r0 to r1 (each [3, 3]) at weights w [n] in [0, 1]."""
+    from scipy.spatial.transform import Rotation, Slerp
     return Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([r0, r1])))(np.clip(w, 0.0, 1.0)).as_matrix()
 
 
@@ -92,6 +91,7 @@ def foot_orientations(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: in
                       params: FinishingParams = DEFAULT) -> np.ndarray:
     """[F, L, 3, 3] each foot's global rotation: held over plants, turned over swings, faded to
     the decoded one over free stretches (module docstring); outside [t0, t1) the decoded."""
+    from scipy.spatial.transform import Rotation
     rot = c.foot_rot.copy()
     for li, phases in enumerate(plans):
         r = rot[:, li]
@@ -165,6 +165,7 @@ def _skim_lift(target, rel, planted, fixed, fps: float, params) -> np.ndarray:
     """[F] clearance (cm) for a free foot gliding over the floor (a point within skim_cm of its
     planted height `planted` [2]): full on its gliding frames, fading with the distance to them
     and to its held frames along a smoothstep over skim_rise_s."""
+    from scipy.ndimage import distance_transform_edt
     points = target[:, None, :] + rel
     speed = np.zeros(len(target))
     speed[1:] = np.linalg.norm(np.diff(points[..., [0, 2]], axis=0), axis=2).max(axis=1) * fps

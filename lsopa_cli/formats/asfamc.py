@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..errors import InputError
 from ..fileio import read_text
@@ -412,12 +411,14 @@ def _is_float(token: str) -> bool:
 
 def _conjugate(axis: np.ndarray, order: str, deg: bool, m: np.ndarray) -> np.ndarray:
     """C M C^-1 for M [F, 3, 3], C the extrinsic rotation of the axis angles [3]."""
+    from scipy.spatial.transform import Rotation
     c = Rotation.from_euler(order.lower(), axis, degrees=deg).as_matrix()
     return c @ m @ c.T
 
 
 def _amc_rotations(asf: Asf, skeleton: Skeleton, values: dict[str, np.ndarray], deg: bool):
     """Local rotations [F, J, 3, 3] and root positions [F, 3] from the AMC values."""
+    from scipy.spatial.transform import Rotation
     n_frames = values["root"].shape[0]
     rotations = np.tile(np.eye(3), (n_frames, skeleton.n_joints, 1, 1))
     root = values["root"]

@@ -19,11 +19,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
-
-with warnings.catch_warnings():   # bvhio's own 'import glm' deprecation notice is not ours to fix
-    warnings.simplefilter("ignore", PendingDeprecationWarning)
-    import bvhio
 
 from ..errors import InputError
 from ..fileio import atomic_write, check_clip_frames, read_text
@@ -34,6 +29,20 @@ from ..skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Motion, Skeleton, g
 CHANNEL_NAMES = POSITION_CHANNELS + ROTATION_CHANNELS
 _FRAMES = re.compile(r"Frames:\s*(\S+)")
 _FRAME_TIME = re.compile(r"Frame\s+Time:\s*(\S+)")
+
+
+def _bvhio():
+    """bvhio, imported on first use (it pulls in glm; `lsopa --version` should not wait for it)."""
+    with warnings.catch_warnings():   # bvhio's own 'import glm' deprecation notice is not ours to fix
+        warnings.simplefilter("ignore", PendingDeprecationWarning)
+        import bvhio
+    return bvhio
+
+
+def __getattr__(name: str):
+    if name == "bvhio":     # bvh.bvhio as before the import became lazy
+        return _bvhio()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass
@@ -213,6 +222,7 @@ def _motion_values(lines: list[str], h: _Header, path: str) -> np.ndarray:
 def _bvhio_layout(path: Path, lines: list[str], h: _Header, copy: bool = False):
     """Names, channels and parents of the hierarchy as parsed by bvhio (no keyframes); from a
     normalised copy of the header when the file's own would trip bvhio (or `copy`: a BOM)."""
+    bvhio = _bvhio()
     try:
         if h.canonical and not copy:
             container = bvhio.readAsBvh(str(path), loadKeyFrames=False)
@@ -316,6 +326,7 @@ def _columns(skeleton: Skeleton) -> list[int]:
 
 def motion_from_channels(skeleton: Skeleton, values: np.ndarray):
     """Local rotations [F, J, 3, 3] and root positions [F, 3] from channel values [F, C]."""
+    from scipy.spatial.transform import Rotation
     n_frames = values.shape[0]
     start = _columns(skeleton)
     rotations = np.tile(np.eye(3), (n_frames, skeleton.n_joints, 1, 1))
@@ -344,6 +355,7 @@ def channels_from_motion(skeleton: Skeleton, rotations: np.ndarray, root_positio
     solutions (a, b, c) and (a+180, 180-b, c+180) the one nearer the previous frame is taken, and
     unwrapped by multiples of 360. ``previous`` [C] is the channel row before the first frame.
     """
+    from scipy.spatial.transform import Rotation
     n_frames = rotations.shape[0]
     start = _columns(skeleton)
     out = np.zeros((n_frames, start[-1]))

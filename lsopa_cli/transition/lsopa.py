@@ -49,7 +49,6 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import LinearConstraint, NonlinearConstraint, minimize, minimize_scalar
 
 from lsopa_cli.transition.baselines import linear_path, step_fractions
 from lsopa_cli.transition.schedules import resolve_direction
@@ -212,6 +211,7 @@ def _frame_trust_constr(g, base, r, theta, fj, f_prev, maxiter, u0):
     z = (x - a)/|d| the first frames of a sine schedule, rho ~ 0.02, ran into the iteration cap):
         (19)  e^T z = 0     (20)  (|P z|^2 - 1)/2 = 0     (21)  c^T z >= cos(theta) |P z|
     """
+    from scipy.optimize import LinearConstraint, NonlinearConstraint, minimize
     cache = {}
 
     def pose(z):
@@ -275,6 +275,7 @@ def _cone_constraint(P: np.ndarray, c: np.ndarray, theta: float) -> NonlinearCon
     its iteration cap at theta = 0.5 deg). Dividing by sin(theta) makes the gradient unit-sized
     on the cone's edge. |P z| is floored at 1e-12: B' = 0 is far from the sphere |P z| = 1.
     """
+    from scipy.optimize import NonlinearConstraint
     ct, st = np.cos(theta), np.sin(theta)
 
     def norm(z):
@@ -319,6 +320,7 @@ def _frame_angle(g, t, r, theta, decode, fj, f_prev, grid_step):
 
 def _arc_search(g, base, r, half, cost_u, grid_step, count):
     """q = 3: u(phi) = cos(phi) c + sin(phi) w, |phi| <= half; dense grid + Brent refinement."""
+    from scipy.optimize import minimize_scalar
     c, w = g.W[:, 0], g.W[:, 1]
     full = half >= np.pi
     k = max(int(np.ceil(2 * half / grid_step)), 8)
@@ -378,6 +380,7 @@ def _cap_samples(g: _Geometry, half: float, per_side: int = 12, n_dirs: int = 16
 
 def _cap_search(g, base, r, half, fj, f_prev, cost_u, count):
     """q >= 4: u = cos(alpha) c + sin(alpha) V w/|w|, 0 <= alpha <= half; multi-start L-BFGS-B."""
+    from scipy.optimize import minimize
     c, V = g.W[:, 0], g.W[:, 1:]
     m = V.shape[1]
     samples = _cap_samples(g, half)

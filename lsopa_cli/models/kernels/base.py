@@ -13,7 +13,18 @@ buffers it wants (``Kernel.buffers``) and fills them in ``Kernel.K``.
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import blas
+
+_blas = None
+
+
+def _scipy_blas():
+    """scipy.linalg.blas, imported on first use: the kernel registry is read by the config check
+    of every command, and scipy.linalg alone would double `lsopa --version`'s start-up."""
+    global _blas
+    if _blas is None:
+        from scipy.linalg import blas
+        _blas = blas
+    return _blas
 
 
 def _fortran(P: np.ndarray) -> tuple[np.ndarray, int]:
@@ -30,6 +41,7 @@ def matmul(A, B, out=None, alpha: float = 1.0, beta: float = 0.0) -> np.ndarray:
     update C <- alpha A B + beta C). Computed as (B^T A^T)^T so C-ordered operands and result
     need no copies.
     """
+    blas = _blas or _scipy_blas()
     b, tb = _fortran(B.T)
     a, ta = _fortran(A.T)
     if out is None:
@@ -42,7 +54,7 @@ def matmul(A, B, out=None, alpha: float = 1.0, beta: float = 0.0) -> np.ndarray:
 
 def inner(A: np.ndarray, B: np.ndarray) -> float:
     """sum_ij A_ij B_ij (Frobenius inner product) of two equally shaped C-ordered arrays."""
-    return float(blas.ddot(np.ravel(A), np.ravel(B)))
+    return float((_blas or _scipy_blas()).ddot(np.ravel(A), np.ravel(B)))
 
 
 def sq_dists(A: np.ndarray, B: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
@@ -122,7 +134,7 @@ def sym_matmul(G: np.ndarray, B: np.ndarray) -> np.ndarray:
     """G [n, n] @ B [n, k] for a symmetric G of which only the lower triangle of the
     Fortran-ordered array (G itself, or G.T of a C-ordered G) is read (BLAS symm)."""
     a = G if G.flags.f_contiguous else G.T
-    return blas.dsymm(1.0, a, np.asfortranarray(B), lower=1)
+    return (_blas or _scipy_blas()).dsymm(1.0, a, np.asfortranarray(B), lower=1)
 
 
 def hadamard(E: np.ndarray, G: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
