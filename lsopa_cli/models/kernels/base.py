@@ -81,48 +81,60 @@ def rbf(r2: np.ndarray, gamma: float, out: np.ndarray | None = None) -> np.ndarr
     return np.exp(E, out=E)
 
 
+def diagonal_view(A: np.ndarray) -> np.ndarray:
+    """The square A's diagonal as a writable strided view (no index arrays); A contiguous."""
+    if not (A.flags.c_contiguous or A.flags.f_contiguous):
+        raise ValueError("diagonal_view needs a contiguous array")
+    return A.reshape(-1, order="C" if A.flags.c_contiguous else "F")[::A.shape[0] + 1]
+
+
 def add_diag(K: np.ndarray, value: float) -> np.ndarray:
     """K += value * I in place (a strided view of the diagonal, no [N, N] identity)."""
-    i = np.arange(K.shape[0])
-    K[i, i] += value
+    if K.flags.c_contiguous or K.flags.f_contiguous:
+        diagonal_view(K)[:] += value
+    else:
+        i = np.arange(K.shape[0])
+        K[i, i] += value
     return K
 
 
-def scaled_sq_dists(X: np.ndarray, scale: float, out: np.ndarray | None = None) -> np.ndarray:
-    """scale * r2 on the centred X [N, q] as one GEMM (see sq_dists), for a kernel's exponent.
+def scaled_sq_dists(X: np.ndarray, scale: float, out: np.ndarray | None = None):
+    """(scale * r2 [N, N], Xa) on X [N, q] as one GEMM (see sq_dists), for a kernel's exponent.
 
-    Folding the scale into the GEMM saves a pass over [N, N]; centring (r2 does not depend on
-    the origin) keeps |x|^2 small, so less is cancelled. The symmetric case's diagonal is 0 and
-    the sign is clipped as in sq_dists (scale < 0: the result is clipped at 0 from above).
+    Xa = [Xc, 1, |Xc|^2] [N, q + 2], Fortran-ordered, Xc = X centred: r2 does not depend on the
+    origin, and centring keeps |x|^2 small, so less is cancelled. Xa[:, :q + 1] is the operand
+    rbf_moments needs, so kernels keep Xa for the gradients. Folding the scale into the GEMM
+    saves a pass over [N, N]. The diagonal is 0 and the sign clipped as in sq_dists.
     """
-    Xc = X - X.mean(axis=0)
-    n2 = np.einsum("ij,ij->i", Xc, Xc)
-    Aa = np.column_stack([Xc, n2, np.ones(len(X))])
-    Ba = np.column_stack([-2.0 * scale * Xc, np.full(len(X), scale), scale * n2])
-    r = matmul(Aa, Ba.T, out=out)
+    n, q = X.shape
+    Xa = np.empty((n, q + 2), order="F")
+    Xc = np.subtract(X, X.sum(axis=0) * (1.0 / n), out=Xa[:, :q])
+    Xa[:, q] = 1.0
+    n2 = np.einsum("ij,ij->i", Xc, Xc, out=Xa[:, q + 1])
+    Ba = np.empty((n, q + 2), order="F")
+    np.multiply(Xc, -2.0 * scale, out=Ba[:, :q])
+    np.multiply(n2, scale, out=Ba[:, q])
+    Ba[:, q + 1] = scale
+    r = matmul(Xa, Ba.T, out=out)
     (np.minimum if scale < 0 else np.maximum)(r, 0.0, out=r)
-    np.fill_diagonal(r, 0.0)
-    return r
+    diagonal_view(r)[:] = 0.0
+    return r, Xa
 
 
-EXP_BLOCK = 32  # rows per exp call in exp_upper: 1/2 + 16/N of the matrix, N/32 calls
+TRI_BLOCK = 32  # rows per block of tri_blocks: 1/2 + 16/N of the matrix, N/32 numpy calls
 
 
-def exp_upper(A: np.ndarray, triangle: bool = True) -> np.ndarray:
-    """exp(A) in place on the C-ordered square A; with ``triangle`` only where column >= row
-    (rounded out to row blocks), the other entries are left as they are.
+def tri_blocks(n: int, triangle: bool) -> list[tuple[slice, slice]]:
+    """(rows, columns) blocks covering where column >= row of an [n, n] array (rounded out to
+    row blocks), or the whole array if not ``triangle``.
 
     exp is the costliest elementwise step of the fit (about 5 ns an entry here, as much as a
-    Cholesky at N = 240), and the objective reads K and E through one triangle only
-    (chol, symm), so half of it is enough there.
+    Cholesky at N = 240), and the objective reads K, E and G * E through one triangle only
+    (chol, symm), so the kernels' elementwise passes run on these blocks there.
     """
     if not triangle:
-        return np.exp(A, out=A)
-    n = A.shape[0]
-    for i in range(0, n, EXP_BLOCK):
-        blk = A[i:i + EXP_BLOCK, i:]
-        np.exp(blk, out=blk)
-    return A
+        return [(slice(0, n), slice(0, n))]
+    return [(slice(i, i + TRI_BLOCK), slice(i, n)) for i in range(0, n, TRI_BLOCK)]
 
 
 def as_order_of(E: np.ndarray, G: np.ndarray) -> np.ndarray:
@@ -137,27 +149,46 @@ def sym_matmul(G: np.ndarray, B: np.ndarray) -> np.ndarray:
     return (_blas or _scipy_blas()).dsymm(1.0, a, np.asfortranarray(B), lower=1)
 
 
-def hadamard(E: np.ndarray, G: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """G * E elementwise for a symmetric E, in G's memory order; out: a C-ordered [n, n] buffer."""
-    if out is not None and G.flags.f_contiguous and not G.flags.c_contiguous:
-        out = out.T
-    return np.multiply(as_order_of(E, G), G, out=out)
+def sym_update(K: np.ndarray, X: np.ndarray, alpha: float) -> np.ndarray:
+    """K += alpha X X^T on the C-ordered K's column >= row only (BLAS syrk into K.T's lower)."""
+    r = (_blas or _scipy_blas()).dsyrk(alpha, np.asfortranarray(X), beta=1.0, c=K.T, lower=1, overwrite_c=1)
+    if not np.shares_memory(r, K):
+        raise RuntimeError("syrk did not update K in place")
+    return K
 
 
-def rbf_moments(GE: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+def hadamard(E: np.ndarray, G: np.ndarray, out: np.ndarray | None = None,
+             triangle: bool = False) -> np.ndarray:
+    """G * E elementwise for a symmetric E, in G's memory order; out: a C-ordered [n, n] buffer.
+    With ``triangle`` only the triangle that sym_matmul reads is formed (E's column >= row)."""
+    if not triangle:
+        if out is not None and G.flags.f_contiguous and not G.flags.c_contiguous:
+            out = out.T
+        return np.multiply(as_order_of(E, G), G, out=out)
+    Gc = G.T if G.flags.f_contiguous else G        # C-ordered view; its column >= row is read
+    res = np.empty_like(Gc) if out is None else out
+    for r, c in tri_blocks(len(G), True):
+        np.multiply(Gc[r, c], E[r, c], out=res[r, c])
+    return res.T if Gc is not G else res
+
+
+def rbf_moments(GE: np.ndarray, Xa: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """(s = GE 1 [N], GE Xc - s * Xc [N, q], sum_ij GE_ij r2_ij) for GE = G * E, G symmetric as
-    read by sym_matmul, Xc = X centred. d/dX sum GE_ij E_ij = 2 gamma (GE Xc - s * Xc) for
-    E = exp(-gamma/2 r2) (rbf_grad_x; the origin cancels).
+    read by sym_matmul, and Xa = [Xc, 1, |Xc|^2] from scaled_sq_dists (Xc = X centred).
+    d/dX sum GE_ij E_ij = 2 gamma (GE Xc - s * Xc) for E = exp(-gamma/2 r2) (rbf_grad_x; the
+    origin cancels).
 
     One symm with [Xc, 1] gives the row sums and the product the X gradient needs, and the r2
     contraction follows without reading r2: sum_ij GE_ij (|x_i|^2 + |x_j|^2 - 2 x_i.x_j) =
     2 s.|x|^2 - 2 sum_i x_i.(GE X)_i (GE symmetric; any origin, the centred one cancels least).
     """
-    Xc = X - X.mean(axis=0)
-    P = sym_matmul(GE, np.column_stack([Xc, np.ones(len(X))]))
-    s, GX = P[:, -1], P[:, :-1]
-    r2_dot = 2.0 * (s @ np.einsum("ij,ij->i", Xc, Xc) - float(np.sum(Xc * GX)))
-    return s, GX - s[:, None] * Xc, r2_dot
+    q = Xa.shape[1] - 2
+    Xc = Xa[:, :q]
+    P = sym_matmul(GE, Xa[:, :q + 1])
+    s, GX = P[:, q], P[:, :q]
+    r2_dot = 2.0 * (s @ Xa[:, q + 1] - float(np.einsum("ij,ij->", Xc, GX)))
+    GX -= s[:, None] * Xc
+    return s, GX, r2_dot
 
 
 def rbf_grad_x(X: np.ndarray, GE: np.ndarray, gamma: float) -> np.ndarray:

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .base import Kernel, exp_upper, add_diag, hadamard, rbf, rbf_moments, scaled_sq_dists, sq_dists
+from .base import Kernel, add_diag, hadamard, rbf, rbf_moments, scaled_sq_dists, sq_dists, tri_blocks
 
 
 class RBF(Kernel):
@@ -25,14 +25,14 @@ class RBF(Kernel):
     def K(self, X, params, out=None, triangle=False):
         """(K, {"E", "X", "GE"}): E [n, n] and X are what the gradients need, GE a buffer."""
         out = out or {}
-        E = scaled_sq_dists(X, -0.5 * params[0], out=out.get("E"))
-        exp_upper(E, triangle)
+        E, Xa = scaled_sq_dists(X, -0.5 * params[0], out=out.get("E"))
         K = out.get("K")
-        if K is None:
-            K = E.copy()
-        else:
-            np.copyto(K, E)
-        return add_diag(K, 1.0 / params[1]), {"E": E, "X": X, "GE": out.get("GE")}
+        K = np.empty_like(E) if K is None else K
+        for r, c in tri_blocks(len(E), triangle):
+            np.exp(E[r, c], out=E[r, c])
+            K[r, c] = E[r, c]
+        cache = {"E": E, "X": X, "Xa": Xa, "GE": out.get("GE"), "triangle": triangle}
+        return add_diag(K, 1.0 / params[1]), cache
 
     def cross(self, X, Xnew, params):
         return rbf(sq_dists(X, Xnew), params[0])
@@ -54,7 +54,7 @@ class RBF(Kernel):
 
     def grads(self, G, cache, params, X):
         # one G * E and one symm give both (rbf_moments); only G's lower triangle is read
-        s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, out=cache["GE"]), X)
+        s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, cache["GE"], cache["triangle"]), cache["Xa"])
         return np.array([-0.5 * r2_dot, -np.trace(G) / params[1] ** 2]), 2.0 * params[0] * d
 
     def cross_grad_x(self, X, x, params, k=None):

@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
-from .base import (Kernel, exp_upper, add_diag, hadamard, matmul, rbf, rbf_moments, scaled_sq_dists, sq_dists,
-                   sym_matmul)
+from .base import (Kernel, add_diag, hadamard, matmul, rbf, rbf_moments, scaled_sq_dists, sq_dists,
+                   sym_matmul, sym_update, tri_blocks)
 
 
 class RBFLinear(Kernel):
@@ -27,11 +27,18 @@ class RBFLinear(Kernel):
     def K(self, X, params, out=None, triangle=False):
         """(K, {"E", "X", "GE"}): E [n, n] and X are what the gradients need, GE a buffer."""
         out = out or {}
-        E = scaled_sq_dists(X, -0.5 * params[1], out=out.get("E"))
-        exp_upper(E, triangle)
-        K = np.multiply(E, params[0], out=out.get("K"))
-        K = matmul(X, X.T, out=K, alpha=params[2], beta=1.0)   # += alpha_3 X X^T in the GEMM
-        return add_diag(K, 1.0 / params[3]), {"E": E, "X": X, "GE": out.get("GE")}
+        E, Xa = scaled_sq_dists(X, -0.5 * params[1], out=out.get("E"))
+        K = out.get("K")
+        K = np.empty_like(E) if K is None else K
+        for r, c in tri_blocks(len(E), triangle):
+            np.exp(E[r, c], out=E[r, c])
+            np.multiply(E[r, c], params[0], out=K[r, c])
+        if triangle:    # += alpha_3 X X^T on the triangle read (K.T's lower), half a GEMM
+            sym_update(K, X, params[2])
+        else:
+            K = matmul(X, X.T, out=K, alpha=params[2], beta=1.0)   # in the GEMM
+        cache = {"E": E, "X": X, "Xa": Xa, "GE": out.get("GE"), "triangle": triangle}
+        return add_diag(K, 1.0 / params[3]), cache
 
     def cross(self, X, Xnew, params):
         return params[0] * rbf(sq_dists(X, Xnew), params[1]) + params[2] * matmul(X, Xnew.T)
@@ -54,7 +61,7 @@ class RBFLinear(Kernel):
     def grads(self, G, cache, params, X):
         # sum G * E = sum of GE's row sums and sum G * X X^T = sum X * (G X): the contractions
         # come from two symm products, not from [n, n] passes (only G's lower triangle is read).
-        s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, out=cache["GE"]), X)
+        s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, cache["GE"], cache["triangle"]), cache["Xa"])
         GX = sym_matmul(G, X)
         gp = np.array([s.sum(), -0.5 * params[0] * r2_dot, float(np.sum(X * GX)),
                        -np.trace(G) / params[3] ** 2])
