@@ -129,8 +129,9 @@ def tri_blocks(n: int, triangle: bool) -> list[tuple[slice, slice]]:
     row blocks), or the whole array if not ``triangle``.
 
     exp is the costliest elementwise step of the fit (about 5 ns an entry here, as much as a
-    Cholesky at N = 240), and the objective reads K, E and G * E through one triangle only
-    (chol, symm), so the kernels' elementwise passes run on these blocks there.
+    Cholesky at N = 240), and the objective reads K and E through one triangle only (chol,
+    symm), so the kernels' exp runs on these blocks there. Cheap passes (copy, scale, G * E)
+    stay whole: a numpy call per block costs more than the half they would save.
     """
     if not triangle:
         return [(slice(0, n), slice(0, n))]

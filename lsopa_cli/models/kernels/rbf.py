@@ -30,7 +30,7 @@ class RBF(Kernel):
         K = np.empty_like(E) if K is None else K
         for r, c in tri_blocks(len(E), triangle):
             np.exp(E[r, c], out=E[r, c])
-            K[r, c] = E[r, c]
+        np.copyto(K, E)      # whole: one call costs less than a copy per block
         cache = {"E": E, "X": X, "Xa": Xa, "GE": out.get("GE"), "triangle": triangle}
         return add_diag(K, 1.0 / params[1]), cache
 
@@ -54,7 +54,7 @@ class RBF(Kernel):
 
     def grads(self, G, cache, params, X):
         # one G * E and one symm give both (rbf_moments); only G's lower triangle is read
-        s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, cache["GE"], cache["triangle"]), cache["Xa"])
+        s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, cache["GE"]), cache["Xa"])
         return np.array([-0.5 * r2_dot, -np.trace(G) / params[1] ** 2]), 2.0 * params[0] * d
 
     def cross_grad_x(self, X, x, params, k=None):

@@ -32,7 +32,7 @@ class RBFLinear(Kernel):
         K = np.empty_like(E) if K is None else K
         for r, c in tri_blocks(len(E), triangle):
             np.exp(E[r, c], out=E[r, c])
-            np.multiply(E[r, c], params[0], out=K[r, c])
+        np.multiply(E, params[0], out=K)      # whole: one call costs less than one per block
         if triangle:    # += alpha_3 X X^T on the triangle read (K.T's lower), half a GEMM
             sym_update(K, X, params[2])
         else:
@@ -61,7 +61,7 @@ class RBFLinear(Kernel):
     def grads(self, G, cache, params, X):
         # sum G * E = sum of GE's row sums and sum G * X X^T = sum X * (G X): the contractions
         # come from two symm products, not from [n, n] passes (only G's lower triangle is read).
-        s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, cache["GE"], cache["triangle"]), cache["Xa"])
+        s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, cache["GE"]), cache["Xa"])
         GX = sym_matmul(G, X)
         gp = np.array([s.sum(), -0.5 * params[0] * r2_dot, float(np.sum(X * GX)),
                        -np.trace(G) / params[3] ** 2])
