@@ -158,19 +158,11 @@ def sym_update(K: np.ndarray, X: np.ndarray, alpha: float) -> np.ndarray:
     return K
 
 
-def hadamard(E: np.ndarray, G: np.ndarray, out: np.ndarray | None = None,
-             triangle: bool = False) -> np.ndarray:
-    """G * E elementwise for a symmetric E, in G's memory order; out: a C-ordered [n, n] buffer.
-    With ``triangle`` only the triangle that sym_matmul reads is formed (E's column >= row)."""
-    if not triangle:
-        if out is not None and G.flags.f_contiguous and not G.flags.c_contiguous:
-            out = out.T
-        return np.multiply(as_order_of(E, G), G, out=out)
-    Gc = G.T if G.flags.f_contiguous else G        # C-ordered view; its column >= row is read
-    res = np.empty_like(Gc) if out is None else out
-    for r, c in tri_blocks(len(G), True):
-        np.multiply(Gc[r, c], E[r, c], out=res[r, c])
-    return res.T if Gc is not G else res
+def hadamard(E: np.ndarray, G: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """G * E elementwise for a symmetric E, in G's memory order; out: a C-ordered [n, n] buffer."""
+    if out is not None and G.flags.f_contiguous and not G.flags.c_contiguous:
+        out = out.T
+    return np.multiply(as_order_of(E, G), G, out=out)
 
 
 def rbf_moments(GE: np.ndarray, Xa: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:

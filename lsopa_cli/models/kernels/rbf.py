@@ -31,7 +31,7 @@ class RBF(Kernel):
         for r, c in tri_blocks(len(E), triangle):
             np.exp(E[r, c], out=E[r, c])
         np.copyto(K, E)      # whole: one call costs less than a copy per block
-        cache = {"E": E, "X": X, "Xa": Xa, "GE": out.get("GE"), "triangle": triangle}
+        cache = {"E": E, "X": X, "Xa": Xa, "GE": out.get("GE")}
         return add_diag(K, 1.0 / params[1]), cache
 
     def cross(self, X, Xnew, params):

@@ -37,7 +37,7 @@ class RBFLinear(Kernel):
             sym_update(K, X, params[2])
         else:
             K = matmul(X, X.T, out=K, alpha=params[2], beta=1.0)   # in the GEMM
-        cache = {"E": E, "X": X, "Xa": Xa, "GE": out.get("GE"), "triangle": triangle}
+        cache = {"E": E, "X": X, "Xa": Xa, "GE": out.get("GE")}
         return add_diag(K, 1.0 / params[3]), cache
 
     def cross(self, X, Xnew, params):
