@@ -34,10 +34,10 @@ demo: $(VENV)/.installed
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest -q
 
+# bench_speed: start-up, I/O, the objective and blends, before (BEFORE_REV) and after, in one run.
 bench: $(VENV)/.installed
-	$(BIN)/python bench/bench_gpdm.py
+	$(BIN)/python bench/bench_speed.py
 	$(BIN)/python bench/bench_fit.py
-	$(BIN)/python bench/bench_blend.py
 	$(BIN)/python bench/bench_library.py
 	$(BIN)/python bench/bench_batch.py
 

@@ -1,0 +1,131 @@
+"""Benchmark (not a test): start-up, I/O, the GPDM objective and blend times, BEFORE and AFTER
+the speed work, in one run.
+
+    python bench/bench_speed.py [--before REV] [--repeats R]
+
+BEFORE is the commit before this work (BEFORE_REV), checked out for the run in a temporary
+`git worktree` and run with its own python path (PYTHONPATH and the working directory set to
+it, so its lsopa_cli is the one imported); AFTER is this checkout. Both run as fresh processes
+with BLAS on one thread (OMP_NUM_THREADS=1). The machine may be shared: every figure is the
+minimum of R runs, wall time and the process's own CPU time (user + system) side by side, and
+only figures from the same run are compared. "bytes" says whether the two blends' files are
+identical (a commit between BEFORE and AFTER that changes the output on purpose makes them
+differ; this work alone keeps the default method's bytes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+CMU = ROOT.parent / "shared" / "data" / "cmu"
+BEFORE_REV = "d36f193"   # the last commit before the start-up, I/O and objective work
+BLENDS = [
+    ("02_01.amc -> 02_05.amc", CMU / "02/02_01.amc", CMU / "02/02_05.amc"),
+    ("samples walk.bvh -> swing.bvh", ROOT / "data_samples/walk.bvh", ROOT / "data_samples/swing.bvh"),
+    ("11_01.bvh -> 10_01.bvh", CMU / "11/11_01.bvh", CMU / "10/10_01.bvh"),
+]
+THREADS = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def timed(cmd, cwd, env, repeats: int) -> tuple[float, float]:
+    """(min wall s, min CPU s of the child) over repeats of cmd; raises if it fails."""
+    walls, cpus = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        _, status, usage = os.wait4(proc.pid, 0)
+        walls.append(time.perf_counter() - t0)
+        err = proc.stderr.read().decode(errors="replace")
+        proc.stderr.close()
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode != 0:
+            raise RuntimeError(f"{' '.join(map(str, cmd))} failed:\n{err}")
+        cpus.append(usage.ru_utime + usage.ru_stime)
+    return min(walls), min(cpus)
+
+
+def env_for(checkout: Path) -> dict:
+    env = dict(os.environ, **THREADS, PYTHONPATH=str(checkout))
+    env.pop("LSOPA_BLAS_THREADS", None)
+    return env
+
+
+def startup(trees: dict, repeats: int) -> None:
+    py = sys.executable
+    print(f"\n== start-up: wall / CPU seconds, min of {repeats}")
+    base = {"python -c pass": [py, "-c", "pass"], "python -c 'import numpy'": [py, "-c", "import numpy"],
+            "numpy + scipy.linalg": [py, "-c", "import numpy, scipy.linalg"]}
+    for name, cmd in base.items():
+        w, c = timed(cmd, ROOT, env_for(ROOT), repeats)
+        print(f"{name:34s} {w:6.3f} / {c:6.3f}")
+    print(f"{'':34s} {'before':>15s} {'after':>15s}")
+    for name, args in (("lsopa --version", ["--version"]), ("lsopa config", ["config"])):
+        row = []
+        for label, tree in trees.items():
+            w, c = timed([py, "-m", "lsopa_cli", *args], tree, env_for(tree), repeats)
+            row.append(f"{w:6.3f} / {c:6.3f}")
+        print(f"{name:34s} {row[0]:>15s} {row[1]:>15s}")
+
+
+def blends(trees: dict, repeats: int) -> None:
+    py = sys.executable
+    print(f"\n== lsopa blend, default method: wall / CPU seconds, min of {repeats}")
+    print(f"{'case':34s} {'before':>15s} {'after':>15s} {'after/before':>13s}")
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, a, b in BLENDS:
+            if not (a.exists() and b.exists()):
+                print(f"{name:34s} skipped (no {a if not a.exists() else b})")
+                continue
+            res = {}
+            for label, tree in trees.items():
+                cmd = [py, "-m", "lsopa_cli", "blend", str(a), str(b), "-o", f"{tmp}/{label}.bvh", "--quiet"]
+                res[label] = timed(cmd, tree, env_for(tree), repeats)
+            same = Path(f"{tmp}/before.bvh").read_bytes() == Path(f"{tmp}/after.bvh").read_bytes()
+            bw, bc = res["before"]
+            aw, ac = res["after"]
+            print(f"{name:34s} {bw:6.2f} / {bc:6.2f} {aw:6.2f} / {ac:6.2f} {ac / bc:12.2f}x"
+                  f"  bytes {'same' if same else 'differ'}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--before", default=BEFORE_REV, help=f"the commit to compare with (default {BEFORE_REV})")
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    tmp = Path(tempfile.mkdtemp(prefix="lsopa-before-"))
+    before = tmp / "tree"
+    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(before), args.before],
+                   check=True, capture_output=True)
+    try:
+        trees = {"before": before, "after": ROOT}
+        print(f"before = {args.before} (temporary worktree {before}); after = {ROOT}")
+        print("\n== I/O, after")
+        sys.stdout.flush()
+        subprocess.run([sys.executable, str(ROOT / "bench/bench_io.py"), "--repeats", str(args.repeats)],
+                       env=env_for(ROOT), check=True)
+        print("\n== I/O, before")
+        sys.stdout.flush()
+        subprocess.run([sys.executable, str(ROOT / "bench/bench_io.py"), "--repeats", str(args.repeats),
+                        "--root", str(before)], env=env_for(before), check=True)
+        startup(trees, max(5, 2 * args.repeats))
+        print("\n== objective")
+        sys.stdout.flush()
+        subprocess.run([sys.executable, str(ROOT / "bench/bench_gpdm.py"), "--before", str(before)],
+                       env=env_for(ROOT), check=True)
+        blends(trees, args.repeats)
+    finally:
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(before)],
+                       capture_output=True)
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
