@@ -3,7 +3,6 @@ same CMU takes, and clear errors on bad input."""
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 import pytest
@@ -196,16 +195,12 @@ def test_real_amc_missing_value(cmu, make_file):
     assert err.value.line == k + 1
 
 
-def test_crlf_and_lf_real_files_and_speed(cmu):
+def test_crlf_and_lf_real_files(cmu):
+    # read times are measured by bench/bench_io.py (make bench), not asserted here
     lf = load_asfamc(cmu / "05" / "05_01.amc")                # LF
     assert lf.n_frames == 598 and lf.fps == 120.0
-    times = []
-    for _ in range(3):
-        t = time.perf_counter()
-        m = load_asfamc(cmu / "02" / "02_05.amc")              # CRLF
-        times.append(time.perf_counter() - t)
+    m = load_asfamc(cmu / "02" / "02_05.amc")                  # CRLF
     assert m.n_frames == 1854 and np.all(np.isfinite(m.rotations))
-    assert min(times) < 0.5, f"02_05.amc took {min(times):.3f} s"
 
 
 def test_01_01_matches_motionbuilder_bvh(cmu):

@@ -160,14 +160,10 @@ def test_units_and_fps(cmu):
         read_bvh(cmu / "10" / "10_01.bvh", fps=0)
 
 
-def test_read_speed_10_01(cmu):
-    times = []
-    for _ in range(3):
-        t = time.perf_counter()
-        m = read_bvh(cmu / "10" / "10_01.bvh")
-        times.append(time.perf_counter() - t)
+def test_read_10_01(cmu):
+    # its read time is measured by bench/bench_io.py (make bench), not asserted here
+    m = read_bvh(cmu / "10" / "10_01.bvh")
     assert m.n_frames == 802 and m.skeleton.n_joints == 43
-    assert min(times) < 0.5, f"10_01.bvh took {min(times):.3f} s"
 
 
 @pytest.mark.parametrize("name", ["10/10_01.bvh", "131/131_01.bvh"])
