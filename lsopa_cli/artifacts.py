@@ -80,7 +80,9 @@ def content_sha256(meta: dict, groups: dict) -> str:
     digest = hashlib.sha256()
 
     def feed(prefix: str, content: dict) -> None:
-        for key in sorted(content):
+        # key=str: a damaged file can name a member in bytes, which must not stop the sort (the
+        # checksum then fails, as it should); str keys sort exactly as before
+        for key in sorted(content, key=str):
             value = content[key]
             name = f"{prefix}/{key}"
             if isinstance(value, dict):
