@@ -15,11 +15,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..errors import InputError
 from ..fileio import read_text
-from . import MAX_VALUE
+from . import MAX_VALUE, is_count, is_plain_number
 from .cmu_rates import amc_rate
 from ..skeleton import Motion, Skeleton
 
@@ -68,7 +67,7 @@ def _floats(tokens, n: int, what: str, path, line: int) -> np.ndarray:
     if len(tokens) != n:
         raise InputError(f"expected {n} values for {what}, got {len(tokens)}", str(path), line)
     try:
-        values = np.array([float(t) for t in tokens])
+        values = np.array([float(t) if is_plain_number(t) else float("x") for t in tokens])
     except ValueError:
         raise InputError(f"expected numbers for {what}, got {' '.join(tokens)!r}", str(path), line) from None
     if not np.all(np.isfinite(values)):
@@ -259,6 +258,69 @@ def _parse_amc(path: Path, asf: Asf) -> tuple[dict[str, np.ndarray], bool]:
     """Per bone with an AMC line (root included): values [F, n_dofs] (file angle unit), and deg?"""
     ndof = {"root": len(asf.root_order)} | {n: len(b.dofs) for n, b in asf.bones.items() if b.dofs}
     text, _ = read_text(path)
+    regular = _parse_regular_amc(text, ndof, asf.angle_deg)
+    if regular is not None:
+        return regular
+    return _parse_amc_lines(path, asf, ndof, text)
+
+
+def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
+    """The common case in bulk: frames numbered 1, 2, .. (or from any n), each with the same
+    bone lines in the same order as the first, nothing else between them. Returns what
+    _parse_amc returns, or None for any other file (and for any bad value), which
+    _parse_amc_lines then reads line by line, with its errors.
+
+    Every check is on whole strings or lists (C loops): line i of every frame must start with
+    its bone's name, the bone's lines together must hold exactly one name every 1 + n_dofs
+    tokens (so every line holds exactly its n_dofs values), and the frame lines must count up
+    by one.
+    """
+    lines = text.splitlines()
+    first = 0
+    for first, raw in enumerate(lines):      # the header: comments, :KEYWORDS, blank lines
+        s = raw.strip()
+        if is_count(s):
+            break
+        if s and s[0] == ":":
+            deg = {":DEGREES": True, ":RADIANS": False}.get(s.upper(), deg)
+        elif s and s[0] != "#":
+            return None
+    else:
+        return None
+    end = len(lines)
+    while end > first and not lines[end - 1].strip():
+        end -= 1
+    body = lines[first:end]
+    k = next((i for i, raw in enumerate(body[1:], 1) if is_count(raw.strip())), len(body))
+    layout = [raw.split(None, 1)[0] if raw.strip() else "" for raw in body[1:k]]
+    if sorted(layout) != sorted(ndof) or len(body) % k:
+        return None
+    n_frames = len(body) // k
+    start = int(body[0].strip())
+    if [m.strip() for m in body[0::k]] != [str(f) for f in range(start, start + n_frames)]:
+        return None
+    values = {}
+    for p, name in enumerate(layout, 1):
+        text = "\n" + "\n".join(body[p::k])
+        if text.count("\n" + name) != n_frames:      # F newlines: every line starts with the name
+            return None
+        tokens = text.split()
+        n = ndof[name]
+        if len(tokens) != n_frames * (n + 1) or tokens[0::n + 1] != [name] * n_frames:
+            return None
+        del tokens[0::n + 1]
+        try:
+            flat = np.array(tokens, dtype=np.float64)
+        except ValueError:
+            return None
+        if not np.all(np.abs(flat) <= MAX_VALUE):    # also false for nan and inf
+            return None
+        values[name] = flat.reshape(n_frames, n)
+    return values, deg
+
+
+def _parse_amc_lines(path: Path, asf: Asf, ndof: dict[str, int], text: str):
+    """_parse_amc line by line, for any file the bulk reader does not take: every error."""
     # One pass over the lines, only appending: grouping by bone keeps the numeric work vectorised.
     rec = {n: ([], [], []) for n in ndof}   # bone -> (line numbers, frame index, value tokens)
     counts = {n: [] for n in ndof}
@@ -273,7 +335,7 @@ def _parse_amc(path: Path, asf: Asf) -> tuple[dict[str, np.ndarray], bool]:
                 raise InputError(f"expected bone data, got header {s!r} after frame data", str(path), i)
             deg = {":DEGREES": True, ":RADIANS": False}.get(s.upper(), deg)
             continue
-        if s.isascii() and s.isdigit():
+        if is_count(s):
             if markers and int(s) != markers[-1][0] + 1:
                 raise InputError(f"expected frame number {markers[-1][0] + 1}, got {s}", str(path), i)
             markers.append((int(s), i))
@@ -349,12 +411,14 @@ def _is_float(token: str) -> bool:
 
 def _conjugate(axis: np.ndarray, order: str, deg: bool, m: np.ndarray) -> np.ndarray:
     """C M C^-1 for M [F, 3, 3], C the extrinsic rotation of the axis angles [3]."""
+    from scipy.spatial.transform import Rotation
     c = Rotation.from_euler(order.lower(), axis, degrees=deg).as_matrix()
     return c @ m @ c.T
 
 
 def _amc_rotations(asf: Asf, skeleton: Skeleton, values: dict[str, np.ndarray], deg: bool):
     """Local rotations [F, J, 3, 3] and root positions [F, 3] from the AMC values."""
+    from scipy.spatial.transform import Rotation
     n_frames = values["root"].shape[0]
     rotations = np.tile(np.eye(3), (n_frames, skeleton.n_joints, 1, 1))
     root = values["root"]
