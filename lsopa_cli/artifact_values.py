@@ -87,6 +87,8 @@ def _positive(a: np.ndarray, name: str, path) -> None:
 
 
 def check_model(name: str, g: dict, path, starts: bool = True) -> None:
+    if g.get("skipped"):            # a pose method's model: no fit, nothing else to check
+        return
     for key in ("alpha", "beta", "w"):
         _positive(g[key], f"{name}/{key}", path)
     if starts and "starts" in g:
@@ -121,6 +123,11 @@ def check_values(groups: dict, path) -> None:
             _fail(f"refit/n_a {r['n_a']} and n_transition {r['n_transition']} do not fit its {m} frames", path)
 
 
+def stage_group(stage: str) -> str:
+    """The group a stage writes ('fit' writes 'model')."""
+    return "model" if stage == "fit" else stage
+
+
 def check_meta(meta: dict, stage: str, groups: dict, path) -> None:
     """The root attributes: `inputs` a JSON list of {path, sha256}; `stage_config` a JSON
     mapping of exactly the sections `stage` reads, each valid (config.validate), hashed as
@@ -133,6 +140,17 @@ def check_meta(meta: dict, stage: str, groups: dict, path) -> None:
     if not isinstance(meta.get("tool_version"), str):
         _fail(f"tool_version is {quote(meta.get('tool_version'))}, expected text", path)
     sections = STAGE_SECTIONS[stage]
+    model = groups.get(stage_group(stage)) if stage == "fit" else None
+    if model is not None and model.get("skipped"):
+        # A skipped fit records only the pose method that made it skip (stage_table's fit view).
+        from .transition.methods import REGISTRY as METHODS
+        cfg = json_field(meta.get("stage_config"), "stage_config", path,
+                         lambda v: isinstance(v, dict) and list(v) == ["solve"] and isinstance(v["solve"], dict)
+                         and list(v["solve"]) == ["method"] and v["solve"]["method"] in METHODS
+                         and not METHODS[v["solve"]["method"]].uses_model)
+        if meta.get("config_sha256") != config_sha256(cfg):
+            _fail("stage_config does not match its config_sha256", path)
+        return
     cfg = json_field(meta.get("stage_config"), "stage_config", path,
                      lambda v: isinstance(v, dict) and sorted(v) == sorted(sections))
     if meta.get("config_sha256") != config_sha256(cfg):
