@@ -237,8 +237,14 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     if run[1] - run[0] < 2:
         run = (0, t1 - t0)
     # Two feet that both step take as many steps each (the longer way sets the count), so they
-    # alternate like a walk instead of one shuffling twice while the other waits.
+    # alternate like a walk instead of one shuffling twice while the other waits; but no more
+    # steps than fit in the stretch at a step's own pace (fewer, longer steps rather than
+    # quicker ones than a person makes).
+    room = run[1] - run[0]
+    way = {li: float(np.linalg.norm((c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])[[0, 2]])) for li in steps}
     most = max(steps.values())
+    while most > 1 and sum(most * params.swing_frames(way[li] / most, fps) for li in steps) > room:
+        most -= 1
     steps = {li: most for li in steps}
     order = _step_order(c, steps, root_cm, t0, t1, params)
     turns = [li for j in range(most) for li in order]
