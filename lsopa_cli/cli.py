@@ -1,4 +1,6 @@
-"""The `lsopa` command line: parses options and calls lsopa_cli.pipeline; nothing else.
+"""The `lsopa` command line: parses options, hands each command to the module that does it
+(lsopa_cli.pipeline for the stages and blend; evaluation, library, batch and preview for the
+others) and prints what they report.
 
 Bad input (InputError) becomes one line on stderr and exit code 2, never a traceback.
 Each command imports the pipeline (and with it scipy's optimisers, h5py, ...) when it runs,
@@ -151,14 +153,14 @@ def fit_cmd(init_file, output, config_path, quiet):
 @output_option
 @click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
               help="Transition method (see README, 'Methods'). Default: solve.method.")
-@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
+@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate. Default: solve.frames.")
 @config_option
 @time_option
 @_clean_errors
 @_timed
 def solve_cmd(model_file, output, method, frames, config_path):
-    """Find the transition latents between A's last and B's first latent."""
-    from . import pipeline
+    """Make the transition from A's last to B's first frame by the chosen method: its frames (a pose
+    method, such as the default continuation) or its latents, decoded at export (lsopa, linear, random)."""
     pipeline.run_solve(model_file, output, _config(config_path, frames, method))
 
 
@@ -213,7 +215,7 @@ def chain_cmd(clip_a, clip_b, folder, output, config_path, time_files):
 @click.argument("clip_b", type=click.Path())
 @output_option
 @config_option
-@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate (default 15).")
+@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate. Default: solve.frames.")
 @click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
               help="Transition method (see README, 'Methods'). Default: solve.method.")
 @click.option("--keep-artifacts", type=click.Path(), default=None,
@@ -401,7 +403,7 @@ def _progress_bar(done: int, total: int, name: str) -> None:
 @click.option("--asf-b", type=click.Path(), default=None, help="ASF of an .amc clip B.")
 @click.option("--fps-a", type=float, default=None, help="Source frame rate of clip A.")
 @click.option("--fps-b", type=float, default=None, help="Source frame rate of clip B.")
-@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
+@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate. Default: solve.frames.")
 @click.option("--methods", default="lsopa,linear,random", show_default=True,
               help=f"Comma-separated, of {','.join(METHOD_NAMES)}.")
 @config_option

@@ -69,7 +69,9 @@ DEFAULTS: dict = {
     },
 }
 
-MAX_TRANSITION_S = 10.0   # the longest transition solve.frames may ask for (seconds)
+# The longest transition solve.frames may ask for: past 10 s a transition is no longer a move from
+# A into B (blend in steps through an intermediate clip), and the lsopa method would take minutes.
+MAX_TRANSITION_S = 10.0
 
 
 def _lsopa_estimate_s(n_frames: int) -> float:
@@ -78,7 +80,8 @@ def _lsopa_estimate_s(n_frames: int) -> float:
     return 0.1 * n_frames
 
 
-# Which config sections each stage reads (refit reuses the fit's kernel, priors and bounds).
+# Which config sections each stage reads, from the stage table (refit reuses the fit's kernel,
+# priors and bounds).
 STAGE_SECTIONS = {s.name: s.sections for s in STAGES}
 
 KERNEL_MODES = ("fixed", "map")

@@ -19,14 +19,27 @@ def test_no_stage_imports_another():
                 assert not (sibling or absolute or named), f"{path.name} imports {'.' * node.level}{node.module}"
 
 
-def test_package_data_entries_are_real_files():
+def test_every_file_in_the_package_is_installed():
+    """A non-editable install copies the modules, and other files only where pyproject.toml's
+    package-data lists them: every non-Python file in the package must be listed there, and
+    every entry listed must match a file (a data file left out would be missing at run time)."""
+    import fnmatch
     import tomllib
 
     spec = tomllib.loads((PKG.parent / "pyproject.toml").read_text())
     data = spec.get("tool", {}).get("setuptools", {}).get("package-data", {})
-    for package, files in data.items():
-        for name in files:
-            assert list((PKG.parent / package.replace(".", "/")).glob(name)), f"{package}: {name} does not exist"
+    for package, patterns in data.items():
+        for pattern in patterns:
+            assert list((PKG.parent / package.replace(".", "/")).glob(pattern)), f"{package}: {pattern} does not exist"
+    files = [p for p in PKG.rglob("*") if p.is_file() and "__pycache__" not in p.parts]
+    assert any(p.suffix == ".py" for p in files)
+    for path in files:
+        if path.suffix == ".py":
+            continue
+        package = ".".join(path.parent.relative_to(PKG.parent).parts)
+        patterns = data.get(package, []) + data.get("*", [])
+        assert any(fnmatch.fnmatch(path.name, p) for p in patterns), \
+            f"{path.relative_to(PKG.parent)} is not in pyproject.toml's package-data: an install leaves it out"
 
 
 def test_the_stage_table_names_every_stage_module_and_its_function():
