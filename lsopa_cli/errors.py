@@ -1,6 +1,7 @@
 """The exceptions the CLI turns into a clean one-line message: bad input, and a stop signal."""
 
 import re
+from dataclasses import dataclass
 
 from .limits import LIMITS
 
@@ -64,6 +65,23 @@ class InputError(Exception):
         line = printable(where) + self.message
         cut = LIMITS.message_chars
         return line if len(line) <= cut else line[:cut - 3] + "..."
+
+
+@dataclass(frozen=True)
+class ClipOptions:
+    """What the command reading a clip calls the options its messages suggest, so a hint names an
+    option the user can type there: the clip's companion file (an AMC's ASF), its frame rate,
+    and keeping a leading T-pose. The defaults are `lsopa ingest`'s (and `evaluate`'s)."""
+    companion: str = "--asf"
+    fps: str = "--fps"
+    keep_tpose: str = "--keep-tpose or ingest.keep_tpose: true"
+
+    @classmethod
+    def of_clip(cls, which: str, keep_tpose_flag: bool = True) -> "ClipOptions":
+        """Clip `which` ('a' or 'b') of a two-clip command (`blend`, `plot`: --asf-a, --fps-b);
+        `keep_tpose_flag` False for a command without --keep-tpose (only the config key)."""
+        keep = cls.keep_tpose if keep_tpose_flag else "ingest.keep_tpose: true in a --config file"
+        return cls(f"--asf-{which}", f"--fps-{which}", keep)
 
 
 class Terminated(BaseException):

@@ -33,7 +33,7 @@ import numpy as np
 
 from .artifacts import read_artifact, write_artifact
 from .config import canonical_json
-from .errors import InputError, printable
+from .errors import ClipOptions, InputError, printable
 from .stage_data import GROUP_TYPES, Clip, LatentTransition, from_artifact
 from .stage_table import BY_NAME as STAGE
 from .fileio import atomic_write, check_input, check_output, display_path, same_file, sha256_file
@@ -117,9 +117,10 @@ def _write(out, stage: str, groups: dict, config: dict, inputs) -> None:
     write_artifact(out, stage, groups, STAGE[stage].config(config), inputs)
 
 
-def run_ingest(clip, out, config, asf=None, fps=None, frames=None, keep_tpose=None) -> None:
+def run_ingest(clip, out, config, asf=None, fps=None, frames=None, keep_tpose=None,
+               options: ClipOptions = ClipOptions()) -> None:
     _check_output(out, clip, *([asf] if asf else []))
-    data, inputs = run_stage("ingest", str(clip), config=config, asf=asf, fps=fps, frames=frames,
+    data, inputs = run_stage("ingest", str(clip), config=config, asf=asf, fps=fps, frames=frames, options=options,
                              keep_tpose=keep_tpose)
     _write(out, "ingest", {"clip": data}, config, inputs)
 
@@ -270,11 +271,14 @@ class Chain:
 
     A clip is a ClipInput (ingested here, with `keep_tpose`) or a Clip already made (the gap
     filling test cuts A and B from one take). place_b=False keeps B where it is (gap filling:
-    its placement is the truth) instead of placing it by the root rule (a blend)."""
+    its placement is the truth) instead of placing it by the root rule (a blend). `options`: what
+    the calling command names each clip's options, for the hints (default: blend's)."""
 
     def __init__(self, clip_a: ClipInput | Clip, clip_b: ClipInput | Clip, place_b: bool = True,
-                 keep_tpose: bool | None = None, quiet: bool = True, warn=_warn):
+                 keep_tpose: bool | None = None, quiet: bool = True, warn=_warn,
+                 options: tuple[ClipOptions, ClipOptions] | None = None):
         self.clips = (clip_a, clip_b)
+        self.options = options or (ClipOptions.of_clip("a"), ClipOptions.of_clip("b"))
         self.place_b, self.keep_tpose, self.quiet, self.warn = place_b, keep_tpose, quiet, warn
         self._done: dict = {}
 
@@ -283,16 +287,17 @@ class Chain:
             self._done[key] = make()
         return self._done[key]
 
-    def _clip(self, clip, config: dict) -> Clip:
+    def _clip(self, clip, config: dict, options: ClipOptions) -> Clip:
         if isinstance(clip, Clip):
             return clip
         view = canonical_json(STAGE["ingest"].config(config))
         return self._once(("ingest", clip, view), lambda: _as_read(run_stage(
             "ingest", str(clip.path), config=config, asf=clip.asf, fps=clip.fps, keep_tpose=self.keep_tpose,
-            warn=self.warn)[0], "clip"))
+            warn=self.warn, options=options)[0], "clip"))
 
     def run(self, config: dict, until: str = "export") -> dict:
-        data = {"clip_a": self._clip(self.clips[0], config), "clip_b": self._clip(self.clips[1], config)}
+        data = {"clip_a": self._clip(self.clips[0], config, self.options[0]),
+                "clip_b": self._clip(self.clips[1], config, self.options[1])}
         ingested = canonical_json(STAGE["ingest"].config(config))
         keys = {"clip_a": ("clip_a", ingested), "clip_b": ("clip_b", ingested)}
         options = {"init": {"warn": self.warn},
@@ -360,8 +365,9 @@ def _only_user(folder: Path):
 
 
 def _blend_in(d: Path, a: ClipInput, b: ClipInput, out, config, keep_tpose, quiet) -> dict:
-    for clip, name in ((a, "a.h5"), (b, "b.h5")):
-        run_ingest(clip.path, d / name, config, asf=clip.asf, fps=clip.fps, keep_tpose=keep_tpose)
+    for clip, which in ((a, "a"), (b, "b")):
+        run_ingest(clip.path, d / f"{which}.h5", config, asf=clip.asf, fps=clip.fps, keep_tpose=keep_tpose,
+                   options=ClipOptions.of_clip(which))
     run_init(d / "a.h5", d / "b.h5", d / "init.h5", config)
     run_fit(d / "init.h5", d / "model.h5", config, quiet=quiet)
     run_solve(d / "model.h5", d / "transition.h5", config)

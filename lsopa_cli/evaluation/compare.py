@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import ClipOptions
 from ..pipeline import Chain, ClipInput, with_method
 from ..skeleton import global_transforms
 from ..stage_data import LatentTransition
@@ -21,7 +22,9 @@ def compare_blend(clip_a: ClipInput, clip_b: ClipInput, config, out_dir, warn=No
     uses the model, latent.png; returns the paths written."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    chain = Chain(clip_a, clip_b, **({"warn": warn} if warn else {}))
+    # plot has --asf-a/--fps-a but no --keep-tpose: its hints name the config key instead
+    options = tuple(ClipOptions.of_clip(which, keep_tpose_flag=False) for which in ("a", "b"))
+    chain = Chain(clip_a, clip_b, options=options, **({"warn": warn} if warn else {}))
     paths, variances, rows, model = {}, {}, [], None
     for method in methods:
         made = chain.run(with_method(config, method))

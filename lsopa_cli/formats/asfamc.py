@@ -226,8 +226,7 @@ def load_asfamc(amc_path: str | Path, asf_path: str | Path | None = None, fps: f
     if asf_path is None:
         asf_path = default_asf_path(amc_path)
         if not asf_path.is_file():
-            raise InputError(f"no ASF skeleton for this AMC: looked for {asf_path}; "
-                             "pass one with --asf FILE", str(amc_path))
+            raise InputError(f"no ASF skeleton for this AMC: looked for {asf_path}", str(amc_path))
     elif not Path(asf_path).is_file():
         raise InputError("ASF file not found", str(asf_path))
     if not fps > 0:

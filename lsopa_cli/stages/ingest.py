@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, printable
+from ..errors import ClipOptions, InputError, printable
 from ..fileio import check_clip_frames, display_path, sha256_file
 from .. import formats
 from ..formats import MAX_FPS, MIN_FPS
@@ -49,19 +49,23 @@ def joint_speed_p99(motion: Motion) -> float:
 MAX_JOINTS = 500   # deeper or larger hierarchies are refused at ingest, not half-handled later
 
 
-def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tuple[Motion, dict]:
+def read_clip(path: str, asf: str | None = None, fps: float | None = None,
+              options: ClipOptions = ClipOptions()) -> tuple[Motion, dict]:
     """Read a clip file into a Motion, and provenance facts about it. The reader is the one the
     format registry names for the file's suffix; `asf` is the clip's companion file, if its
-    format has one."""
+    format has one. `options`: what the calling command names its options, for the hints."""
     if not Path(path).is_file():
         raise InputError("no such file", path)
     if fps is not None and not (np.isfinite(fps) and MIN_FPS <= fps <= MAX_FPS):
-        raise InputError(f"--fps must be a frame rate from {MIN_FPS:g} to {MAX_FPS:g}, got {fps}")
+        raise InputError(f"{options.fps} must be a frame rate from {MIN_FPS:g} to {MAX_FPS:g}, got {fps}")
     fmt = formats.format_of(path)
     info = {"source_format": fmt.name}
     if fmt.companion is None and asf is not None:
         takes = ", ".join(s for f in formats.FORMATS if f.companion for s in f.suffixes)
-        raise InputError(f"--asf applies to {takes} clips only", path)
+        raise InputError(f"{options.companion} applies to {takes} clips only", path)
+    if fmt.companion is not None and asf is None and not Path(fmt.companion.find(path)).is_file():
+        raise InputError(f"no {fmt.companion.suffix} file for this clip: looked for {fmt.companion.find(path)}; "
+                         f"give one with {options.companion} FILE", path)
     motion, read_info = fmt.read(path, companion=asf, fps=fps)
     notes = read_info.pop("notes")
     if fmt.companion is not None:
@@ -78,10 +82,12 @@ def read_clip(path: str, asf: str | None = None, fps: float | None = None) -> tu
 
 
 def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = None,
-           frames: str | None = None, keep_tpose: bool | None = None, warn=None) -> tuple[Clip, list]:
-    """The clip and the files it was read from [(path, sha256)]."""
+           frames: str | None = None, keep_tpose: bool | None = None, warn=None,
+           options: ClipOptions = ClipOptions()) -> tuple[Clip, list]:
+    """The clip and the files it was read from [(path, sha256)]. `options`: what the calling
+    command names its options, for the hints in the warnings and errors."""
     warn = warn or (lambda msg: print(f"warning: {printable(msg)}", file=sys.stderr))
-    motion, info = read_clip(path, asf, fps)
+    motion, info = read_clip(path, asf, fps, options)
     for note in info.pop("notes"):
         warn(f"{path}: {note}")
     keep = config["ingest"]["keep_tpose"] if keep_tpose is None else keep_tpose
@@ -90,7 +96,7 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     setup = leading_setup_frames(joint_positions(motion) * motion.skeleton.unit_cm)
     if setup and not keep and (start is None or start == 0):
         warn(f"{path}: the first {setup} frame(s) are an added T-pose (and its ease-in), not motion; "
-             f"left out (keep them with --keep-tpose or ingest.keep_tpose: true)")
+             f"left out (keep them with {options.keep_tpose})")
         first = setup
     start = first if start is None else max(start, first)
     end = motion.n_frames if end is None else end
@@ -101,7 +107,7 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     if speed > FAST_M_S:
         warn(f"{path}: its joints move at {speed:.1f} m/s (99th percentile) at {motion.fps:g} fps, over twice "
              f"the fastest typical human motion (about {FAST_M_S / 2:g} m/s): is the frame rate right? "
-             "(give --fps if not)")
+             f"(give {options.fps} if not)")
     clip = Clip(motion, {**info, "first_frame": start, "setup_frames_dropped": first})
     inputs = [(info["source_path"], info["source_sha256"])]
     companion = formats.format_of(path).companion
