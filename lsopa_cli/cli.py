@@ -425,11 +425,12 @@ def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, fps_a, fps_b, frames, methods
               help="OUT.gif, OUT.mp4 (needs ffmpeg) or OUT.png (a strip of frames).")
 @click.option("--transition", default=None, metavar="START:END",
               help="Output frames to colour as the transition (0-based, END exclusive), as "
-                   "`lsopa blend` reports them.")
+                   "`lsopa blend` reports them; only they and 0.5 s each side are shown.")
+@click.option("--all", "whole", is_flag=True, help="Show the whole file, not just around the transition.")
 @click.option("--frames", "strip_frames", type=int, default=8, show_default=True,
               help="Frames in a .png strip.")
 @_clean_errors
-def preview_cmd(bvh, output, transition, strip_frames):
+def preview_cmd(bvh, output, transition, whole, strip_frames):
     """A stick figure of BVH from the side and from above, ground drawn, contacts marked."""
     from .preview import preview_bvh
 
@@ -442,5 +443,5 @@ def preview_cmd(bvh, output, transition, strip_frames):
                 raise ValueError
         except ValueError:
             raise InputError(f"--transition must be START:END with 0 <= START < END, got {transition!r}") from None
-    preview_bvh(bvh, output, transition=span, n=strip_frames)
+    preview_bvh(bvh, output, transition=span, n=strip_frames, whole=whole)
     click.echo(f"wrote {output}", err=True)

@@ -13,7 +13,13 @@ travel (first to last frame; the main axis of the root's path if it ends where i
 the CMU facing direction, for a clip that stays put), so the figure moves left to right in both
 panels; the top view is seen from above with the same left-right axis. Both panels use the same
 scale and follow the root, over a grid fixed in the world (50 cm squares), so sliding feet show.
-The ground height is the lowest foot point over the clip unless given.
+:func:`preview_bvh` draws the ground at the clips' contact level (:func:`contact_level`: where
+the feet stand while planted, next to the transition), not at the file's lowest foot point, so a
+foot that sinks through the floor shows.
+
+What is shown: given a transition, :func:`preview_bvh` shows its frames and ``MARGIN_S`` of the
+clips each side (:func:`shown_span`), the strip's panels and the animation's frames all inside
+that span; ``whole=True`` (``lsopa preview --all``) shows the whole file.
 
 Playback: the animation plays in real time at ``fps / stride`` frames per second, where
 ``stride = max(ceil(fps / max_fps), ceil(F / max_frames))`` (see :func:`subsample_stride`) and
@@ -34,11 +40,17 @@ import numpy as np
 
 from .errors import InputError
 from .fileio import atomic_path
+from .finishing.contacts import SPEED_ON_CM_S, horizontal_speed
 
 DEFAULT_MAX_FPS = 30.0
 DEFAULT_MAX_FRAMES = 240
 GRID_CM = 50.0
+HEADER_PX = 60             # the animation's header above its panels: file and note, frame, titles
 CONTACT_CM = 3.0           # preview_bvh: a foot joint within this of the ground counts as contact
+MARGIN_S = 0.5             # clip shown each side of a transition: about a step, to see the motion
+                           # going in and coming out, short enough that the transition fills the view
+LEVEL_S = 1.0              # the clips' frames next to a transition whose planted feet set the ground
+                           # (as the finishing's ground step measures the clips' level)
 
 COLOR = "#3b6ea8"          # frames outside the transition
 TRANSITION_COLOR = "#d62728"
@@ -66,6 +78,37 @@ def subsample_stride(n_frames: int, fps: float, max_fps: float = DEFAULT_MAX_FPS
                          f"(got {fps}, {max_fps}, {max_frames})")
     # 1e-9: a rate that is an exact multiple (120 / 30) must not round up to the next stride
     return max(1, math.ceil(fps / max_fps - 1e-9), math.ceil(n_frames / max_frames))
+
+
+def shown_span(n_frames: int, fps: float, transition: tuple[int, int] | None,
+               margin_s: float = MARGIN_S) -> tuple[int, int]:
+    """The frames ``[start, end)`` a preview shows: the transition and `margin_s` seconds of the
+    clips each side (within the file), or the whole file when there is no transition."""
+    if transition is None:
+        return 0, n_frames
+    margin = int(round(margin_s * fps))
+    return max(0, transition[0] - margin), min(n_frames, transition[1] + margin)
+
+
+def contact_level(positions_cm: np.ndarray, feet: list[int], fps: float,
+                  transition: tuple[int, int] | None = None, level_s: float = LEVEL_S) -> float:
+    """The height (cm) the clips' feet stand at while planted: the median, over the frames whose
+    lowest foot joint moves slower than the contact detector's ``SPEED_ON_CM_S``, of that lowest
+    foot joint's height. With a transition, only the clips' frames within `level_s` of it count
+    (A's last and B's first), so the transition's own feet, which may sink or float, do not set
+    the ground they are judged against. Frames with no planted foot (a jump) fall back to all."""
+    n_frames = len(positions_cm)
+    frames = np.arange(n_frames)
+    if transition is not None and n_frames > transition[1] - transition[0]:
+        n = max(1, int(round(level_s * fps)))
+        s, e = transition
+        frames = np.r_[max(0, s - n):s, e:min(n_frames, e + n)]
+    pts = positions_cm[:, feet]                                   # [F, n_feet, 3]
+    lowest = pts[..., 1].argmin(axis=1)                           # [F]
+    height = pts[..., 1].min(axis=1)
+    speed = np.take_along_axis(horizontal_speed(pts, fps), lowest[:, None], axis=1)[:, 0]
+    planted = frames[speed[frames] < SPEED_ON_CM_S]
+    return float(np.median(height[planted if len(planted) else frames]))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -145,6 +188,15 @@ def _check(names, parents, positions, fps, transition, contacts, contact_joints)
     return positions, transition, contacts, contact_joints
 
 
+def _span(span, n_frames: int) -> tuple[int, int]:
+    if span is None:
+        return 0, n_frames
+    first, last = int(span[0]), int(span[1])
+    if not 0 <= first < last <= n_frames:
+        raise InputError(f"preview: frames {first}:{last} are not within the clip's {n_frames} frames")
+    return first, last
+
+
 def _in_transition(f: int, transition) -> bool:
     return transition is not None and transition[0] <= f < transition[1]
 
@@ -215,7 +267,8 @@ def render_preview(names, parents, positions_cm: np.ndarray, fps: float, out_pat
                    transition: tuple[int, int] | None = None, contacts: np.ndarray | None = None,
                    contact_joints: list[int] | None = None, max_frames: int = DEFAULT_MAX_FRAMES,
                    max_fps: float = DEFAULT_MAX_FPS, ground_cm: float | None = None,
-                   title: str | None = None, width_px: int = 720) -> PreviewInfo:
+                   title: str | None = None, width_px: int = 720,
+                   span: tuple[int, int] | None = None) -> PreviewInfo:
     """Write an animated two-panel stick figure of `positions_cm` [F, J, 3] to `out_path`.
 
     ``.gif`` (PillowWriter) or ``.mp4`` (FFMpegWriter; InputError if ffmpeg is missing). Frames
@@ -224,15 +277,18 @@ def render_preview(names, parents, positions_cm: np.ndarray, fps: float, out_pat
     source frames ``start <= f < end`` (a half-open range, like a slice) in red. `contacts` [F, n]
     bool with `contact_joints` (the n joint indices it refers to) puts a dot on each foot joint in
     contact. `ground_cm` overrides the ground height (default: the lowest foot point over the
-    clip, feet found by name, else the contact joints, else all joints). Returns a
-    :class:`PreviewInfo` with the frames drawn, the stride and the playback rate.
+    clip, feet found by name, else the contact joints, else all joints). `span` = ``(start,
+    end)`` draws only those source frames (the stride counted on them; default all), with the
+    timeline over that span. Returns a :class:`PreviewInfo` with the frames drawn, the stride
+    and the playback rate.
     """
     positions, transition, contacts, contact_joints = _check(
         names, parents, positions_cm, fps, transition, contacts, contact_joints)
     out_path = Path(out_path)
     n_frames = len(positions)
-    stride = subsample_stride(n_frames, fps, max_fps, max_frames)
-    frames = list(range(0, n_frames, stride))
+    first, last = _span(span, n_frames)
+    stride = subsample_stride(last - first, fps, max_fps, max_frames)
+    frames = list(range(first, last, stride))
     out_fps = fps / stride
 
     from .viz import pyplot
@@ -240,7 +296,7 @@ def render_preview(names, parents, positions_cm: np.ndarray, fps: float, out_pat
     from matplotlib.collections import LineCollection
     writer = _writer(out_path, out_fps)     # before any drawing: a bad suffix fails fast
 
-    view = _view(names, positions, contact_joints, ground_cm)
+    view = _view(names, positions[first:last], contact_joints, ground_cm)
     bones = _segments(parents)
     side = view.side(positions)             # [F, J, 2]
     top = view.top(positions)
@@ -248,10 +304,14 @@ def render_preview(names, parents, positions_cm: np.ndarray, fps: float, out_pat
 
     dpi = 100
     width_px = int(width_px) // 2 * 2
-    height_px = int(round(width_px * 0.56)) // 2 * 2
+    height_px = int(round(width_px * 0.58)) // 2 * 2
     fig = plt.figure(figsize=(width_px / dpi, height_px / dpi), dpi=dpi)
+    # The header, in rows measured in pixels from the top so they never overlap: the file name
+    # and the playback note, then the frame, then the panel titles just above the panels.
+    def from_top(px: float) -> float:
+        return 1.0 - px / height_px
     grid = fig.add_gridspec(2, 2, height_ratios=[1, 0.045], hspace=0.12, wspace=0.06,
-                            left=0.02, right=0.98, top=0.88, bottom=0.06)
+                            left=0.02, right=0.98, top=from_top(HEADER_PX), bottom=0.06)
     ax_side, ax_top = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
     ax_time = fig.add_subplot(grid[1, :])
     _style_panel(ax_side, view, "side")
@@ -266,8 +326,8 @@ def render_preview(names, parents, positions_cm: np.ndarray, fps: float, out_pat
         ax_top.plot(root_top[s:e, 0], root_top[s:e, 1], "-", color=TRANSITION_COLOR, lw=1.2,
                     alpha=0.6, zorder=1)
 
-    # timeline: the clip in grey, the transition in red, a cursor at the current frame
-    ax_time.set_xlim(0, max(n_frames - 1, 1))
+    # timeline over the frames shown: the clip in grey, the transition in red, a cursor
+    ax_time.set_xlim(first, max(last - 1, first + 1))
     ax_time.set_ylim(0, 1)
     ax_time.axis("off")
     ax_time.axhspan(0.3, 0.7, color="#cfcfcf")
@@ -283,11 +343,12 @@ def render_preview(names, parents, positions_cm: np.ndarray, fps: float, out_pat
         joints, = ax.plot([], [], ".", color="#222222", ms=3, zorder=4)
         dots, = ax.plot([], [], "o", color=CONTACT_COLOR, ms=6, zorder=5, linestyle="none")
         artists[name] = (ax, lines, joints, dots)
-    heading = fig.suptitle("", fontsize=10)
-    note = f"{title}\n" if title else ""
+    heading = fig.text(0.5, from_top(30), "", ha="center", va="center", fontsize=10)
+    if title:
+        fig.text(0.02, from_top(11), title, ha="left", va="center", fontsize=8)
     note_text = (f"every {stride} frame{'s' if stride > 1 else ''} of {fps:g} fps, "
                  f"playing at {out_fps:g} fps")
-    fig.text(0.98, 0.955, note_text, ha="right", va="center", fontsize=7, color="#777777")
+    fig.text(0.98, from_top(11), note_text, ha="right", va="center", fontsize=7, color="#777777")
 
     def draw(f: int):
         color = TRANSITION_COLOR if _in_transition(f, transition) else COLOR
@@ -305,7 +366,7 @@ def render_preview(names, parents, positions_cm: np.ndarray, fps: float, out_pat
                 ax.set_ylim(cy - view.size / 2, cy + view.size / 2)
         cursor.set_xdata([f, f])
         # every drawn frame's title differs, so the GIF writer never merges two frames into one
-        heading.set_text(note + _frame_title(f, n_frames, fps, transition))
+        heading.set_text(_frame_title(f, n_frames, fps, transition))
 
     try:
         with _atomic_output(out_path) as tmp:
@@ -322,20 +383,24 @@ def render_preview(names, parents, positions_cm: np.ndarray, fps: float, out_pat
 # The strip
 
 
-def strip_frames(n_frames: int, n: int) -> list[int]:
-    """The `n` frames a strip shows: evenly spaced from the first to the last frame, rounded."""
-    return [int(f) for f in np.linspace(0, n_frames - 1, n).round()]
+def strip_frames(n_frames: int, n: int, span: tuple[int, int] | None = None) -> list[int]:
+    """The `n` frames a strip shows: evenly spaced from the first to the last frame of `span`
+    (``(start, end)``, end exclusive; default the whole clip), rounded."""
+    first, last = (0, n_frames) if span is None else span
+    return [int(f) for f in np.linspace(first, last - 1, n).round()]
 
 
 def preview_strip(names, parents, positions_cm: np.ndarray, out_path, n: int = 8,
                   fps: float | None = None, transition: tuple[int, int] | None = None,
                   contacts: np.ndarray | None = None, contact_joints: list[int] | None = None,
                   ground_cm: float | None = None, title: str | None = None,
-                  col_px: int = 180, height_px: int = 420, dpi: int = 100) -> list[int]:
-    """One PNG of `n` evenly spaced frames (:func:`strip_frames`) side by side: the side view in
-    the top row, the view from above below it, each panel centred on that frame's root, all at
-    one scale, with the same colours, ground and contact dots as :func:`render_preview`. The
-    image is exactly ``n * col_px`` by ``height_px`` pixels. Returns the frames shown."""
+                  col_px: int = 180, height_px: int = 420, dpi: int = 100,
+                  span: tuple[int, int] | None = None) -> list[int]:
+    """One PNG of `n` evenly spaced frames (:func:`strip_frames`, within `span` if given) side
+    by side: the side view in the top row, the view from above below it, each panel centred on
+    that frame's root, all at one scale, with the same colours, ground and contact dots as
+    :func:`render_preview`. The image is exactly ``n * col_px`` by ``height_px`` pixels.
+    Returns the frames shown."""
     positions, transition, contacts, contact_joints = _check(
         names, parents, positions_cm, fps, transition, contacts, contact_joints)
     if n < 1:
@@ -349,9 +414,10 @@ def preview_strip(names, parents, positions_cm: np.ndarray, out_path, n: int = 8
     if not out_path.parent.is_dir():
         raise InputError("output directory does not exist", str(out_path.parent))
 
-    view = _view(names, positions, contact_joints, ground_cm)
+    first, last = _span(span, len(positions))
+    view = _view(names, positions[first:last], contact_joints, ground_cm)
     bones = _segments(parents)
-    frames = strip_frames(len(positions), n)
+    frames = strip_frames(len(positions), n, (first, last))
     top_margin = 0.86 if title else 0.92
     fig, axes = plt.subplots(2, n, figsize=(n * col_px / dpi, height_px / dpi), dpi=dpi, squeeze=False,
                              gridspec_kw=dict(left=16 / (n * col_px), right=0.995, bottom=0.01, top=top_margin,
@@ -391,13 +457,15 @@ def preview_strip(names, parents, positions_cm: np.ndarray, out_path, n: int = 8
 
 def preview_bvh(bvh_path, out_path, transition: tuple[int, int] | None = None, *,
                 n: int = 8, max_frames: int = DEFAULT_MAX_FRAMES, max_fps: float = DEFAULT_MAX_FPS,
-                contacts: bool = True):
+                contacts: bool = True, whole: bool = False):
     """Preview a BVH file: an animation (``.gif`` / ``.mp4``, :func:`render_preview`) or, for a
     ``.png`` output, a strip of `n` frames (:func:`preview_strip`).
 
-    Positions are the file's forward kinematics in cm (``joint_positions * unit_cm``); with
-    `contacts`, the foot and toe joints (found by name) within 3 cm of the ground (the lowest
-    foot point over the clip) are marked. Returns what the renderer returns.
+    With a `transition`, only its frames and ``MARGIN_S`` each side are shown
+    (:func:`shown_span`) unless `whole`. Positions are the file's forward kinematics in cm
+    (``joint_positions * unit_cm``); the ground is the clips' contact level
+    (:func:`contact_level`); with `contacts`, the foot and toe joints (found by name) within 3 cm
+    of it are marked. Returns what the renderer returns.
     """
     from .errors import InputError
     from .evaluation.metrics import foot_contacts, foot_joints
@@ -410,10 +478,14 @@ def preview_bvh(bvh_path, out_path, transition: tuple[int, int] | None = None, *
     sk = motion.skeleton
     positions = joint_positions(motion) * sk.unit_cm
     feet = foot_joints(sk.names)
-    ground = float(positions[:, feet, 1].min()) if feet else None
+    if transition is not None and not 0 <= transition[0] <= transition[1] <= len(positions):
+        raise InputError(f"preview: transition {transition[0]}:{transition[1]} is not within the "
+                         f"file's {len(positions)} frames (start <= end, end exclusive)", str(bvh_path))
+    ground = contact_level(positions, feet, motion.fps, transition) if feet else None
     marks = foot_contacts(positions, feet, ground, CONTACT_CM) if contacts and feet else None
+    span = None if whole else shown_span(len(positions), motion.fps, transition)
     kw = dict(transition=transition, contacts=marks, contact_joints=feet if marks is not None else None,
-              ground_cm=ground, title=Path(bvh_path).name)
+              ground_cm=ground, title=Path(bvh_path).name, span=span)
     if Path(out_path).suffix.lower() == ".png":
         return preview_strip(sk.names, sk.parents, positions, out_path, n=n, fps=motion.fps, **kw)
     return render_preview(sk.names, sk.parents, positions, motion.fps, out_path,

@@ -41,7 +41,8 @@ def test_gif_frame_count_follows_the_subsampling_rule(tmp_path):
     stride = max(math.ceil(fps / max_fps), math.ceil(n_frames / max_frames))
     expected = len(range(0, n_frames, stride))
     out = tmp_path / "walk.gif"
-    info = preview.preview_bvh(WALK, out, transition=(200, 320), max_frames=max_frames, max_fps=max_fps)
+    info = preview.preview_bvh(WALK, out, transition=(200, 320), max_frames=max_frames, max_fps=max_fps,
+                               whole=True)
     assert info.stride == stride == 12 and len(info.frames) == expected == 40
     assert info.fps == pytest.approx(fps / stride)
     with Image.open(out) as gif:
@@ -139,13 +140,21 @@ def test_preview_command_on_a_blend_of_the_samples(tmp_path):
     done = CliRunner().invoke(main, ["blend", str(walk / "walk.bvh"), str(walk / "swing.bvh"), "-o", str(out), "--quiet"])
     assert done.exit_code == 0, done.output
     span = done.output.split("transition frames ")[1].split(")")[0]
-    done = CliRunner().invoke(main, ["preview", str(out), "-o", str(tmp_path / "out.gif"), "--transition", span])
+    done = CliRunner().invoke(main, ["preview", str(out), "-o", str(tmp_path / "all.gif"), "--transition", span,
+                                     "--all"])
     assert done.exit_code == 0, done.output
     n_frames = read_bvh(out).n_frames
     # At most 30 drawn frames a second of a 120 fps file and at most 240 in all (the defaults).
     stride = max(math.ceil(120 / 30), math.ceil(n_frames / 240))
-    with Image.open(tmp_path / "out.gif") as gif:
+    with Image.open(tmp_path / "all.gif") as gif:
         assert gif.n_frames == len(range(0, n_frames, stride))
+    # by default only the transition and 0.5 s (60 frames at 120 fps) each side
+    done = CliRunner().invoke(main, ["preview", str(out), "-o", str(tmp_path / "out.gif"), "--transition", span])
+    assert done.exit_code == 0, done.output
+    start, end = (int(v) for v in span.split(":"))
+    shown = min(end + 60, n_frames) - max(start - 60, 0)
+    with Image.open(tmp_path / "out.gif") as gif:
+        assert gif.n_frames == math.ceil(shown / 4)
     bad = CliRunner().invoke(main, ["preview", str(out), "-o", str(tmp_path / "x.gif"), "--transition", "9:3"])
     assert bad.exit_code == 2 and "--transition" in bad.output
 
@@ -164,3 +173,65 @@ def test_plot_writes_its_figures_and_passes_the_frame_rates(tmp_path):
         assert Image.open(tmp_path / "p" / name).size[0] > 200
     r = CliRunner().invoke(main, ["plot", str(walk), str(swing), "-o", str(tmp_path / "q"), "--fps-a", "-1"])
     assert r.exit_code == 2 and "--fps" in r.output
+
+
+def test_around_the_transition_by_default(tmp_path):
+    """With a transition, the strip's panels and the animation's frames all fall in it or within
+    0.5 s (60 frames at 120 fps) of it, and the animation covers that whole span."""
+    start, end = 300, 315
+    frames = preview.preview_bvh(WALK, tmp_path / "s.png", transition=(start, end), n=8)
+    assert len(frames) == 8 and all(start - 60 <= f < end + 60 for f in frames), frames
+    assert frames[0] == start - 60 and frames[-1] == end + 59
+    info = preview.preview_bvh(WALK, tmp_path / "s.gif", transition=(start, end), max_fps=10)
+    assert info.frames == list(range(start - 60, end + 60, 12))
+    # --all: the whole file
+    everything = preview.preview_bvh(WALK, tmp_path / "a.png", transition=(start, end), n=8, whole=True)
+    assert everything[0] == 0 and everything[-1] == _header(WALK)[0] - 1
+    # near the file's end the span stops at its last frame
+    n_frames = _header(WALK)[0]
+    frames = preview.preview_bvh(WALK, tmp_path / "e.png", transition=(n_frames - 20, n_frames - 10), n=3)
+    assert frames == [n_frames - 80, n_frames - 40, n_frames - 1]
+
+
+def test_ground_is_where_the_clips_feet_stand():
+    """The ground is the level of the planted feet next to the transition, not the lowest foot
+    point: a foot sinking 12 cm in the transition, or swept low and fast, does not set it."""
+    fps, n = 120.0, 360
+    t = np.arange(n) / fps
+    pos = np.zeros((n, 2, 3))
+    pos[:, 0, 1] = 4.0                                     # a planted foot, 4 cm up (its ankle)
+    pos[:, 1, 1] = 15.0 + 10 * np.sin(2 * np.pi * t)      # a swinging foot
+    pos[:, 1, 0] = 80.0 * t                               # ... moving at 80 cm/s
+    pos[150:200, 0, 1] = -8.0                             # the transition's foot sinks
+    pos[20:40, 1, 1] = -3.0                               # far from the seam, a low fast sweep
+    assert preview.contact_level(pos, [0, 1], fps, (150, 200)) == pytest.approx(4.0)
+    # without a transition every frame counts, but only the planted ones
+    pos2 = pos.copy()
+    pos2[150:200, 0, 1] = 4.0
+    assert preview.contact_level(pos2, [0, 1], fps) == pytest.approx(4.0)
+    assert pos[:, :, 1].min() == -8.0
+
+
+def _texts_overlap(fig) -> list:
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    texts = [t for t in fig.findobj(lambda a: hasattr(a, "get_text") and hasattr(a, "get_window_extent"))
+             if t.get_text().strip() and t.get_visible()]
+    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in texts]
+    return [(a, b) for i, (a, ba) in enumerate(boxes) for b, bb in boxes[i + 1:] if ba.overlaps(bb)]
+
+
+def test_labels_do_not_overlap(tmp_path, monkeypatch):
+    """The animation's header rows (file name, playback note, frame) and the panel titles, and
+    the strip's title and panel labels, never cover each other."""
+    from lsopa_cli.viz import pyplot
+
+    plt = pyplot()
+    close, seen = plt.close, []
+    monkeypatch.setattr(plt, "close", lambda fig=None: seen.append(fig))
+    preview.preview_bvh(WALK, tmp_path / "x.gif", transition=(200, 240), max_frames=3)
+    preview.preview_bvh(WALK, tmp_path / "x.png", transition=(200, 240), n=6)
+    assert len(seen) == 2
+    for fig in seen:
+        assert _texts_overlap(fig) == []
+        close(fig)
