@@ -1,6 +1,8 @@
 # lsopa: set-up, demo, tests, benchmarks and batch blending.
 #   make demo    create .venv, install lsopa, blend the shipped samples
 #   make test    create .venv, install lsopa, run the whole test suite
+#   make lint    ruff check (the rules are in pyproject.toml)
+#   make docs    regenerate docs/cli.md and docs/config.md (a test fails when they are stale)
 #   make batch PAIRS=pairs.txt [CONFIG=...] [-j4]   blend every pair through stage artifacts
 #   make samples regenerate data_samples/ ; make bench  print timings
 
@@ -15,13 +17,14 @@ PAIRS ?= data_samples/pairs.txt
 BUILD ?= build
 OUT ?= out
 
-.PHONY: demo test bench samples clean venv batch evaluate evaluate-pairs figures update-reference
+.PHONY: demo test lint docs bench samples clean venv batch evaluate evaluate-pairs figures update-reference
 .DEFAULT_GOAL := demo
 
-$(VENV)/.installed: pyproject.toml
+# constraints.txt: the exact versions the tests passed with, so a fresh clone gets them too.
+$(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[plot,test,workflow]'
+	$(BIN)/pip install --quiet -c constraints.txt -e '.[plot,test,workflow,dev]'
 	touch $@
 
 venv: $(VENV)/.installed
@@ -35,6 +38,12 @@ test: $(VENV)/.installed
 	$(BIN)/python -m pytest -q
 
 # bench_speed: start-up, I/O, the objective and blends, before (BEFORE_REV) and after, in one run.
+lint: $(VENV)/.installed
+	$(BIN)/ruff check .
+
+docs: $(VENV)/.installed
+	$(BIN)/python -m lsopa_cli.docgen
+
 bench: $(VENV)/.installed
 	$(BIN)/python bench/bench_speed.py
 	$(BIN)/python bench/bench_fit.py

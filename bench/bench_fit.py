@@ -13,7 +13,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from lsopa_cli.config import load_config  # noqa: E402  (pins BLAS to one thread first)
+from lsopa_cli.blas import pin_threads  # noqa: E402
+
+pin_threads()   # one BLAS thread, as the lsopa command runs it; before numpy is imported
+
+from lsopa_cli.config import load_config  # noqa: E402
 from lsopa_cli.pipeline import Chain, ClipInput, with_method  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

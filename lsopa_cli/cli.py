@@ -9,6 +9,12 @@ so `lsopa --version`, `--help` and `config` start in about the time of numpy alo
 
 from __future__ import annotations
 
+# First, before anything imports numpy: BLAS on one thread, so the outputs never depend on the
+# machine's thread settings (lsopa_cli/blas.py).
+from .blas import pin_threads
+
+pin_threads()
+
 import functools
 import signal
 import sys

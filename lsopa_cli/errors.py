@@ -42,7 +42,7 @@ def quote(value, limit: int | None = None) -> str:
 def shorten_tokens(message: str) -> str:
     """`message` with every run of non-space characters longer than MAX_TOKEN cut to its start
     and '...': a 5 MB token in a damaged file must not become a 5 MB error line."""
-    return re.sub(r"\S{%d,}" % (MAX_TOKEN + 1), lambda m: m.group(0)[:MAX_TOKEN - 3] + "...", message)
+    return re.sub(rf"\S{{{MAX_TOKEN + 1},}}", lambda m: m.group(0)[:MAX_TOKEN - 3] + "...", message)
 
 
 class InputError(Exception):

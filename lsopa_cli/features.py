@@ -43,7 +43,7 @@ class FeatureSpec:
                 "keep": self.keep.astype(np.int8)}
 
     @classmethod
-    def from_group(cls, g: dict) -> "FeatureSpec":
+    def from_group(cls, g: dict) -> FeatureSpec:
         return cls(g["reference"], g["mean"], g["scale"], g["keep"].astype(bool))
 
 

@@ -39,7 +39,7 @@ class Skeleton:
         """Joint j's rotation channels as an intrinsic scipy order, e.g. "ZXY" ("" if none)."""
         return "".join(c[0] for c in self.channels[j] if c in ROTATION_CHANNELS)
 
-    def same_topology(self, other: "Skeleton") -> bool:
+    def same_topology(self, other: Skeleton) -> bool:
         return self.n_joints == other.n_joints and bool(np.array_equal(self.parents, other.parents))
 
 

@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+# Before any test module imports numpy: BLAS on one thread, as the `lsopa` command runs it, so
+# the tests see the command's bytes (lsopa_cli/blas.py).
+from lsopa_cli.blas import pin_threads
+
+pin_threads()
+
 import os
 from pathlib import Path
 

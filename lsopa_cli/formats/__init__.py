@@ -8,8 +8,9 @@ the registry, never the file name themselves.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable, NamedTuple
+from typing import NamedTuple
 
 from ..errors import InputError
 

@@ -14,7 +14,7 @@ GPDM itself.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 from scipy.linalg import cho_solve
@@ -121,7 +121,7 @@ class GPDM:
 
     # ------------------------------------------------------------------------- fitting
     def fit(self, Y, X0, starts: Sequence[int], alpha0, beta0, w0,
-            progress: Callable[[int, float], None] | None = None) -> "GPDM":
+            progress: Callable[[int, float], None] | None = None) -> GPDM:
         """Minimise L over (X, ln alpha, ln beta, ln w) jointly with L-BFGS-B; returns self.
 
         Y [N, D] poses (centred here unless center=False), X0 [N, q] (e.g. PCA), alpha0 [A],
@@ -201,7 +201,7 @@ class GPDM:
             out += gb
         return out
 
-    def _record(self, trace, stop_reason, n_iter, objective, message) -> "GPDM":
+    def _record(self, trace, stop_reason, n_iter, objective, message) -> GPDM:
         self.objective_trace_ = trace
         self.stop_reason_ = stop_reason
         self.n_iter_ = n_iter
@@ -210,14 +210,14 @@ class GPDM:
         return self
 
     @classmethod
-    def from_fitted(cls, X, alpha, beta, w, Y, mean, **params) -> "GPDM":
+    def from_fitted(cls, X, alpha, beta, w, Y, mean, **params) -> GPDM:
         """A fitted model from stored state, without refitting: X, alpha, beta, w and mean as a
         fit learned them, Y [N, D] the poses it was fitted on (as passed to fit, uncentred),
         params the constructor's (the kernels). The fit's record (objective_trace_, ...) is not set."""
         mean = np.asarray(mean, dtype=np.float64).ravel()
         return cls(**params)._set_fitted(X, alpha, beta, w, np.asarray(Y, dtype=np.float64) - mean, mean)
 
-    def _set_fitted(self, X, alpha, beta, w, Yc, mean) -> "GPDM":
+    def _set_fitted(self, X, alpha, beta, w, Yc, mean) -> GPDM:
         """Set the learned state and the map's K_Y factor; Yc [N, D] the centred poses. alpha
         may be None for a map-only model (the dynamics kernel is not needed to predict)."""
         obs, dyn = get_kernel(self.observation_kernel), get_kernel(self.dynamics_kernel)
@@ -316,7 +316,7 @@ class GPDMMap:
         self.model = GPDM()._set_fitted(X, None, beta, w, Y, mean)
 
     @classmethod
-    def from_fit(cls, fit: GPDMFit, Y, mean) -> "GPDMMap":
+    def from_fit(cls, fit: GPDMFit, Y, mean) -> GPDMMap:
         """Build from a GPDMFit and the centred Y [N, D] and mean [D] it was fitted on."""
         return cls(fit.X, fit.beta, fit.w, Y, mean)
 

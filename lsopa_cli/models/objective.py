@@ -16,7 +16,7 @@ X, K_X the dynamics kernel on X_in (both from the ``kernels`` registry).
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.linalg import blas, cho_solve

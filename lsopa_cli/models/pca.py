@@ -29,7 +29,7 @@ class PCA:
     def __init__(self, n_components: int | None = None):
         self.n_components = n_components
 
-    def fit(self, Y: np.ndarray) -> "PCA":
+    def fit(self, Y: np.ndarray) -> PCA:
         """Learn mean and components from Y [N, D]; returns self."""
         Y = np.asarray(Y, dtype=np.float64)
         if Y.ndim != 2 or Y.shape[0] < 2:

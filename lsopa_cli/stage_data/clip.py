@@ -57,7 +57,7 @@ class Clip:
         return group
 
     @classmethod
-    def from_group(cls, group: dict, path: str | None = None, name: str = "clip") -> "Clip":
+    def from_group(cls, group: dict, path: str | None = None, name: str = "clip") -> Clip:
         """The clip of a group (`name` is the group's name in its artifact, for messages)."""
         check_group(name, group, path)
         ends = group["end_site_joints"]

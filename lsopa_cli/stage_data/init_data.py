@@ -34,7 +34,7 @@ class InitData:
                         "pca_explained_variance": self.pca_explained_variance})
 
     @classmethod
-    def from_group(cls, group: dict, path: str | None = None, name: str = "init") -> "InitData":
+    def from_group(cls, group: dict, path: str | None = None, name: str = "init") -> InitData:
         check_group(name, group, path)
         return cls(group["Y"], group["raw"], group["X0"], group["starts"], FeatureSpec.from_group(group["spec"]),
                    group["model_fps"], group.get("pca_explained_variance"))

@@ -17,7 +17,7 @@ class Refit:
     reason: str | None = None        # why it was skipped
 
     @classmethod
-    def skip(cls, reason: str) -> "Refit":
+    def skip(cls, reason: str) -> Refit:
         return cls(None, reason=reason)
 
     @property
@@ -30,7 +30,7 @@ class Refit:
         return {**self.model.to_group(), "n_a": self.n_a, "n_transition": self.n_transition, "skipped": 0}
 
     @classmethod
-    def from_group(cls, group: dict, path: str | None = None, name: str = "refit") -> "Refit":
+    def from_group(cls, group: dict, path: str | None = None, name: str = "refit") -> Refit:
         if group.get("skipped", 0):
             # Nothing of a skipped refit is read (export uses the transition's poses).
             return cls.skip(group.get("reason"))

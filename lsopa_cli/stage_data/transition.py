@@ -21,7 +21,7 @@ class Transition:
     kind: ClassVar[str]
 
     @classmethod
-    def from_group(cls, group: dict, path: str | None = None, name: str = "transition") -> "Transition":
+    def from_group(cls, group: dict, path: str | None = None, name: str = "transition") -> Transition:
         check_group(name, group, path)     # the kind is one of KINDS from here on
         return KINDS[group.get("kind", "latents")].read(group)
 
@@ -48,7 +48,7 @@ class LatentTransition(Transition):
         return present({"kind": self.kind, **{key: getattr(self, key) for key in self.FIELDS}})
 
     @classmethod
-    def read(cls, group: dict) -> "LatentTransition":
+    def read(cls, group: dict) -> LatentTransition:
         """From a group already checked (from_group checks it)."""
         return cls(*(group[key] for key in cls.FIELDS[:3]), *(group.get(key) for key in cls.FIELDS[3:]))
 
@@ -65,7 +65,7 @@ class PoseTransition(Transition):
                         "method": self.method})
 
     @classmethod
-    def read(cls, group: dict) -> "PoseTransition":
+    def read(cls, group: dict) -> PoseTransition:
         """From a group already checked (from_group checks it)."""
         return cls(group["rotations"], group["root_positions"], group.get("method"))
 

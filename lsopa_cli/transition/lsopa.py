@@ -46,7 +46,7 @@ Degenerate cases (each noted in ``LsopaResult.notes``):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

@@ -60,7 +60,8 @@ def assert_grad_close(g, fd, name, rtol=1e-5):
 def test_gradient_natural_params(starts, lam):
     X, a, b, w, Y = problem()
     L, gX, ga, gb, gw = neg_log_posterior_and_grad(X, a, b, w, Y, starts, lam)
-    f = lambda **kw: neg_log_posterior(kw.get("X", X), kw.get("a", a), kw.get("b", b), kw.get("w", w), Y, starts, lam)
+    def f(**kw):
+        return neg_log_posterior(kw.get("X", X), kw.get("a", a), kw.get("b", b), kw.get("w", w), Y, starts, lam)
     assert_grad_close(gX, central_fd(lambda v: f(X=v), X), "X")
     assert_grad_close(ga, central_fd(lambda v: f(a=v), a), "alpha")
     assert_grad_close(gb, central_fd(lambda v: f(b=v), b), "beta")
@@ -250,7 +251,7 @@ def test_fit_respects_per_entry_bounds():
     X0 = PCA(2).fit_transform(Yc)
     bounds = {"alpha": [(0.5, 2.0), (0.5, 2.0), (0.05, 0.2), (1.0, 5.0)], "beta": (0.5, 3.0), "w": (None, None)}
     fit = fit_gpdm(Yc, X0, [0], A0, B0, np.ones(6), bounds=bounds, max_iter=300)
-    lo = np.array([0.5, 0.5, 0.05, 1.0]); hi = np.array([2.0, 2.0, 0.2, 5.0])
+    lo, hi = np.array([0.5, 0.5, 0.05, 1.0]), np.array([2.0, 2.0, 0.2, 5.0])
     assert np.all(fit.alpha >= lo * (1 - 1e-9)) and np.all(fit.alpha <= hi * (1 + 1e-9))
     assert np.all(fit.beta >= 0.5 * (1 - 1e-9)) and np.all(fit.beta <= 3.0 * (1 + 1e-9))
     assert np.isclose(fit.alpha[3], 5.0)  # the dynamics noise precision runs to its bound

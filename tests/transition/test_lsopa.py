@@ -1,6 +1,6 @@
 """LSOPA transition latents: constraints (19)-(21), the two solvers, degenerate cases, baselines."""
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -38,7 +38,7 @@ def problem(seed, q=3):
     return a, b, decode, jac, l, theta, rng.standard_normal(q)
 
 
-@lru_cache(maxsize=None)
+@cache
 def solved(seed, solver, q=3):
     a, b, decode, jac, l, theta, C = problem(seed, q)
     return solve_lsopa(a, b, decode, l, theta, C, decode_jacobian=jac, solver=solver)
