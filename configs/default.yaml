@@ -74,7 +74,7 @@ solve:
   # The transition method (every one is listed by `lsopa blend --help`):
   #   continuation  (default) velocity-matched Hermite bent toward a phase-aligned continuation
   #                 of A and B where the clips repeat near their seams; the best on the CMU
-  #                 gap-filling suite at both gap lengths (README, Results)
+  #                 gap-filling suite at both gap lengths (docs/results.md)
   #   hermite       velocity-matched cubic Hermite of joint rotations and root (no model)
   #   slerp         joint rotations slerped, root linear (no model)
   #   lsopa         the paper's method: the constrained GPDM latent path (l, theta, C below)

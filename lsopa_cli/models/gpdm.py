@@ -13,10 +13,11 @@ GPDM itself.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import cho_solve
 from scipy.optimize import minimize
 
@@ -120,7 +121,8 @@ class GPDM:
         self.center = center
 
     # ------------------------------------------------------------------------- fitting
-    def fit(self, Y, X0, starts: Sequence[int], alpha0, beta0, w0,
+    def fit(self, Y: np.ndarray, X0: np.ndarray, starts: Sequence[int], alpha0: ArrayLike, beta0: ArrayLike,
+            w0: ArrayLike,
             progress: Callable[[int, float], None] | None = None) -> GPDM:
         """Minimise L over (X, ln alpha, ln beta, ln w) jointly with L-BFGS-B; returns self.
 
@@ -210,7 +212,8 @@ class GPDM:
         return self
 
     @classmethod
-    def from_fitted(cls, X, alpha, beta, w, Y, mean, **params) -> GPDM:
+    def from_fitted(cls, X: np.ndarray, alpha: ArrayLike, beta: ArrayLike, w: ArrayLike, Y: np.ndarray,
+                    mean: np.ndarray, **params: object) -> GPDM:
         """A fitted model from stored state, without refitting: X, alpha, beta, w and mean as a
         fit learned them, Y [N, D] the poses it was fitted on (as passed to fit, uncentred),
         params the constructor's (the kernels). The fit's record (objective_trace_, ...) is not set."""
@@ -245,14 +248,14 @@ class GPDM:
         Xnew = np.atleast_2d(np.asarray(Xnew, dtype=np.float64))
         return Xnew, self.observation_kernel_.cross(self.X_, Xnew, self.beta_)   # [N, M]
 
-    def predict(self, Xnew) -> np.ndarray:
+    def predict(self, Xnew: ArrayLike) -> np.ndarray:
         """f(Xnew): [M, q] -> [M, D] (a single [q] gives [D])."""
         single = np.ndim(Xnew) == 1
         _, k = self._cross(Xnew)
         out = self.mean_ + matmul(k.T, self._KinvY)
         return out[0] if single else out
 
-    def predict_var(self, Xnew, include_noise: bool = False) -> np.ndarray:
+    def predict_var(self, Xnew: ArrayLike, include_noise: bool = False) -> np.ndarray:
         """sigma^2(Xnew): [M, q] -> [M] (a single [q] gives a scalar array); include_noise adds
         the observation noise (the variance of a new noisy observation)."""
         single = np.ndim(Xnew) == 1
@@ -264,13 +267,13 @@ class GPDM:
             var += self.observation_kernel_.noise_variance(self.beta_)
         return var[0] if single else var
 
-    def jacobian(self, x) -> np.ndarray:
+    def jacobian(self, x: ArrayLike) -> np.ndarray:
         """df/dx at one latent x [q] -> [D, q]: J = (K^-1 Yc)^T dk/dx."""
         x = np.asarray(x, dtype=np.float64).ravel()
         _, k = self._cross(x)
         return matmul(self._KinvY.T, self.observation_kernel_.cross_grad_x(self.X_, x, self.beta_, k))
 
-    def predict_var_grad(self, x) -> np.ndarray:
+    def predict_var_grad(self, x: ArrayLike) -> np.ndarray:
         """d sigma^2/dx at one latent x [q] -> [q] (for penalising latents in empty space)."""
         x = np.asarray(x, dtype=np.float64).ravel()
         _, k = self._cross(x)
@@ -295,9 +298,11 @@ class GPDMFit:
     message: str = ""
 
 
-def fit_gpdm(Y, X0, starts, alpha0, beta0, w0, lam=1.0, kappa=1e3, bounds=None, max_iter=1000,
-             gtol=1e-5, progress=None, ftol=2.220446049250313e-09, max_fun=None,
-             fixed_kernels=False) -> GPDMFit:
+def fit_gpdm(Y: np.ndarray, X0: np.ndarray, starts: Sequence[int], alpha0: ArrayLike, beta0: ArrayLike,
+             w0: ArrayLike, lam: float = 1.0, kappa: float = 1e3, bounds: Mapping | None = None,
+             max_iter: int = 1000, gtol: float = 1e-5, progress: Callable[[int, float], None] | None = None,
+             ftol: float = 2.220446049250313e-09, max_fun: int | None = None,
+             fixed_kernels: bool = False) -> GPDMFit:
     """GPDM(...).fit on an already centred Y [N, D] (center=False), default kernels, as a GPDMFit."""
     m = GPDM(lam=lam, kappa=kappa, bounds=bounds, gtol=gtol, ftol=ftol, max_iter=max_iter,
              max_fun=max_fun, fixed_kernels=fixed_kernels, center=False)
@@ -311,23 +316,23 @@ class GPDMMap:
     variance = predict_var, mean_jacobian = jacobian, variance_grad = predict_var_grad.
     ``model`` is the GPDM."""
 
-    def __init__(self, X, beta, w, Y, mean):
+    def __init__(self, X: np.ndarray, beta: ArrayLike, w: ArrayLike, Y: np.ndarray, mean: np.ndarray) -> None:
         """X [N, q], beta and w of a fit, Y [N, D] the centred poses it was fitted on, mean [D]."""
         self.model = GPDM()._set_fitted(X, None, beta, w, Y, mean)
 
     @classmethod
-    def from_fit(cls, fit: GPDMFit, Y, mean) -> GPDMMap:
+    def from_fit(cls, fit: GPDMFit, Y: np.ndarray, mean: np.ndarray) -> GPDMMap:
         """Build from a GPDMFit and the centred Y [N, D] and mean [D] it was fitted on."""
         return cls(fit.X, fit.beta, fit.w, Y, mean)
 
-    def mean(self, Xnew) -> np.ndarray:
+    def mean(self, Xnew: ArrayLike) -> np.ndarray:
         return self.model.predict(Xnew)
 
-    def variance(self, Xnew, include_noise: bool = False) -> np.ndarray:
+    def variance(self, Xnew: ArrayLike, include_noise: bool = False) -> np.ndarray:
         return self.model.predict_var(Xnew, include_noise)
 
-    def mean_jacobian(self, x) -> np.ndarray:
+    def mean_jacobian(self, x: ArrayLike) -> np.ndarray:
         return self.model.jacobian(x)
 
-    def variance_grad(self, x) -> np.ndarray:
+    def variance_grad(self, x: ArrayLike) -> np.ndarray:
         return self.model.predict_var_grad(x)

@@ -4,10 +4,12 @@ no model, the record that the fit was skipped (SkippedModel)."""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..artifact_layout import check_group
 from ..models.gpdm import GPDM
@@ -102,7 +104,9 @@ def gpdm_options(config: dict, n_features: int, q: int) -> dict:
     }
 
 
-def run_fit(Y, X0, starts, alpha0, beta0, w0, options: dict, max_iter: int, progress=None) -> Model:
+def run_fit(Y: np.ndarray, X0: np.ndarray, starts: Sequence[int], alpha0: ArrayLike, beta0: ArrayLike,
+            w0: ArrayLike, options: dict, max_iter: int,
+            progress: Callable[[int, float], None] | None = None) -> Model:
     """Fit and return the model (the GPDM centres Y itself and keeps the mean for the map)."""
     gp = GPDM(max_iter=max_iter, **options).fit(Y, X0, starts, alpha0, beta0, w0, progress=progress)
     return Model(

@@ -7,6 +7,7 @@ t_i = i / (n+1), i = 1..n, strictly between a and b (neither end is repeated).
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 def step_fractions(n: int) -> np.ndarray:
@@ -16,14 +17,14 @@ def step_fractions(n: int) -> np.ndarray:
     return np.arange(1, n + 1) / (n + 1)
 
 
-def linear_path(a, b, n: int) -> np.ndarray:
+def linear_path(a: ArrayLike, b: ArrayLike, n: int) -> np.ndarray:
     """LI (linear initialisation): x'_i = a + t_i d, as an array [n, q]."""
     a = np.asarray(a, dtype=float)
     d = np.asarray(b, dtype=float) - a
     return a + step_fractions(n)[:, None] * d
 
 
-def random_path(a, b, n: int, seed: int | None = 0) -> np.ndarray:
+def random_path(a: ArrayLike, b: ArrayLike, n: int, seed: int | None = 0) -> np.ndarray:
     """RI (random initialisation): n latents [n, q] uniform in the axis-aligned box [a, b].
 
     Drawn with ``numpy.random.default_rng(seed)`` so a run repeats, then sorted by their

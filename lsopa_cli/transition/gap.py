@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InputError
 from ..motion_ops import heading, replace_rigidly, sample, smoothstep, yaw_matrix
@@ -29,14 +30,14 @@ CARRY_FADE_S = 0.25   # ... with this time constant
 VELOCITY_S = 0.1      # window over which the exit and entry velocities are measured
 
 
-def carry(t, gap_s: float):
+def carry(t: ArrayLike, gap_s: float) -> np.ndarray:
     """How much of an end's velocity is still carried t seconds away from that end, in a gap of
     gap_s seconds: all of it in a gap up to LONG_GAP_S, exp(-t / CARRY_FADE_S) in a longer one."""
     t = np.asarray(t, dtype=float)
     return np.ones_like(t) if gap_s <= LONG_GAP_S else np.exp(-t / CARRY_FADE_S)
 
 
-def carried(t, gap_s: float):
+def carried(t: ArrayLike, gap_s: float) -> np.ndarray:
     """The integral of carry from 0 to t: seconds of motion at the end's velocity (t, or at most
     CARRY_FADE_S in a long gap)."""
     t = np.asarray(t, dtype=float)
@@ -77,7 +78,8 @@ def _end_rates(rotations, root, fps, at_end: bool):
     return local, float(psi[1] - psi[0]) / w
 
 
-def place_b(a: Motion, b_rotations, b_root, n_frames: int):
+def place_b(a: Motion, b_rotations: np.ndarray, b_root: np.ndarray, n_frames: int
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """B's rotations and root positions re-placed (turned about the vertical, moved on the
     ground) so it starts where the root rule carries A's last frame after n_frames + 1 steps.
     Returns (rotations, root_positions, root path [n_frames + 2, 3] from A's last frame to B's
@@ -103,7 +105,7 @@ def place_b(a: Motion, b_rotations, b_root, n_frames: int):
     return rot, pos, path, psi
 
 
-def b_in_a_units(a: Motion, b: Motion):
+def b_in_a_units(a: Motion, b: Motion) -> tuple[np.ndarray, np.ndarray]:
     """B's rotations and root positions at A's frame rate, lengths in A's file unit."""
     rot, pos = b.rotations, b.root_positions * (b.skeleton.unit_cm / a.skeleton.unit_cm)
     if abs(b.fps - a.fps) > 1e-9:
@@ -112,7 +114,7 @@ def b_in_a_units(a: Motion, b: Motion):
     return rot, pos
 
 
-def ground_height(skeleton: Skeleton, rotations, root, fps: float) -> float:
+def ground_height(skeleton: Skeleton, rotations: np.ndarray, root: np.ndarray, fps: float) -> float:
     """A clip's ground, file units: the level its feet stand at when in contact
     (:func:`lsopa_cli.body.contact_ground`; a clip without legs: its lowest joint)."""
     return motion_feet(skeleton, rotations, root, fps).ground.level_cm / skeleton.unit_cm

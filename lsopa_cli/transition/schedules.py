@@ -26,6 +26,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 SCHEDULES = {"constant": {"value"}, "sine": {"peak"}}   # schedule name -> its keys
 
@@ -76,7 +77,7 @@ def _number(v, what: str) -> float:
     return x
 
 
-def expand_l(spec, n: int) -> np.ndarray:
+def expand_l(spec: Mapping | Sequence[float], n: int) -> np.ndarray:
     """The bow schedule l(i), i = 1..n, as an array [n]; every l(i) >= 0."""
     n = _check_n(n)
     values = _expand(spec, n, "l")
@@ -86,7 +87,7 @@ def expand_l(spec, n: int) -> np.ndarray:
     return values
 
 
-def expand_theta(spec, n: int, unit: str = "deg") -> np.ndarray:
+def expand_theta(spec: Mapping | Sequence[float], n: int, unit: str = "deg") -> np.ndarray:
     """The cone schedule theta(i), i = 1..n, in radians, as an array [n]; every theta(i) > 0.
 
     ``unit`` ("deg" or "rad") is how the numbers in ``spec`` are written; a dict may override it
@@ -104,7 +105,8 @@ def expand_theta(spec, n: int, unit: str = "deg") -> np.ndarray:
     return np.deg2rad(values) if unit == "deg" else values
 
 
-def resolve_direction(C, a, b, a_prev=None, b_next=None, rtol: float = 1e-9) -> np.ndarray:
+def resolve_direction(C: str | ArrayLike | None, a: ArrayLike, b: ArrayLike, a_prev: ArrayLike | None = None,
+                      b_next: ArrayLike | None = None, rtol: float = 1e-9) -> np.ndarray:
     """The unit bow direction c [q] in omega, from a given vector or from "auto".
 
     a [q] is A's last latent, b [q] B's first, d = b - a, P = I - d d^T / |d|^2.

@@ -43,7 +43,7 @@ def get_kernel(kernel: str | Kernel) -> Kernel:
         raise ValueError(f"unknown kernel {kernel!r} (known: {', '.join(KERNELS)})") from None
 
 
-def dyn_kernel(X_in: np.ndarray, alpha, out=None) -> tuple[np.ndarray, ...]:
+def dyn_kernel(X_in: np.ndarray, alpha: np.ndarray, out: dict | None = None) -> tuple[np.ndarray, ...]:
     """The default K_X on X_in [M, q] -> (K_X, E, r2, lin), each [M, M].
 
     out: optional (K, E, GE) buffers [M, M]; r2 and lin are computed apart (the kernel's

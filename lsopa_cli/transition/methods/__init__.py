@@ -22,7 +22,7 @@ REGISTRY: dict = {m.name: m for m in (
 NAMES = tuple(REGISTRY)
 
 
-def get(name: str):
+def get(name: str) -> PoseMethod | LatentMethod:
     """The method registered under `name` (KeyError names the known ones)."""
     try:
         return REGISTRY[name]

@@ -11,14 +11,15 @@ end, an approximation at B's that is close for the short gaps this is meant for.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from ..gap import carried, smoothstep
+from ..gap import Gap, carried, smoothstep
 from ..rotations import exp, log, rel
 from .base import PoseMethod
 from .slerp import fractions
 
 
-def cubic(s, p0, p1, m0, m1):
+def cubic(s: np.ndarray, p0: ArrayLike, p1: ArrayLike, m0: ArrayLike, m1: ArrayLike) -> np.ndarray:
     """The cubic Hermite curve at s [K] from p0 to p1 with end tangents m0, m1 (any shape)."""
     h00 = 2 * s**3 - 3 * s**2 + 1
     h10 = s**3 - 2 * s**2 + s
@@ -29,7 +30,8 @@ def cubic(s, p0, p1, m0, m1):
             + h11.reshape(shape) * m1)
 
 
-def hermite(a_rots, a_roots, b_rots, b_roots, k: int, span: int = 1):
+def hermite(a_rots: np.ndarray, a_roots: np.ndarray, b_rots: np.ndarray, b_roots: np.ndarray, k: int,
+            span: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """a_rots [>= span+1, J, 3, 3] (A up to its last frame), b_rots [>= span+1, J, 3, 3] (B from
     its first), roots [., 3] likewise -> rotations [K, J, 3, 3], root positions [K, 3]."""
     s = fractions(k)
@@ -44,14 +46,15 @@ def hermite(a_rots, a_roots, b_rots, b_roots, k: int, span: int = 1):
     return rots, roots
 
 
-def fill(gap):
+def fill(gap: Gap) -> tuple[np.ndarray, np.ndarray]:
     return hermite(gap.a_rotations[-2:], gap.a_root[-2:], gap.b_rotations[:2], gap.b_root[:2], gap.n_frames)
 
 
 METHOD = PoseMethod("hermite", "velocity-matched cubic Hermite (no model)", fill)
 
 
-def faded(a_rots, a_roots, b_rots, b_roots, k: int, fps: float, span: int = 1):
+def faded(a_rots: np.ndarray, a_roots: np.ndarray, b_rots: np.ndarray, b_roots: np.ndarray, k: int,
+          fps: float, span: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """Like hermite, but for a long gap: each end's velocity fades as the blend's root rule fades
     the root's (transition.gap.carry) instead of being carried across the whole gap, so the
     joints do not swing through a pose in neither clip (a cubic's excursion grows with the gap's

@@ -12,13 +12,15 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import InputError
+from ...models.gpdm import GPDM
 from ..baselines import linear_path, random_path
 from ..lsopa import constraint_residuals, solve_lsopa
 from ..schedules import expand_l, expand_theta, resolve_direction
 from .base import LatentMethod
 
 
-def presets(config: dict, a, b, a_prev, b_next):
+def presets(config: dict, a: np.ndarray, b: np.ndarray, a_prev: np.ndarray | None, b_next: np.ndarray | None
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """(l [N'], theta [N'] radians, unit direction C [q] or None) from the solve config.
 
     A C that cannot be used is an error for lsopa only: the baselines merely report their
@@ -55,7 +57,7 @@ def _group(latents, residuals, status, l, theta, c) -> dict:
     return group
 
 
-def solve_lsopa_path(X, n_a, gp, config) -> dict:
+def solve_lsopa_path(X: np.ndarray, n_a: int, gp: GPDM, config: dict) -> dict:
     """gp: the fitted GPDM, whose predict decodes a latent and jacobian differentiates that."""
     a, b, a_prev, b_next = _ends(X, n_a)
     l, theta, c = presets(config, a, b, a_prev, b_next)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..rotations import exp, log, rel
+from ..gap import Gap
 from .base import PoseMethod
 
 
@@ -14,7 +15,7 @@ def fractions(k: int) -> np.ndarray:
     return np.arange(1, k + 1) / (k + 1)
 
 
-def slerp(a_rot, a_root, b_rot, b_root, k: int):
+def slerp(a_rot: np.ndarray, a_root: np.ndarray, b_rot: np.ndarray, b_root: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
     """Rotations [K, J, 3, 3] and root positions [K, 3]; a_rot/b_rot are single frames [J, 3, 3]."""
     s = fractions(k)
     v = log(rel(a_rot, b_rot))                                     # [J, 3]
@@ -23,7 +24,7 @@ def slerp(a_rot, a_root, b_rot, b_root, k: int):
     return rots, roots
 
 
-def fill(gap):
+def fill(gap: Gap) -> tuple[np.ndarray, np.ndarray]:
     return slerp(gap.a_rotations[-1], gap.a_root[-1], gap.b_rotations[0], gap.b_root[0], gap.n_frames)
 
 
