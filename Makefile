@@ -63,12 +63,21 @@ evaluate-pairs: $(VENV)/.installed
 	$(LSOPA) evaluate --suite configs/suites/pairs.yaml -o $(OUT)/evaluate-pairs
 	@echo "pairs results: $(OUT)/evaluate-pairs/summary.md"
 
-# The README's figures: one evaluated case, and the paper-style pairs compared by eye.
+# The figures of the README and docs/results.md: one evaluated case, the paper-style pairs
+# compared by eye, and three blends previewed around the transition span blend prints.
 CMU ?= ../shared/data/cmu
+PREVIEWS := 02/02_01.amc:05/05_02.amc 13/13_29.amc:02/02_02.amc 94/94_04.bvh:10/10_01.bvh
 figures: $(VENV)/.installed
 	$(LSOPA) evaluate $(CMU)/13/13_29.amc --gap 296:15 -o docs/figures/13_29-twist-armcircle
 	$(LSOPA) plot $(CMU)/05/05_01.amc $(CMU)/05/05_02.amc -o docs/figures/walk-to-dance
 	$(LSOPA) plot $(CMU)/02/02_01.amc $(CMU)/11/11_01.amc -o docs/figures/walk-to-kick
+	@mkdir -p $(OUT)/previews
+	@for pair in $(PREVIEWS); do \
+	  a=$${pair%%:*}; b=$${pair##*:}; name=$$(basename $${a%.*})-to-$$(basename $${b%.*}); \
+	  $(LSOPA) blend $(CMU)/$$a $(CMU)/$$b -o $(OUT)/previews/$$name.bvh --quiet 2> $(OUT)/previews/$$name.log || exit 1; \
+	  span=$$(sed -n 's/.*transition frames \([0-9]*:[0-9]*\).*/\1/p' $(OUT)/previews/$$name.log); \
+	  $(LSOPA) preview $(OUT)/previews/$$name.bvh -o docs/figures/preview-$$name.png --transition $$span || exit 1; \
+	done
 
 # Rewrite the CI regression reference (tests/reference/ci_suite.json) and show what changed.
 # Commit the result deliberately, with the reason in the message.

@@ -17,7 +17,7 @@ cubic cannot follow. This method looks for that in the clips themselves:
    cross-faded continuation by g = exp(-(max(d_A, d_B) / SIGMA_CM)^2): where neither clip
    repeats, g is ~0 and this is the Hermite curve.
 
-SIGMA_CM was chosen on the CMU gap-filling suite (the README says so next to its numbers).
+SIGMA_CM was chosen on the CMU gap-filling suite (docs/results.md says so next to its numbers).
 
 Gaps of transition.motion_graph.PARAMS.min_gap_s (1.25 s) or longer are made of the clips' own
 frames (and a --library's) by the motion graph (transition/motion_graph.py), its bridges by the
