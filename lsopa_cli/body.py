@@ -284,7 +284,7 @@ def clean_runs(mask: np.ndarray, min_run: int, min_gap: int) -> np.ndarray:
     `min_run` frames (a 1-D bool array). Gaps at the array's ends are not gaps: kept."""
     out = mask.copy()
     runs = _runs(out)
-    for (s0, e0), (s1, _) in zip(runs[:-1], runs[1:]):
+    for (_, e0), (s1, _) in zip(runs[:-1], runs[1:]):
         if s1 - e0 < min_gap:
             out[e0:s1] = True
     for s, e in _runs(out):

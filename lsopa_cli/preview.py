@@ -40,17 +40,16 @@ import numpy as np
 
 from .errors import InputError
 from .fileio import atomic_path
-from .finishing.contacts import SPEED_ON_CM_S, horizontal_speed
+from .body import contact_ground, detect_point_contacts, legs, motion_foot_points_cm
 
 DEFAULT_MAX_FPS = 30.0
 DEFAULT_MAX_FRAMES = 240
 GRID_CM = 50.0
 HEADER_PX = 60             # the animation's header above its panels: file and note, frame, titles
-CONTACT_CM = 3.0           # preview_bvh: a foot joint within this of the ground counts as contact
 MARGIN_S = 0.5             # clip shown each side of a transition: about a step, to see the motion
                            # going in and coming out, short enough that the transition fills the view
-LEVEL_S = 1.0              # the clips' frames next to a transition whose planted feet set the ground
-                           # (as the finishing's ground step measures the clips' level)
+LEVEL_S = 1.0              # the clips' frames next to a transition whose contacts set the ground
+                           # (a second: a few steps, near enough that the clips stand on it there)
 
 COLOR = "#3b6ea8"          # frames outside the transition
 TRANSITION_COLOR = "#d62728"
@@ -90,25 +89,19 @@ def shown_span(n_frames: int, fps: float, transition: tuple[int, int] | None,
     return max(0, transition[0] - margin), min(n_frames, transition[1] + margin)
 
 
-def contact_level(positions_cm: np.ndarray, feet: list[int], fps: float,
-                  transition: tuple[int, int] | None = None, level_s: float = LEVEL_S) -> float:
-    """The height (cm) the clips' feet stand at while planted: the median, over the frames whose
-    lowest foot joint moves slower than the contact detector's ``SPEED_ON_CM_S``, of that lowest
-    foot joint's height. With a transition, only the clips' frames within `level_s` of it count
-    (A's last and B's first), so the transition's own feet, which may sink or float, do not set
-    the ground they are judged against. Frames with no planted foot (a jump) fall back to all."""
-    n_frames = len(positions_cm)
-    frames = np.arange(n_frames)
-    if transition is not None and n_frames > transition[1] - transition[0]:
-        n = max(1, int(round(level_s * fps)))
-        s, e = transition
-        frames = np.r_[max(0, s - n):s, e:min(n_frames, e + n)]
-    pts = positions_cm[:, feet]                                   # [F, n_feet, 3]
-    lowest = pts[..., 1].argmin(axis=1)                           # [F]
-    height = pts[..., 1].min(axis=1)
-    speed = np.take_along_axis(horizontal_speed(pts, fps), lowest[:, None], axis=1)[:, 0]
-    planted = frames[speed[frames] < SPEED_ON_CM_S]
-    return float(np.median(height[planted if len(planted) else frames]))
+def contact_level(points_cm: np.ndarray, fps: float, transition: tuple[int, int] | None = None,
+                  level_s: float = LEVEL_S) -> float:
+    """The height (cm) the clips' feet stand at while in contact, from foot points [F, n_legs, 2,
+    3] (:func:`lsopa_cli.body.contact_ground`: the median height of the lowest contacting point).
+    With a transition, only the clips' frames within `level_s` of it count, A's last and B's
+    first (the mean of the two levels where both are there), so the transition's own feet, which
+    may sink or float, do not set the ground they are seen against."""
+    if transition is None or len(points_cm) <= transition[1] - transition[0]:
+        return contact_ground(points_cm, fps).level_cm
+    n = max(1, int(round(level_s * fps)))
+    s, e = transition
+    sides = [points_cm[max(0, s - n):s], points_cm[e:e + n]]
+    return float(np.mean([contact_ground(side, fps).level_cm for side in sides if len(side)]))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -463,12 +456,11 @@ def preview_bvh(bvh_path, out_path, transition: tuple[int, int] | None = None, *
 
     With a `transition`, only its frames and ``MARGIN_S`` each side are shown
     (:func:`shown_span`) unless `whole`. Positions are the file's forward kinematics in cm
-    (``joint_positions * unit_cm``); the ground is the clips' contact level
-    (:func:`contact_level`); with `contacts`, the foot and toe joints (found by name) within 3 cm
-    of it are marked. Returns what the renderer returns.
+    (``joint_positions * unit_cm``). The feet are lsopa's one model of them
+    (:mod:`lsopa_cli.body`: legs from the hierarchy, ankle and toe points): the ground is the
+    clips' contact level (:func:`contact_level`), and with `contacts` each ankle and toe joint
+    is marked while its point is in contact. Returns what the renderer returns.
     """
-    from .errors import InputError
-    from .evaluation.metrics import foot_contacts, foot_joints
     from .formats.bvh import read_bvh
     from .limits import LIMITS
     from .skeleton import joint_positions
@@ -477,14 +469,21 @@ def preview_bvh(bvh_path, out_path, transition: tuple[int, int] | None = None, *
     motion = read_bvh(bvh_path)
     sk = motion.skeleton
     positions = joint_positions(motion) * sk.unit_cm
-    feet = foot_joints(sk.names)
     if transition is not None and not 0 <= transition[0] <= transition[1] <= len(positions):
         raise InputError(f"preview: transition {transition[0]}:{transition[1]} is not within the "
                          f"file's {len(positions)} frames (start <= end, end exclusive)", str(bvh_path))
-    ground = contact_level(positions, feet, motion.fps, transition) if feet else None
-    marks = foot_contacts(positions, feet, ground, CONTACT_CM) if contacts and feet else None
+    leg_list = legs(sk)
+    ground, marks, joints = None, None, None
+    if leg_list:
+        points = motion_foot_points_cm(sk, motion.rotations, motion.root_positions, leg_list)
+        ground = contact_level(points, motion.fps, transition)
+        if contacts:
+            on = detect_point_contacts(points, ground, motion.fps)           # [F, legs, (ankle, toe)]
+            pairs = [(leg.ankle, on[:, i, 0]) for i, leg in enumerate(leg_list)]
+            pairs += [(leg.toe, on[:, i, 1]) for i, leg in enumerate(leg_list) if leg.toe is not None]
+            joints, marks = [j for j, _ in pairs], np.stack([c for _, c in pairs], axis=1)
     span = None if whole else shown_span(len(positions), motion.fps, transition)
-    kw = dict(transition=transition, contacts=marks, contact_joints=feet if marks is not None else None,
+    kw = dict(transition=transition, contacts=marks, contact_joints=joints,
               ground_cm=ground, title=Path(bvh_path).name, span=span)
     if Path(out_path).suffix.lower() == ".png":
         return preview_strip(sk.names, sk.parents, positions, out_path, n=n, fps=motion.fps, **kw)

@@ -194,22 +194,23 @@ def test_around_the_transition_by_default(tmp_path):
 
 
 def test_ground_is_where_the_clips_feet_stand():
-    """The ground is the level of the planted feet next to the transition, not the lowest foot
-    point: a foot sinking 12 cm in the transition, or swept low and fast, does not set it."""
+    """The ground is the level of the contacting feet next to the transition, not the lowest
+    foot point: a foot sinking 12 cm in the transition, or swept low and fast, does not set it."""
     fps, n = 120.0, 360
     t = np.arange(n) / fps
-    pos = np.zeros((n, 2, 3))
-    pos[:, 0, 1] = 4.0                                     # a planted foot, 4 cm up (its ankle)
-    pos[:, 1, 1] = 15.0 + 10 * np.sin(2 * np.pi * t)      # a swinging foot
-    pos[:, 1, 0] = 80.0 * t                               # ... moving at 80 cm/s
-    pos[150:200, 0, 1] = -8.0                             # the transition's foot sinks
-    pos[20:40, 1, 1] = -3.0                               # far from the seam, a low fast sweep
-    assert preview.contact_level(pos, [0, 1], fps, (150, 200)) == pytest.approx(4.0)
-    # without a transition every frame counts, but only the planted ones
-    pos2 = pos.copy()
-    pos2[150:200, 0, 1] = 4.0
-    assert preview.contact_level(pos2, [0, 1], fps) == pytest.approx(4.0)
-    assert pos[:, :, 1].min() == -8.0
+    pts = np.zeros((n, 2, 2, 3))                          # [F, legs, (ankle, toe), xyz] cm
+    pts[:, 0, 0, 1], pts[:, 0, 1, 1] = 8.0, 4.0           # a planted foot: toe 4 cm up
+    pts[:, 0, 1, 2] = 15.0
+    pts[:, 1, :, 1] = 25.0 + 10 * np.sin(2 * np.pi * t)[:, None]   # a swinging foot ...
+    pts[:, 1, :, 0] = 80.0 * t[:, None]                   # ... moving at 80 cm/s
+    pts[150:200, 0, :, 1] -= 12.0                         # the transition's foot sinks
+    pts[20:40, 1, 1, 1] = -3.0                            # far from the seam, a low fast sweep
+    assert preview.contact_level(pts, fps, (150, 200)) == pytest.approx(4.0)
+    assert pts[..., 1].min() == -8.0
+    # without a transition every frame counts, but only the contacting ones
+    level = pts.copy()
+    level[150:200, 0, :, 1] += 12.0
+    assert preview.contact_level(level, fps) == pytest.approx(4.0)
 
 
 def _texts_overlap(fig) -> list:

@@ -225,7 +225,7 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     in the longest stretch where every other foot is planted, each when the body passes over it
     (:func:`_passes`)."""
     down = np.ones(t1 - t0, dtype=bool)
-    for li, phases in enumerate(plans):
+    for phases in plans:
         if phases is None:
             continue
         planted = np.zeros(t1 - t0, dtype=bool)

@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike
 from ..errors import InputError
 from ..motion_ops import heading, replace_rigidly, sample, smoothstep, yaw_matrix
 from ..body import motion_feet
-from ..skeleton import Motion, Skeleton, global_transforms
+from ..skeleton import Motion, Skeleton
 
 TURN_FADE_S = 0.5     # time constant of the exponential fade of an end's yaw rate into the transition
 LONG_GAP_S = 1.5      # above this, end velocities fade instead of being carried across the gap

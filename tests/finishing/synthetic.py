@@ -43,29 +43,6 @@ def root_height(sk):
 
 
 def points(sk, rot, root):
-    g_rot, g_pos = global_transforms(sk, rot, root)
-    return foot_points(sk, g_rot, g_pos, legs(sk))          # [F, 2 legs, (ankle, toe), 3], cm
-
-
-def scene_step():
-    """A's 30 frames: standing still, both feet planted. The decoded transition [30, 70): the
-    root glides 20 cm forward at a constant 0.49 cm a frame, dragging both feet with it (the
-    skating to fix), and the left foot steps (lifted over frames 35-59). B's 30 frames: standing
-    still 20 cm further on, both feet planted."""
-    sk = _skeleton()
-    n, t0, t1 = 100, 30, 70
-    k = np.arange(n)
-    lift = np.where((k >= 35) & (k < 60), np.sin(np.pi * (k - 35) / 25) ** 2, 0.0) * 35.0
-    rot = pose(n, lift)
-    root = np.zeros((n, 3))
-    root[:, 1] = root_height(sk)
-    root[:, 2] = 20.0 * np.clip((k - t0 + 1) / (t1 - t0 + 1), 0, 1)
-    return sk, rot, root, t0, t1
-
-
-
-
-def points(sk, rot, root):
     """[F, 2 legs, (ankle, toe), 3] foot points (cm; this skeleton's unit is 1 cm)."""
     g_rot, g_pos = global_transforms(sk, rot, root)
     return foot_points(sk, g_rot, g_pos, legs(sk))

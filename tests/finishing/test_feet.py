@@ -67,7 +67,7 @@ def _kinds(phases):
 def test_feet_that_must_travel_take_turns_stepping_each_for_a_steps_time():
     c, plans = _plan(glide_scene(distance=20.0, n=200, t0=30, t1=150))
     swings = []
-    for li, phases in enumerate(plans):
+    for phases in plans:
         assert _kinds(phases) == ["plant", "swing", "plant"]
         assert phases[0].start == 30 and phases[-1].end == 150        # covers the transition
         assert all(a.end == b.start for a, b in zip(phases, phases[1:]))

@@ -6,10 +6,11 @@ import pytest
 from lsopa_cli.finishing.ground import ground_root
 from lsopa_cli.finishing.params import DEFAULT
 
-RAMP_S = DEFAULT.root_ramp_s
 from lsopa_cli.skeleton import global_transforms
 
 from synthetic import FPS, pose as _pose, root_height as _root_height, skeleton as _skeleton
+
+RAMP_S = DEFAULT.root_ramp_s
 
 
 def _lowest_foot(sk, rot, root):
