@@ -176,7 +176,9 @@ def test_missing_asf_07_01(cmu):
     with pytest.raises(InputError) as err:
         load_asfamc(amc)
     text = str(err.value)
-    assert str(amc) in text and str(cmu / "07" / "07.asf") in text and "--asf FILE" in text
+    assert str(amc) in text and str(cmu / "07" / "07.asf") in text
+    # The reader names no option (each command names its own: tests/test_hints.py).
+    assert "--" not in text
     # The same take reads fine with an ASF given explicitly (CMU ASFs share one topology).
     m = load_asfamc(amc, cmu / "02" / "02.asf")
     assert m.n_frames == 316 and m.skeleton.n_joints == 31
