@@ -169,7 +169,7 @@ def read_yaml(path: str, what: str = "config"):
         problem = getattr(err, "problem", None) or "not valid YAML"
         raise InputError(f"invalid YAML: {problem}", path, line) from None
     except RecursionError:     # a backstop: the depth bound comes first
-        raise InputError(f"invalid YAML: nested too deep", path) from None
+        raise InputError("invalid YAML: nested too deep", path) from None
 
 
 def load_config(path: str | Path | None) -> dict:
