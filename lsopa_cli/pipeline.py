@@ -24,7 +24,6 @@ import fcntl
 import json
 import os
 import sys
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path

@@ -11,7 +11,8 @@ progress callback, a warning sink, the clip's file options).
 
 from __future__ import annotations
 
-from typing import Callable, NamedTuple
+from collections.abc import Callable
+from typing import NamedTuple
 
 from .stages.export import export
 from .stages.fit import fit, model_used

@@ -1,6 +1,5 @@
 """`make batch`: pairs through stage artifacts as make targets, in parallel, incremental."""
 
-import os
 import shutil
 import subprocess
 import sys

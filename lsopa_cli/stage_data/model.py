@@ -65,7 +65,7 @@ class Model:
                         **{key: getattr(self, name) for name, key in RECORD.items()}})
 
     @classmethod
-    def from_group(cls, group: dict, path: str | None = None, name: str = "model") -> "Model | SkippedModel":
+    def from_group(cls, group: dict, path: str | None = None, name: str = "model") -> Model | SkippedModel:
         """The model of a group (a SkippedModel if the fit was skipped); name = "refit" reads a
         refit group's model under the refit layout (the keys of its own it ignores)."""
         if group.get("skipped", 0):
