@@ -69,7 +69,7 @@ def startup(trees: dict, repeats: int) -> None:
     print(f"{'':34s} {'before':>15s} {'after':>15s}")
     for name, args in (("lsopa --version", ["--version"]), ("lsopa config", ["config"])):
         row = []
-        for label, tree in trees.items():
+        for tree in trees.values():
             w, c = timed([py, "-m", "lsopa_cli", *args], tree, env_for(tree), repeats)
             row.append(f"{w:6.3f} / {c:6.3f}")
         print(f"{name:34s} {row[0]:>15s} {row[1]:>15s}")

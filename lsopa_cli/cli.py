@@ -167,6 +167,7 @@ def fit_cmd(init_file, output, config_path, quiet):
 def solve_cmd(model_file, output, method, frames, config_path):
     """Make the transition from A's last to B's first frame by the chosen method: its frames (a pose
     method, such as the default continuation) or its latents, decoded at export (lsopa, linear, random)."""
+    from . import pipeline
     pipeline.run_solve(model_file, output, _config(config_path, frames, method))
 
 

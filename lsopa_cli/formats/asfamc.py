@@ -276,7 +276,7 @@ def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
     """
     lines = text.splitlines()
     first = 0
-    for first, raw in enumerate(lines):      # the header: comments, :KEYWORDS, blank lines
+    for first, raw in enumerate(lines):  # noqa: B007  (first is read after the loop) the header: comments, :KEYWORDS, blank lines
         s = raw.strip()
         if is_count(s):
             break

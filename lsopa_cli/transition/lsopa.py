@@ -48,7 +48,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from collections.abc import Callable
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from scipy.optimize import NonlinearConstraint
 
 from lsopa_cli.transition.baselines import linear_path, step_fractions
 from lsopa_cli.transition.schedules import resolve_direction
