@@ -1,4 +1,6 @@
-"""The `lsopa` command line: parses options and calls lsopa_cli.pipeline; nothing else.
+"""The `lsopa` command line: parses options, hands each command to the module that does it
+(lsopa_cli.pipeline for the stages and blend; evaluation, library, batch and preview for the
+others) and prints what they report.
 
 Bad input (InputError) becomes one line on stderr and exit code 2, never a traceback.
 Each command imports the pipeline (and with it scipy's optimisers, h5py, ...) when it runs,
@@ -6,6 +8,12 @@ so `lsopa --version`, `--help` and `config` start in about the time of numpy alo
 """
 
 from __future__ import annotations
+
+# First, before anything imports numpy: BLAS on one thread, so the outputs never depend on the
+# machine's thread settings (lsopa_cli/blas.py).
+from .blas import pin_threads
+
+pin_threads()
 
 import functools
 import signal
@@ -151,13 +159,14 @@ def fit_cmd(init_file, output, config_path, quiet):
 @output_option
 @click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
               help="Transition method (see README, 'Methods'). Default: solve.method.")
-@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
+@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate. Default: solve.frames.")
 @config_option
 @time_option
 @_clean_errors
 @_timed
 def solve_cmd(model_file, output, method, frames, config_path):
-    """Find the transition latents between A's last and B's first latent."""
+    """Make the transition from A's last to B's first frame by the chosen method: its frames (a pose
+    method, such as the default continuation) or its latents, decoded at export (lsopa, linear, random)."""
     from . import pipeline
     pipeline.run_solve(model_file, output, _config(config_path, frames, method))
 
@@ -213,7 +222,7 @@ def chain_cmd(clip_a, clip_b, folder, output, config_path, time_files):
 @click.argument("clip_b", type=click.Path())
 @output_option
 @config_option
-@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate (default 15).")
+@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate. Default: solve.frames.")
 @click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
               help="Transition method (see README, 'Methods'). Default: solve.method.")
 @click.option("--keep-artifacts", type=click.Path(), default=None,
@@ -401,7 +410,7 @@ def _progress_bar(done: int, total: int, name: str) -> None:
 @click.option("--asf-b", type=click.Path(), default=None, help="ASF of an .amc clip B.")
 @click.option("--fps-a", type=float, default=None, help="Source frame rate of clip A.")
 @click.option("--fps-b", type=float, default=None, help="Source frame rate of clip B.")
-@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
+@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate. Default: solve.frames.")
 @click.option("--methods", default="lsopa,linear,random", show_default=True,
               help=f"Comma-separated, of {','.join(METHOD_NAMES)}.")
 @config_option
@@ -423,11 +432,12 @@ def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, fps_a, fps_b, frames, methods
               help="OUT.gif, OUT.mp4 (needs ffmpeg) or OUT.png (a strip of frames).")
 @click.option("--transition", default=None, metavar="START:END",
               help="Output frames to colour as the transition (0-based, END exclusive), as "
-                   "`lsopa blend` reports them.")
+                   "`lsopa blend` reports them; only they and 0.5 s each side are shown.")
+@click.option("--all", "whole", is_flag=True, help="Show the whole file, not just around the transition.")
 @click.option("--frames", "strip_frames", type=int, default=8, show_default=True,
               help="Frames in a .png strip.")
 @_clean_errors
-def preview_cmd(bvh, output, transition, strip_frames):
+def preview_cmd(bvh, output, transition, whole, strip_frames):
     """A stick figure of BVH from the side and from above, ground drawn, contacts marked."""
     from .preview import preview_bvh
 
@@ -440,5 +450,5 @@ def preview_cmd(bvh, output, transition, strip_frames):
                 raise ValueError
         except ValueError:
             raise InputError(f"--transition must be START:END with 0 <= START < END, got {transition!r}") from None
-    preview_bvh(bvh, output, transition=span, n=strip_frames)
+    preview_bvh(bvh, output, transition=span, n=strip_frames, whole=whole)
     click.echo(f"wrote {output}", err=True)
