@@ -243,7 +243,9 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     room = run[1] - run[0]
     way = {li: float(np.linalg.norm((c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])[[0, 2]])) for li in steps}
     most = max(steps.values())
-    while most > 1 and sum(most * params.swing_frames(way[li] / most, fps) for li in steps) > room:
+    def swinging(k):
+        return sum(k * params.swing_frames(way[li] / k, fps) for li in steps)
+    while most > 1 and swinging(most) > room and swinging(most - 1) < 0.95 * swinging(most):
         most -= 1
     steps = {li: most for li in steps}
     order = _step_order(c, steps, root_cm, t0, t1, params)

@@ -83,7 +83,7 @@ def test_feet_that_must_travel_take_turns_stepping_each_for_a_steps_time():
 
 
 def test_a_long_way_takes_several_steps_of_at_most_max_step_legs():
-    c, plans = _plan(glide_scene(distance=200.0, n=400, t0=30, t1=330))
+    c, plans = _plan(glide_scene(distance=200.0, n=500, t0=30, t1=430))   # room for 10 swings
     for li, phases in enumerate(plans):
         swings = [ph for ph in phases if ph.kind == "swing"]
         assert len(swings) == int(np.ceil(200.0 / (DEFAULT.max_step_legs * c.leg_cm[li])))
@@ -243,3 +243,13 @@ def test_real_walk_gap_filled_by_slerp(cmu):
             if ph.kind == "plant":
                 np.testing.assert_allclose(after[ph.start:ph.end, li, ph.point], ph.positions, atol=0.5)
     assert after[t0:t1, ..., 1].min() >= c.floor_cm.min() - 1e-6
+
+
+def test_a_way_too_long_for_its_time_takes_fewer_longer_steps_not_quicker_ones():
+    # 200 cm in 2.5 s: five 40 cm steps a foot would need 3 s of swings at a step's own pace.
+    c, plans = _plan(glide_scene(distance=200.0, n=400, t0=30, t1=330))
+    for li, phases in enumerate(plans):
+        swings = [ph for ph in phases if ph.kind == "swing"]
+        assert 1 < len(swings) < int(np.ceil(200.0 / (DEFAULT.max_step_legs * c.leg_cm[li])))
+        for s in swings:       # squeezed at most to fit (320 frames of swings in 300), not more
+            assert s.end - s.start >= 0.9 * DEFAULT.swing_frames(s.length_cm, FPS)
