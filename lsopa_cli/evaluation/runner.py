@@ -19,8 +19,8 @@ import numpy as np
 
 from ..body import Ground, contact_ground, motion_foot_points_cm, planted_clearance
 from ..errors import InputError
-from ..motion_ops import leading_setup_frames
 from ..pipeline import Chain, with_method
+from ..setup_frames import leading_setup_frames
 from ..skeleton import Motion, global_transforms
 from ..stage_data import Clip, LatentTransition, slice_motion
 from ..stages.ingest import read_clip
@@ -72,8 +72,9 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
     wanted = int(round(context_s * model_fps)) if context_s is not None else int(config["init"]["context_a"])
     # A's context never reaches into an added T-pose at the take's start (gap frames keep the
     # file's numbering).
-    take_cm = global_transforms(take.skeleton, take.rotations, take.root_positions)[1] * take.skeleton.unit_cm
-    setup = leading_setup_frames(take_cm)
+    take_rot, take_cm = global_transforms(take.skeleton, take.rotations, take.root_positions)
+    take_cm = take_cm * take.skeleton.unit_cm
+    setup = leading_setup_frames(take_cm, take_rot[:, 0])
     ctx_a = min(wanted, int(np.floor((a_last - setup) / fps * model_fps + 1e-9)) + 1)
     ctx_b = min(wanted, int(np.floor((take.n_frames - 1 - b_first) / fps * model_fps + 1e-9)) + 1)
     if min(ctx_a, ctx_b) < 3:

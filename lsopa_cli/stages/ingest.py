@@ -12,8 +12,8 @@ from ..errors import ClipOptions, InputError, printable
 from ..fileio import check_clip_frames, display_path, sha256_file
 from .. import formats
 from ..formats import MAX_FPS, MIN_FPS
-from ..motion_ops import leading_setup_frames
-from ..skeleton import Motion, joint_positions
+from ..setup_frames import frames_needed, leading_setup_frames
+from ..skeleton import Motion, global_transforms, joint_positions
 from ..stage_data import Clip, slice_motion
 
 
@@ -93,7 +93,9 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     keep = config["ingest"]["keep_tpose"] if keep_tpose is None else keep_tpose
     start, end = parse_frame_range(frames)
     first = 0
-    setup = leading_setup_frames(joint_positions(motion) * motion.skeleton.unit_cm)
+    head = slice(0, frames_needed())
+    g_rot, g_pos = global_transforms(motion.skeleton, motion.rotations[head], motion.root_positions[head])
+    setup = leading_setup_frames(g_pos * motion.skeleton.unit_cm, g_rot[:, 0])
     if setup and not keep and (start is None or start == 0):
         warn(f"{path}: the first {setup} frame(s) are an added T-pose (and its ease-in), not motion; "
              f"left out (keep them with {options.keep_tpose})")
