@@ -14,6 +14,8 @@ from typing import NamedTuple
 
 from ..errors import InputError
 
+from .cmu_rates import FPS_OPTION  # noqa: F401  (the readers' notes' placeholder for the rate option)
+
 MIN_FPS, MAX_FPS = 1.0, 1000.0   # a frame rate outside this is a damaged header or a wrong --fps
 MAX_VALUE = 1e6                  # no offset, position (file units) or angle (degrees) is larger
 

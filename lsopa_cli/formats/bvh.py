@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import InputError
 from ..fileio import atomic_write, check_clip_frames, read_text
 from . import MAX_FPS, MAX_VALUE, MIN_FPS, is_count, is_plain_number
-from .cmu_rates import amc_rate, cmu_trial
+from .cmu_rates import FPS_OPTION, amc_rate, cmu_trial
 from ..skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Motion, Skeleton, global_transforms
 
 CHANNEL_NAMES = POSITION_CHANNELS + ROTATION_CHANNELS
@@ -305,7 +305,7 @@ def read(path: str, *, companion: str | None = None, fps: float | None = None) -
     listed, _ = amc_rate(path)
     if fps is None and cmu_trial(path) is not None and listed == 60.0 and abs(motion.fps - 60.0) > 0.5:
         notes.append(f"the header says {motion.fps:g} fps but CMU recorded trial {Path(path).stem} at "
-                     f"60 fps: it will play at {motion.fps / 60:g}x speed unless you give --fps 60")
+                     f"60 fps: it will play at {motion.fps / 60:g}x speed unless you give {FPS_OPTION} 60")
     return motion, {"notes": notes}
 
 

@@ -12,6 +12,9 @@ import re
 from pathlib import Path
 
 CMU_DEFAULT_FPS = 120.0
+# Readers' notes write this where the command's frame-rate option goes; ingest puts in the option
+# of the command that runs it (--fps for ingest, --fps-a/--fps-b for blend and plot).
+FPS_OPTION = "{fps option}"
 SIXTY_FPS = {
     33: ((1, 2),),
     34: ((1, 2),),
@@ -45,6 +48,6 @@ def amc_rate(path) -> tuple[float, str]:
     trial = cmu_trial(path)
     if trial is not None and any(a <= trial[1] <= b for a, b in SIXTY_FPS.get(trial[0], ())):
         return 60.0, (f"read at 60 fps: CMU recorded trial {trial[0]:02d}_{trial[1]:02d} at 60 fps "
-                      "(give --fps to override)")
+                      f"(give {FPS_OPTION} to override)")
     return CMU_DEFAULT_FPS, ("frame rate assumed 120 fps: an AMC file carries none and 120 is CMU's "
-                             "rate for most trials (give --fps if this one differs)")
+                             f"rate for most trials (give {FPS_OPTION} if this one differs)")

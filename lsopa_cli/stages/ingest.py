@@ -11,7 +11,9 @@ import numpy as np
 from ..errors import ClipOptions, InputError, printable
 from ..fileio import check_clip_frames, display_path, sha256_file
 from .. import formats
-from ..formats import MAX_FPS, MIN_FPS
+from ..body import legs
+from ..formats import FPS_OPTION, MAX_FPS, MIN_FPS
+from ..rate_check import double_rate_warning
 from ..setup_frames import frames_needed, leading_setup_frames
 from ..skeleton import Motion, global_transforms, joint_positions
 from ..stage_data import Clip, slice_motion
@@ -67,7 +69,7 @@ def read_clip(path: str, asf: str | None = None, fps: float | None = None,
         raise InputError(f"no {fmt.companion.suffix} file for this clip: looked for {fmt.companion.find(path)}; "
                          f"give one with {options.companion} FILE", path)
     motion, read_info = fmt.read(path, companion=asf, fps=fps)
-    notes = read_info.pop("notes")
+    notes = [note.replace(FPS_OPTION, options.fps) for note in read_info.pop("notes")]
     if fmt.companion is not None:
         key = fmt.companion.suffix.lstrip(".")
         other = str(asf) if asf is not None else str(fmt.companion.find(path))
@@ -110,6 +112,12 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
         warn(f"{path}: its joints move at {speed:.1f} m/s (99th percentile) at {motion.fps:g} fps, over twice "
              f"the fastest typical human motion (about {FAST_M_S / 2:g} m/s): is the frame rate right? "
              f"(give {options.fps} if not)")
+    ankles = [leg.ankle for leg in legs(motion.skeleton)]
+    if ankles:
+        feet = joint_positions(motion)[:, ankles] * motion.skeleton.unit_cm
+        double = double_rate_warning(feet, motion.fps, options.fps)
+        if double:
+            warn(f"{path}: {double}")
     clip = Clip(motion, {**info, "first_frame": start, "setup_frames_dropped": first})
     inputs = [(info["source_path"], info["source_sha256"])]
     companion = formats.format_of(path).companion
