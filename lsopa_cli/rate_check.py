@@ -1,11 +1,11 @@
 """A frame rate twice too high, caught from the motion: a step's swing is too quick for a leg.
 
 A foot that leaves the ground and lands somewhere else (a step) swings like a pendulum of leg
-length, and a human leg takes a quarter of a second or more for it whatever the activity: on the
-real takes of the test data at their true rates (the 25 with six steps or more) the median swing
-lasts 0.28-0.64 s (walks 0.43-0.64 s, modern dance 0.40-0.54, Indian dance stamping the quickest
-at 0.28 and 0.30). Read at twice its true rate every swing lasts half as long: both salsa takes
-recorded at 60 fps and read at 120 show median swings of 0.22 s (0.42 at 60). A speed threshold cannot tell: a 2x-fast gentle dance moves no
+length, and a human leg takes about a third of a second or more for it whatever the activity: on
+the real takes of the test data at their true rates (the 25 with six steps or more) the upper
+quartile of the swings' durations is 0.35-0.80 s (Indian dance stamping the quickest at 0.35 and
+0.37; walks, climbing, exercise, modern dance and salsa 0.45-0.80). Read at twice its true rate every swing
+lasts half as long: both salsa takes recorded at 60 fps and read at 120 show 0.23-0.24 s. A speed threshold cannot tell: a 2x-fast gentle dance moves no
 faster than a real kick. Takes with too few steps (standing, reaching, kicking on the spot) get no
 verdict.
 """
@@ -20,7 +20,7 @@ from scipy.ndimage import gaussian_filter1d
 
 @dataclass(frozen=True)
 class SwingParams:
-    """Constants of :func:`median_swing_s`, each with the reason for its value."""
+    """Constants of :func:`swing_time_s`, each with the reason for its value."""
 
     # Foot positions are smoothed over this many seconds (Gaussian sigma) before speeds are
     # taken: the capture's frame-to-frame jitter would split a swing in two.
@@ -32,19 +32,25 @@ class SwingParams:
     # (cm on the ground): shuffles, pivots and sliding are not steps.
     min_lift_cm: float = 3.0
     min_travel_cm: float = 10.0
-    # Fewer steps than this and the take gets no verdict (the median of a few is noise).
+    # Fewer steps than this and the take gets no verdict (a quartile of a few is noise).
     min_swings: int = 6
-    # A median swing under this many seconds: the rate is probably twice too high. Real takes
-    # at their true rates: 0.28 s and up; 60 fps salsa read at 120: 0.22 s. 0.25 is about their
-    # geometric middle (13 % from either: a thin margin, measured on 27 takes).
-    short_swing_s: float = 0.25
+    # The take's swing time is this percentile of its swings' durations: the upper quartile, as
+    # quick stamps and shuffles that pass the lift and travel tests pull the median down (Indian
+    # dance's first 10 s: median 0.25 s, upper quartile 0.30).
+    quantile: float = 75.0
+    # A swing time under this many seconds: the rate is probably twice too high. Chosen on the
+    # older takes: 60_12.bvh read at 120 fps 0.24 s, the quickest real take at its true rate
+    # 94_04 (Indian dance) 0.37 s, 0.29 about their geometric middle. Checked on the validation
+    # takes: salsa_10 read at 120 0.23 s, indian_07 0.35 s (0.30 over its first 10 s).
+    short_swing_s: float = 0.29
 
 
 SWING = SwingParams()
 
 
-def median_swing_s(feet_cm: np.ndarray, fps: float, params: SwingParams = SWING) -> tuple[float, int]:
-    """(median swing duration in seconds at `fps`, number of swings) of foot positions
+def swing_time_s(feet_cm: np.ndarray, fps: float, params: SwingParams = SWING) -> tuple[float, int]:
+    """(the swings' duration in seconds at `fps`, at `params.quantile`, and how many swings there
+    are) of foot positions
     [F, n_feet, 3] (cm, +Y up); (nan, 0) without swings."""
     if feet_cm.shape[0] < 4 or feet_cm.shape[1] == 0:
         return float("nan"), 0
@@ -63,15 +69,15 @@ def median_swing_s(feet_cm: np.ndarray, fps: float, params: SwingParams = SWING)
                 durations.append((end - start) / fps)
     if not durations:
         return float("nan"), 0
-    return float(np.median(durations)), len(durations)
+    return float(np.percentile(durations, params.quantile)), len(durations)
 
 
 def double_rate_warning(feet_cm: np.ndarray, fps: float, fps_option: str,
                         params: SwingParams = SWING) -> str | None:
     """The warning text when the steps are too quick for `fps`, else None."""
-    swing, n = median_swing_s(feet_cm, fps, params)
+    swing, n = swing_time_s(feet_cm, fps, params)
     if n < params.min_swings or not swing < params.short_swing_s:
         return None
-    return (f"its steps swing in {swing:.2f} s (median of {n}) at {fps:g} fps, quicker than a human leg "
+    return (f"its steps swing in {swing:.2f} s (upper quartile of {n}) at {fps:g} fps, quicker than a human leg "
             f"swings (real takes: {params.short_swing_s:g} s and more): the frame rate may be twice "
             f"too high; if it was recorded at {fps / 2:g} fps give {fps_option} {fps / 2:g}")

@@ -5,7 +5,7 @@ from scipy.spatial.transform import Rotation
 
 from test_features import _walk
 
-from lsopa_cli.motion_ops import heading, leading_setup_frames, replace_rigidly, sample, split_heading, yaw_matrix
+from lsopa_cli.motion_ops import heading, replace_rigidly, sample, split_heading, yaw_matrix
 
 
 def test_heading_split_recomposes():
@@ -36,19 +36,3 @@ def test_replace_rigidly_turns_and_moves_on_the_ground():
     # Distances travelled are unchanged.
     np.testing.assert_allclose(np.linalg.norm(np.diff(p, axis=0), axis=1),
                                np.linalg.norm(np.diff(pos, axis=0), axis=1))
-
-
-def test_setup_frame_detector():
-    rng = np.random.default_rng(1)
-    n, joints = 200, 6
-    t = np.arange(n) / 120
-    pos = np.cumsum(rng.normal(scale=0.3, size=(n, joints, 3)), axis=0) * 0.1 + np.sin(t)[:, None, None]
-    assert leading_setup_frames(pos) == 0
-    tpose = pos.copy()
-    tpose[0] += rng.normal(scale=40.0, size=(joints, 3))     # a frame far from the motion
-    tpose[0, 0] = pos[0, 0]
-    assert leading_setup_frames(tpose) == 1
-    eased = tpose.copy()
-    eased[1] = pos[2] + 12.0 * np.arange(joints)[:, None] / joints   # one more odd frame
-    eased[1, 0] = pos[1, 0]
-    assert leading_setup_frames(eased) == 2

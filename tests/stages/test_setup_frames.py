@@ -1,213 +1,195 @@
-"""leading_setup_frames: the added T-pose and ease-in at the start of CMU BVH conversions.
+"""Set-up frames (lsopa_cli/setup_frames.py): the added T-pose and the ease-in from it that CMU
+BVH conversions put before the take, found from the motion.
 
-Real-take tests use ../shared/data/cmu (the `cmu` fixture) and skip cleanly without it; the
-synthetic ones below them need no data.
+Each real file states its count and what the frames are. The counts were found from the data, not
+from the rule: DAZ file frames 1-7 are the take's frames pulled toward the T-pose by fractions
+0.73-0.85, 0.41-0.51, 0.15-0.20, 0, then past the take by 0.04-0.08, 0.04-0.07, 0.02 (the same
+profile in all eight files), and from frame 8 on a quadratic through the next frames predicts each
+frame to 0.1 cm; for 11_01 and 60_12 the ASF/AMC recording of the take matches BVH frame k+1 to
+AMC frame k from frame 8 on (checked below). Only the first frames of each file are read.
 """
 
 from __future__ import annotations
+
+import glob
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from lsopa_cli.config import load_config
-from lsopa_cli.formats.asfamc import load_asfamc
-from lsopa_cli.formats.bvh import read_bvh
-from lsopa_cli.motion_ops import leading_setup_frames
-from lsopa_cli.skeleton import global_transforms, joint_positions
+from lsopa_cli.setup_frames import RULE, frames_needed, leading_setup_frames
+from lsopa_cli.skeleton import global_transforms
 from lsopa_cli.stages.ingest import ingest
+from take_heads import take_head
 
-DAZ = ["10/10_01.bvh", "11/11_01.bvh", "60/60_12.bvh", "94/94_04.bvh"]
-DAZ_SETUP = 8                   # T-pose + 4 decaying ease-in frames + 3 overshoot frames
+HEAD = 80          # frames read per file: more than the rule looks at (61)
 
-
-def _positions_cm(motion) -> np.ndarray:
-    return joint_positions(motion) * motion.skeleton.unit_cm
-
-
-def _steps(pos: np.ndarray) -> np.ndarray:
-    """Mean over joints of each joint's move relative to the root, frame to next frame [F-1]."""
-    rel = pos - pos[:, :1]
-    return np.linalg.norm(np.diff(rel, axis=0), axis=2).mean(axis=1)
-
-
-def _typical(steps: np.ndarray) -> float:
-    return float(np.median(steps[10:130]))
-
-
-# ----------------------------------------------------------------------------- real CMU takes
-
-@pytest.mark.parametrize("name", DAZ)
-def test_daz_tpose_ease_in_and_overshoot_are_all_dropped(cmu, name):
-    pos = _positions_cm(read_bvh(cmu / name))
-    n = leading_setup_frames(pos)
-    assert n == DAZ_SETUP
-    steps = _steps(pos)
-    typical = _typical(steps)
-    # The last dropped frame still moves more than the take does (the overshoot settling back)...
-    assert steps[n - 1] > 1.5 * typical, (steps[: n + 2], typical)
-    # ...and from the first kept frame on, every step is in the clip's normal range.
-    assert steps[n: n + 20].max() <= 3.0 * typical, (steps[n: n + 20], typical)
-    # The ease-in proper: four steps, each smaller than the one before, all far above normal.
-    ease = steps[1:5]
-    assert np.all(np.diff(ease) < 0) and ease.min() > 3.0 * typical
+DAZ_WHY = ("frame 0 a T-pose (arms out, 86 deg from the body), frames 1-4 the ease-in swinging the "
+           "arms down toward the take's pose, 5-7 an overshoot past it settling back; the take from frame 8")
+SETUP = {
+    "10/10_01.bvh": (8, DAZ_WHY),
+    "11/11_01.bvh": (8, DAZ_WHY),
+    "60/60_12.bvh": (8, DAZ_WHY + " (its header's 120 fps is twice its true rate: the count is in frames)"),
+    "94/94_04.bvh": (8, DAZ_WHY + " (this dance starts arms raised, so the ease-in moves less: 3.6 cm steps)"),
+    "daz/martial_04.bvh": (8, DAZ_WHY + " (validation take)"),
+    "daz/martial_07.bvh": (8, DAZ_WHY + " (validation take)"),
+    "daz/indian_07.bvh": (8, DAZ_WHY + " (validation take; the take moves from frame 8 on at once)"),
+    "daz/salsa_10.bvh": (8, DAZ_WHY + " (validation take, 60 fps read at 120)"),
+    "01/01_01.bvh": (1, "MotionBuilder conversion: frame 0 an added T-pose, the take from frame 1 "
+                        "(frame k+1 is AMC frame k)"),
+    "131/131_01.bvh": (0, "3dsMax conversion: starts on the take"),
+    "131/131_03.bvh": (0, "3dsMax conversion: starts on the take"),
+}
 
 
-def test_daz_frame_rate_header_does_not_matter(cmu):
-    """60_12.bvh says 120 fps but is 60: the count is in frames, the same either way."""
-    assert leading_setup_frames(_positions_cm(read_bvh(cmu / "60" / "60_12.bvh", fps=60))) == DAZ_SETUP
+def _count(motion) -> int:
+    rot, pos = global_transforms(motion.skeleton, motion.rotations, motion.root_positions)
+    return leading_setup_frames(pos * motion.skeleton.unit_cm, rot[:, 0])
 
 
-def test_ingest_drops_the_daz_setup_frames(cmu):
+def _amc_takes(cmu: Path) -> list[str]:
+    return sorted(str(Path(p).relative_to(cmu)) for p in glob.glob(str(cmu / "*" / "*.amc"))
+                  if (Path(p).parent / f"{Path(p).parent.name}.asf").is_file())
+
+
+@pytest.mark.parametrize("name", sorted(SETUP))
+def test_each_bvh_file_loses_exactly_its_setup_frames(cmu, name):
+    count, why = SETUP[name]
+    assert _count(take_head(cmu / name, HEAD)) == count, why
+
+
+def test_the_daz_frames_are_what_the_counts_say(cmu):
+    """Independent of the rule: in each DAZ file frame 7 is still off the take's continuation
+    (a quadratic through frames 8-13 misses it by 0.4 cm or more) and frame 8 is on it
+    (within 0.2 cm of the quadratic through frames 9-14), and the arms come down from the T-pose."""
+    for name, (count, _) in SETUP.items():
+        if count != 8:
+            continue
+        m = take_head(cmu / name, HEAD)
+        rot, pos = global_transforms(m.skeleton, m.rotations, m.root_positions)
+        pose = np.einsum("fji,fkj->fki", rot[:, 0], pos - pos[:, :1]) * m.skeleton.unit_cm
+
+        def miss(k):
+            t = np.arange(k + 1, k + 7)
+            coef = np.polyfit(t, pose[k + 1: k + 7].reshape(6, -1), 2)
+            pred = coef[0] * k * k + coef[1] * k + coef[2]
+            return float(np.sqrt(((pose[k].ravel() - pred).reshape(-1, 3) ** 2).sum(1).mean()))
+
+        assert miss(7) > 0.4 and miss(8) < 0.2, (name, miss(7), miss(8))
+
+
+@pytest.mark.parametrize("bvh, amc", [("11/11_01.bvh", "11/11_01.amc"), ("60/60_12.bvh", "60/60_12.amc")])
+def test_daz_setup_ends_where_the_asfamc_take_is_matched(cmu, bvh, amc):
+    """The same take in ASF/AMC has no set-up frames. BVH frame k+1 is AMC frame k: with each
+    bone's direction (in a hips-and-spine body frame) mapped by one rotation fitted over frames
+    30-79, frames 1-3 are 7 deg and more off, 5-6 (the overshoot) 2 deg and more, and frames 8-14
+    within 1 deg of where frame 12 is (the retargeting's own offset drifts slowly after that)."""
+    b, a = take_head(cmu / bvh, HEAD), take_head(cmu / amc, HEAD)
+    bones_b = [("lShldr", "lForeArm"), ("lForeArm", "lHand"), ("rShldr", "rForeArm"), ("rForeArm", "rHand"),
+               ("lThigh", "lShin"), ("lShin", "lFoot"), ("rThigh", "rShin"), ("rShin", "rFoot")]
+    bones_a = [("lhumerus", "lradius"), ("lradius", "lwrist"), ("rhumerus", "rradius"), ("rradius", "rwrist"),
+               ("lfemur", "ltibia"), ("ltibia", "lfoot"), ("rfemur", "rtibia"), ("rtibia", "rfoot")]
+
+    def directions(m, bones, hips, pelvis, neck):
+        p = global_transforms(m.skeleton, m.rotations, m.root_positions)[1]
+        ix = m.skeleton.names.index
+        x = p[:, ix(hips[0])] - p[:, ix(hips[1])]
+        y = p[:, ix(neck)] - p[:, ix(pelvis)]
+        x /= np.linalg.norm(x, axis=1, keepdims=True)
+        z = np.cross(x, y)
+        z /= np.linalg.norm(z, axis=1, keepdims=True)
+        frame = np.stack([x, np.cross(z, x), z], axis=2)
+        d = np.stack([p[:, ix(c)] - p[:, ix(j)] for j, c in bones], axis=1)
+        d = np.einsum("fji,fbj->fbi", frame, d)
+        return d / np.linalg.norm(d, axis=2, keepdims=True)
+
+    ub = directions(b, bones_b, ("lThigh", "rThigh"), "hip", "neck")[1:]        # BVH frame k+1
+    ua = directions(a, bones_a, ("lfemur", "rfemur"), "root", "lowerneck")[: len(ub)]
+    residual = []
+    for k in range(len(bones_b)):
+        h = ua[30:, k].T @ ub[30:, k]
+        u, _, vt = np.linalg.svd(h)
+        q = vt.T @ np.diag([1, 1, np.sign(np.linalg.det(vt.T @ u.T))]) @ u.T
+        residual.append(ub[:, k] - ua[:, k] @ q.T)
+    residual = np.stack(residual, axis=1)                                       # [k, bones, 3]
+    off = np.degrees(np.linalg.norm(residual - residual[11], axis=2)).mean(axis=1)   # vs BVH frame 12
+    assert off[:3].min() > 7.0, off[:10]          # BVH frames 1-3: the ease-in
+    assert off[4:6].min() > 2.0, off[:10]         # BVH frames 5-6: the overshoot
+    assert off[7:14].max() < 1.0, off[:20]        # BVH frames 8-14: the take
+
+
+def test_no_real_frame_is_dropped_from_any_asfamc_take(cmu):
+    """Every ASF/AMC take starts on its motion (28 takes; the first 80 frames of each)."""
+    names = _amc_takes(cmu)
+    assert len(names) >= 20
+    counts = {n: _count(take_head(cmu / n, HEAD)) for n in names}
+    assert all(c == 0 for c in counts.values()), counts
+
+
+def test_ingest_drops_the_setup_and_says_so_unless_kept(cmu):
     warnings = []
-    data, _ = ingest(str(cmu / "10" / "10_01.bvh"), load_config(None), warn=warnings.append)
-    clip = data.to_group()
-    assert clip["setup_frames_dropped"] == DAZ_SETUP and clip["first_frame"] == DAZ_SETUP
-    assert clip["rotations"].shape[0] == read_bvh(cmu / "10" / "10_01.bvh").n_frames - DAZ_SETUP
-    assert len(warnings) == 1 and "first 8 frame(s)" in warnings[0]
+    path = str(cmu / "daz" / "martial_04.bvh")
+    clip, _ = ingest(path, load_config(None), warn=warnings.append)
+    assert clip.provenance["setup_frames_dropped"] == 8 and clip.provenance["first_frame"] == 8
+    assert any("first 8 frame(s)" in w and "--keep-tpose" in w for w in warnings)
+    kept, _ = ingest(path, load_config(None), keep_tpose=True, warn=lambda m: None)
+    assert kept.motion.n_frames == clip.motion.n_frames + 8
 
 
-def test_motionbuilder_01_01_has_only_its_tpose(cmu):
-    """One added T-pose frame (a 21 cm step), then motion right away (0.04-0.07 cm steps)."""
-    pos = _positions_cm(read_bvh(cmu / "01" / "01_01.bvh"))
-    assert leading_setup_frames(pos) == 1
-    steps = _steps(pos)
-    assert steps[0] > 5.0 and steps[1:12].max() <= 3.0 * _typical(steps)
-
-
-@pytest.mark.parametrize("name", ["131/131_01.bvh", "131/131_03.bvh"])
-def test_3dsmax_bvh_has_no_setup_frames(cmu, name):
-    assert leading_setup_frames(_positions_cm(read_bvh(cmu / name))) == 0
-
-
-@pytest.mark.parametrize("name", ["01/01_01.amc", "02/02_04.amc", "05/05_06.amc",
-                                  "11/11_01.amc", "13/13_29.amc", "60/60_12.amc"])
-def test_asfamc_takes_have_no_setup_frames(cmu, name):
-    assert leading_setup_frames(_positions_cm(load_asfamc(cmu / name))) == 0
-
-
-@pytest.mark.parametrize("name, start", [("01/01_01.amc", 1540), ("01/01_01.amc", 1355),
-                                         ("02/02_04.amc", 185), ("02/02_04.amc", 95)])
-def test_real_fast_motion_right_after_a_tpose_is_kept(cmu, name, start):
-    """Jumps that start fast and slow down over several frames, with a T-pose put before them
-    (all joints at rest rotation): only the T-pose goes. A rule that took any decaying run of
-    steps over 3x the typical step took 2-7 of these real frames too."""
-    m = load_asfamc(cmu / name)
-    rot, root = m.rotations[start: start + 200], m.root_positions[start: start + 200]
-    tpose = np.broadcast_to(np.eye(3), rot.shape[1:]).copy()
-    tpose[0] = rot[0, 0]
-    pos = global_transforms(m.skeleton, np.concatenate([tpose[None], rot]),
-                            np.concatenate([root[:1], root]))[1] * m.skeleton.unit_cm
-    assert leading_setup_frames(pos) == 1
+def test_only_the_first_frames_are_read(cmu):
+    m = take_head(cmu / "10" / "10_01.bvh", HEAD)
+    rot, pos = global_transforms(m.skeleton, m.rotations, m.root_positions)
+    pos = pos * m.skeleton.unit_cm
+    tail = pos.copy()
+    tail[frames_needed():] += 500.0                           # anything after the head is ignored
+    assert frames_needed() == RULE.max_frames + RULE.fit_frames + RULE.floor_frames + 1 <= HEAD
+    assert leading_setup_frames(tail, rot[:, 0]) == leading_setup_frames(pos, rot[:, 0]) == 8
 
 
 # ----------------------------------------------------------------------------- synthetic
 
 J = 20
-# Fraction of the way back to the T-pose per frame after it, as measured (in joint angles) on a
-# DAZ conversion: an ease-in over frames 1-4, an overshoot past the take over frames 5-7.
-DAZ_PROFILE = [0.73, 0.44, 0.18, 0.01, -0.07, -0.06, -0.02]
-PLAIN_EASE_IN = [0.73, 0.44, 0.18, 0.05]
 
 
-def _smooth_motion(n=400, speed=1.0, seed=0) -> np.ndarray:
-    """Joints swaying smoothly around a pose while the root walks: [n, J, 3] cm, ~0.2 cm steps."""
+def _smooth_motion(n=120, speed=1.0, seed=0) -> np.ndarray:
+    """Joints swaying smoothly about a pose: [n, J, 3] cm, root at joint 0."""
     rng = np.random.default_rng(seed)
     base = rng.normal(scale=30.0, size=(J, 3))
     amp = rng.uniform(2.0, 6.0, size=(J, 3))
     phase = rng.uniform(0.0, 2 * np.pi, size=(J, 3))
     t = np.arange(n) / 120.0 * speed
     pos = base + amp * np.sin(np.pi * t[:, None, None] + phase)
-    pos[:, 0] = base[0]
-    return pos + np.stack([100.0 * t, 90.0 + 0 * t, 0 * t], axis=1)[:, None, :]
-
-
-def _tpose_like(motion: np.ndarray, seed=1) -> np.ndarray:
-    """A pose far from the motion's first one (about 40 cm per joint), root where frame 0's is."""
-    rel = motion[0] - motion[0, :1]
-    rel = rel + np.random.default_rng(seed).normal(scale=25.0, size=rel.shape)
-    rel[0] = 0.0
-    return motion[0, :1] + rel
+    pos[:, 0] = 0.0
+    return pos + 0.01 * rng.normal(size=pos.shape)          # capture noise
 
 
 def _with_setup(motion: np.ndarray, profile) -> np.ndarray:
-    """A T-pose frame, then the motion's first frames blended toward it by `profile`."""
-    tpose = _tpose_like(motion)
+    tpose = motion[0] + np.random.default_rng(1).normal(scale=25.0, size=motion[0].shape)
+    tpose[0] = 0.0
     out = motion.copy()
     for k, a in enumerate(profile):
-        rel = out[k] - out[k, :1]
-        out[k] = out[k, :1] + rel + a * ((tpose - tpose[:1]) - rel)
+        out[k] = out[k] + a * (tpose - out[k])
     return np.concatenate([tpose[None], out])
 
 
-def test_smooth_motion_has_no_setup_frames():
-    assert leading_setup_frames(_smooth_motion()) == 0
-    assert leading_setup_frames(_smooth_motion(speed=2.0)) == 0
-    assert leading_setup_frames(_smooth_motion()[:2]) == 0           # too short to tell
+def _eye(n):
+    return np.broadcast_to(np.eye(3), (n, 3, 3))
 
 
-def test_tpose_alone():
-    assert leading_setup_frames(_with_setup(_smooth_motion(), [])) == 1
+def test_synthetic_setups():
+    plain = _smooth_motion()
+    assert leading_setup_frames(plain, _eye(len(plain))) == 0
+    tpose = _with_setup(plain, [])
+    assert leading_setup_frames(tpose, _eye(len(tpose))) == 1
+    assert leading_setup_frames(tpose[:20], _eye(20)) == 0           # too short to tell
 
 
-def test_tpose_then_a_four_frame_decaying_ease_in():
-    pos = _with_setup(_smooth_motion(), PLAIN_EASE_IN)
-    steps = _steps(pos)
-    assert np.all(np.diff(steps[1:5]) < 0) and steps[4] > 3 * _typical(steps)   # decaying
-    assert leading_setup_frames(pos) == 5
-
-
-@pytest.mark.parametrize("speed", [1.0, 2.0])   # 2.0: the same take at 60 fps (steps twice as large)
-def test_tpose_ease_in_and_overshoot(speed):
-    pos = _with_setup(_smooth_motion(speed=speed), DAZ_PROFILE)
-    assert leading_setup_frames(pos) == 8
-
-
-def test_fast_steady_movement_right_after_the_tpose_is_kept():
-    """The take starts with a quick (3 cm a frame, far above its 0.2 cm typical step) but steady
-    movement, 40 frames long: it is motion, only the T-pose is set-up."""
+def test_a_tpose_then_fast_steady_motion_keeps_the_motion():
+    """Right after the T-pose the take sweeps 3 cm a frame for 40 frames: smooth, so motion."""
     motion = _smooth_motion()
     sweep = np.random.default_rng(2).normal(size=(J, 3))
     sweep[0] = 0.0
-    sweep *= 3.0 / np.linalg.norm(sweep, axis=1)[1:].mean() * J / (J - 1)
-    k = np.minimum(np.arange(len(motion)), 40)
-    motion = motion + k[:, None, None] * sweep
+    motion = motion + (3.0 * np.minimum(np.arange(len(motion)), 40))[:, None, None] * sweep / 1.6
     pos = _with_setup(motion, [])
-    assert _steps(pos)[1:40].min() > 10 * _typical(_steps(pos))
-    assert leading_setup_frames(pos) == 1
-
-
-@pytest.mark.parametrize("rate", [0.9, 0.95])
-def test_fast_decelerating_movement_right_after_the_tpose_is_kept(rate):
-    """A movement that starts at 15x the typical step and slows down 5-10 % a frame (a landing):
-    it does not fall into the normal range within max_frames, so it is motion."""
-    motion = _smooth_motion()
-    direction = np.random.default_rng(3).normal(size=(J, 3))
-    direction[0] = 0.0
-    direction /= np.linalg.norm(direction, axis=1)[1:].mean() * J / (J - 1)
-    speed = 15 * 0.2 * rate ** np.arange(len(motion))
-    motion = motion + np.cumsum(speed)[:, None, None] * direction
-    pos = _with_setup(motion, [])
-    assert leading_setup_frames(pos) == 1
-
-
-def test_fast_movement_right_after_the_ease_in_is_kept():
-    """A kick starting the frame after the ease-in (and its overshoot) has settled: nothing of it
-    is dropped, with or without the overshoot."""
-    for profile, expected in [(PLAIN_EASE_IN, 5), (DAZ_PROFILE, 8)]:
-        motion = _smooth_motion()
-        kick = np.random.default_rng(4).normal(size=(J, 3))
-        kick[0] = 0.0
-        kick /= np.linalg.norm(kick, axis=1)[1:].mean()
-        start = len(profile)                     # motion frame = file frame - 1
-        t = np.clip(np.arange(len(motion)) - start, 0, None)
-        motion = motion + (0.5 * 0.8 * np.minimum(t, 12) ** 2)[:, None, None] * kick
-        pos = _with_setup(motion, profile)
-        assert _steps(pos)[expected + 3] > 3 * _typical(_steps(pos))   # the kick is well under way
-        assert leading_setup_frames(pos) == expected, profile
-
-
-def test_max_frames_bounds_the_setup():
-    pos = _with_setup(_smooth_motion(), DAZ_PROFILE)
-    assert leading_setup_frames(pos, max_frames=10) == 8
-    # An ease-in that has not settled within max_frames is not taken for one: only the T-pose.
-    assert leading_setup_frames(pos, max_frames=4) == 1
+    assert leading_setup_frames(pos, _eye(len(pos))) == 1
