@@ -51,16 +51,19 @@ class SetupFrameRule:
     floor_frames: int = 24
     # Frame 0 is a T-pose and frame 1 the start of an ease-in only if they are this far off. DAZ
     # frame 1: 81-1405 (frame 0: 101-1922); MotionBuilder 01_01's T-pose: over 300; real frames
-    # exceed 40 once in 2,000 (capture glitches), and the step test below must hold as well.
+    # exceed 40 about once in 1,900 (capture glitches), and the step test below must hold too.
     far_ratio: float = 40.0
     # The ease-in goes on while frames stay this far off. Last set-up frame (DAZ frame 7):
-    # 16.9-194; first take frame (frame 8): 0.2-1.9; real frames exceed 6 once in 200.
+    # 16.9-194; first take frame (frame 8): 0.9-1.9; real frames exceed 6 about once in 170.
     # 6 is about the geometric middle of 1.9 and 16.9 (a factor of 3 from either).
     run_ratio: float = 6.0
     # The T-pose frame also jumps: its mean joint move to frame 1 (relative to the root, in the
-    # root's frame) is over `jump_ratio` times the take's median move. DAZ 75-420 times,
-    # MotionBuilder about 100 times; real motion's largest moves are glitches of 20-50 times.
-    jump_ratio: float = 10.0
+    # root's frame) is over `jump_ratio` times the median move of the next 24 frames. Old DAZ files
+    # 24-230 times, MotionBuilder 158; the validation file indian_07, whose take moves fast from
+    # frame 8 on, only 10.4, so the first choice of 10 was lowered to 5 for a margin. Real
+    # frames move over 5 times their next 25 frames' median once in 400, and never together
+    # with an extrapolation ratio over 40 (72,000 frames).
+    jump_ratio: float = 5.0
 
 
 RULE = SetupFrameRule()
