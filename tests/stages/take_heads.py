@@ -30,7 +30,7 @@ def _cut_amc(text: str, n: int) -> str:
     return "\n".join(out) + "\n"
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def head_file(path: Path, n: int) -> Path:
     """A copy of the BVH or AMC file at `path` cut after its first `n` frames."""
     text = path.read_text()
@@ -40,7 +40,7 @@ def head_file(path: Path, n: int) -> Path:
     return cut
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def take_head(path: Path, n: int, fps: float | None = None):
     """The Motion of the first `n` frames of the BVH or AMC take at `path` (an AMC's ASF is the
     one next to it, as the readers find it)."""
