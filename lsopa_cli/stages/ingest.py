@@ -11,9 +11,11 @@ import numpy as np
 from ..errors import ClipOptions, InputError, printable
 from ..fileio import check_clip_frames, display_path, sha256_file
 from .. import formats
-from ..formats import MAX_FPS, MIN_FPS
-from ..motion_ops import leading_setup_frames
-from ..skeleton import Motion, joint_positions
+from ..body import legs
+from ..formats import FPS_OPTION, MAX_FPS, MIN_FPS
+from ..rate_check import double_rate_warning
+from ..setup_frames import frames_needed, leading_setup_frames
+from ..skeleton import Motion, global_transforms, joint_positions
 from ..stage_data import Clip, slice_motion
 
 
@@ -67,7 +69,7 @@ def read_clip(path: str, asf: str | None = None, fps: float | None = None,
         raise InputError(f"no {fmt.companion.suffix} file for this clip: looked for {fmt.companion.find(path)}; "
                          f"give one with {options.companion} FILE", path)
     motion, read_info = fmt.read(path, companion=asf, fps=fps)
-    notes = read_info.pop("notes")
+    notes = [note.replace(FPS_OPTION, options.fps) for note in read_info.pop("notes")]
     if fmt.companion is not None:
         key = fmt.companion.suffix.lstrip(".")
         other = str(asf) if asf is not None else str(fmt.companion.find(path))
@@ -93,7 +95,9 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     keep = config["ingest"]["keep_tpose"] if keep_tpose is None else keep_tpose
     start, end = parse_frame_range(frames)
     first = 0
-    setup = leading_setup_frames(joint_positions(motion) * motion.skeleton.unit_cm)
+    head = slice(0, frames_needed())
+    g_rot, g_pos = global_transforms(motion.skeleton, motion.rotations[head], motion.root_positions[head])
+    setup = leading_setup_frames(g_pos * motion.skeleton.unit_cm, g_rot[:, 0])
     if setup and not keep and (start is None or start == 0):
         warn(f"{path}: the first {setup} frame(s) are an added T-pose (and its ease-in), not motion; "
              f"left out (keep them with {options.keep_tpose})")
@@ -108,6 +112,12 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
         warn(f"{path}: its joints move at {speed:.1f} m/s (99th percentile) at {motion.fps:g} fps, over twice "
              f"the fastest typical human motion (about {FAST_M_S / 2:g} m/s): is the frame rate right? "
              f"(give {options.fps} if not)")
+    ankles = [leg.ankle for leg in legs(motion.skeleton)]
+    if ankles:
+        feet = joint_positions(motion)[:, ankles] * motion.skeleton.unit_cm
+        double = double_rate_warning(feet, motion.fps, options.fps)
+        if double:
+            warn(f"{path}: {double}")
     clip = Clip(motion, {**info, "first_frame": start, "setup_frames_dropped": first})
     inputs = [(info["source_path"], info["source_sha256"])]
     companion = formats.format_of(path).companion
