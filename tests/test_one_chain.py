@@ -48,21 +48,23 @@ def _run_commands(commands) -> None:
     for line in commands:
         argv = shlex.split(line)
         Path(argv[argv.index("-o") + 1]).parent.mkdir(parents=True, exist_ok=True)
+        if "--dir" in argv:
+            Path(argv[argv.index("--dir") + 1]).mkdir(parents=True, exist_ok=True)
         _cli(*argv[1:])
 
 
 def _make_commands(tmp_path, config) -> list[str]:
-    """The lsopa commands of the rules `make batch` includes, in rule order, $@ filled in."""
+    """The lsopa commands `make batch` runs for the pair, as `make -n` prints them from the rules
+    `lsopa batch-rules` writes (pattern rules: make fills in every name)."""
     pairs = tmp_path / "pairs.txt"
     pairs.write_text(f"{A} {B}\n")
     rules = make_rules(str(pairs), str(config), build=str(tmp_path / "mk"), out=str(tmp_path / "mk-out"))
-    commands, target = [], None
-    for line in rules.splitlines():
-        if line and not line.startswith("\t"):
-            target = line.split(":")[0].split()[0] if ":" in line else target
-        elif line.startswith("\tlsopa ") and " table " not in line:
-            commands.append(line[1:].replace("$@", target))
-    return commands
+    (tmp_path / "rules.mk").write_text(rules)
+    target = str(tmp_path / "mk-out" / "walk_bvh--swing_bvh.bvh")
+    dry = subprocess.run(["make", "-n", "-f", str(tmp_path / "rules.mk"), target], capture_output=True, text=True)
+    assert dry.returncode == 0, dry.stderr
+    return [line for line in dry.stdout.splitlines()
+            if line.startswith("lsopa ") and line.split()[1] not in ("config", "table")]
 
 
 def _snakemake_commands(tmp_path, config) -> list[str] | None:
