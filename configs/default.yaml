@@ -70,6 +70,10 @@ fit:
 
 solve:
   # N': transition frames at model_fps (15 at 30 fps = 0.5 s), at most 10 s. --frames overrides it.
+  # auto: the length from what the transition must cover (transition/length.py): the longest of
+  # the pose change at the clips' own joint speed, the change of the root's travel velocity and
+  # the turn between their travel directions, within 0.3-3 s; solve reports it on stderr. With
+  # auto, l and theta must be schedules (a list needs N' in advance).
   frames: 15
   # The transition method (every one is listed by `lsopa blend --help`):
   #   continuation  (default) velocity-matched Hermite bent toward a phase-aligned continuation
@@ -79,6 +83,10 @@ solve:
   #   slerp         joint rotations slerped, root linear (no model)
   #   lsopa         the paper's method: the constrained GPDM latent path (l, theta, C below)
   #   linear        the paper's LI baseline; random: its RI baseline (seeded)
+  #   inertialization  switch to B and decay the offset from A with a quintic (Bollo, GDC 2018;
+  #                 no model; the offset's decay time below)
+  #   dead_blending A carried on with a velocity decaying at a half-life, cross-faded into B by a
+  #                 smoothstep (Holden 2023; no model; the half-life below)
   method: continuation
   # l(i), i = 1..N': how far latent i bows out of the straight line a -> b, in units of the
   # step |b - a|/(N'+1) (constraint 20). A list of N' numbers, or a schedule:
@@ -98,6 +106,24 @@ solve:
   # continuation transition (1.25 s or more) may also use; its motion graph is cached
   # ($LSOPA_CACHE, else ~/.cache/lsopa). `lsopa blend --library DIR` sets it. null: A and B only.
   library: null
+  # Exit and entry search (--search [SECONDS]; pose methods only): null = leave A at its last
+  # frame and enter B at its first; a number of seconds (at most 10) = choose A's exit within its
+  # last SECONDS and B's entry within B's first SECONDS as the pair of frames that match best
+  # (transition/matching.py: joint positions after a 2-D alignment of heading and ground
+  # position, joint velocities, feet planted or not; for a transition of N' frames the poses
+  # compared are A's carried on and B's run back each half of it). A's frames after the exit and
+  # B's before the entry are left out of the output. solve reports the chosen frames and the
+  # cost on stderr; the transition artifact and `lsopa table` record them.
+  search: null
+  # inertialization: how long the offset from A takes to decay (seconds; null = the whole
+  # transition, which must in any case end on B's first frame, so a longer time is cut to it).
+  # Shorter = B's pose reached sooner, then held (B run back along its entry velocity).
+  inertialization_s: null
+  # dead_blending: the half-life (seconds) of A's exit velocity as A is carried on. 0.1 s carries
+  # A's motion on for at most 0.14 s worth of it (half-life / ln 2): a swinging limb finishes its
+  # swing instead of stopping dead, and does not run on past the range the clip moves in (a
+  # walking stride's swing lasts about 0.4 s).
+  dead_blending_half_life_s: 0.1
 
 refit:
   # L-BFGS-B iteration cap of the paper's step 4 (GPDM refit on [A; transition; B]); 0 skips it.

@@ -2,9 +2,9 @@
 group is made into its stage data (the from_group of each class in stage_data).
 
 A spec per key: ``"f[F,J,3,3]"`` a float array of that shape, all finite; ``"i[J]"`` an integer
-array; ``"str"``, ``"int"``, ``"num+"`` (a finite number > 0) an attribute. Letters are sizes
-that must agree within a group (a clip's J joints, F frames); digits are fixed sizes. A key
-ending in ``?`` may be absent. Stage outputs are checked before any maths runs on them, so a
+array; ``"str"``, ``"int"``, ``"num+"`` (a finite number > 0), ``"num0"`` (a finite number
+>= 0) an attribute. Letters are sizes that must agree within a group (a clip's J joints, F
+frames); digits are fixed sizes. A key ending in ``?`` may be absent. Stage outputs are checked before any maths runs on them, so a
 damaged or hollow artifact is named, not propagated.
 """
 
@@ -32,7 +32,8 @@ GROUPS = {
 }
 TRANSITION = {
     "latents": {"latents": "f[T,Q]", "features": "f[T,D]", "variance": "f[T]"},
-    "poses": {"rotations": "f[K,J,3,3]", "root_positions": "f[K,3]"},
+    "poses": {"rotations": "f[K,J,3,3]", "root_positions": "f[K,3]", "exit_frame?": "int", "entry_frame?": "int",
+              "match_cost?": "num0", "end_cost?": "num0", "length_s?": "num+", "length_parts?": "f[3]"},
 }
 REFIT = {"X": "f[M,Q]", "Y": "f[M,D]", "alpha": "f[A]", "beta": "f[B]", "mean": "f[D]", "w": "f[D]",
          "n_a": "int", "n_transition": "int", "dynamics_kernel?": "str", "observation_kernel?": "str"}
@@ -140,6 +141,8 @@ def _check_attribute(value, kind: str, name: str, path: str) -> None:
     ok = {"str": isinstance(value, str),
           "int": isinstance(value, int) and not isinstance(value, bool),
           "num+": isinstance(value, (int, float)) and not isinstance(value, bool)
-          and np.isfinite(value) and value > 0}[kind]
+          and np.isfinite(value) and value > 0,
+          "num0": isinstance(value, (int, float)) and not isinstance(value, bool)
+          and np.isfinite(value) and value >= 0}[kind]
     if not ok:
         raise InputError(f"damaged artifact: {name} is {quote(value)}, expected {kind}", path)

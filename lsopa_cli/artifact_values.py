@@ -115,12 +115,38 @@ def check_values(groups: dict, path) -> None:
     if t is not None and t.get("kind", "latents") == "poses":
         check_rotations(t["rotations"], "transition/rotations", path)
         _bounded(t["root_positions"], "transition/root_positions", path)
+        _check_cut(t, groups, path)
     r = groups.get("refit")
     if r is not None and not r.get("skipped", 0):
         check_model("refit", r, path, starts=False)
         m = len(r["X"])
         if not (0 <= r["n_a"] and r["n_transition"] >= 1 and r["n_a"] + r["n_transition"] <= m):
             _fail(f"refit/n_a {r['n_a']} and n_transition {r['n_transition']} do not fit its {m} frames", path)
+
+
+def _frames_at(clip: dict, fps: float) -> int:
+    """How many frames a clip group has played at `fps` (transition.search.at_rate's count)."""
+    n, own = len(clip["rotations"]), float(clip["fps"])
+    return n if abs(own - fps) < 1e-9 else int(np.floor((n - 1) / own * fps + 1e-9)) + 1
+
+
+def _check_cut(t: dict, groups: dict, path) -> None:
+    """solve.search's cut: both frames or neither, A's exit inside A, B's entry inside B (at A's
+    rate), since export slices the clips there."""
+    cut = [t.get("exit_frame"), t.get("entry_frame")]
+    if cut == [None, None]:
+        return
+    if None in cut:
+        _fail("transition has one of exit_frame and entry_frame without the other", path)
+    if "clip_a" in groups and "clip_b" in groups:
+        fps = float(groups["clip_a"]["fps"])
+        for name, value, n in (("exit_frame", cut[0], len(groups["clip_a"]["rotations"])),
+                               ("entry_frame", cut[1], _frames_at(groups["clip_b"], fps))):
+            if not 0 <= value < n:
+                _fail(f"transition/{name} is {quote(value)}, outside the clip's {n} frames", path)
+    parts = t.get("length_parts")
+    if parts is not None and (np.asarray(parts) < 0).any():
+        _fail("transition/length_parts holds a negative time", path)
 
 
 def stage_group(stage: str) -> str:

@@ -16,7 +16,7 @@ from pathlib import Path
 import click
 
 from . import __version__
-from .config import canonical_json, load_config, stage_config, with_frames, STAGE_SECTIONS
+from .config import canonical_json, load_config, stage_config, with_frames, with_options, STAGE_SECTIONS
 from .errors import InputError, Terminated, printable
 from .fileio import atomic_write, check_output
 from . import guard
@@ -80,11 +80,28 @@ output_option = click.option("-o", "--output", required=True, type=click.Path(),
                              help="File to write.")
 
 
-def _config(config_path, frames=None, method=None) -> dict:
-    config = with_frames(load_config(config_path), frames)
-    if method is not None:
-        config["solve"]["method"] = method
-    return config
+def _config(config_path, frames=None, method=None, search=None) -> dict:
+    return with_options(with_frames(load_config(config_path), frames), method, search)
+
+
+class _Frames(click.ParamType):
+    """--frames N' (an integer) or auto (transition.length)."""
+    name = "N|auto"
+
+    def convert(self, value, param, ctx):
+        if value == "auto" or isinstance(value, int):
+            return value
+        try:
+            return int(value)
+        except ValueError:
+            self.fail(f"{value!r} is not an integer or auto", param, ctx)
+
+
+FRAMES = _Frames()
+search_option = click.option(
+    "--search", type=float, is_flag=False, flag_value=1.0, default=None, metavar="[SECONDS]",
+    help="Choose A's exit within its last SECONDS and B's entry within B's first SECONDS by the "
+         "matching cost (default 1 s; pose methods). Default: solve.search.")
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -151,15 +168,16 @@ def fit_cmd(init_file, output, config_path, quiet):
 @output_option
 @click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
               help="Transition method (see README, 'Methods'). Default: solve.method.")
-@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate.")
+@click.option("--frames", type=FRAMES, default=None, help="N': transition frames at the model rate, or auto.")
+@search_option
 @config_option
 @time_option
 @_clean_errors
 @_timed
-def solve_cmd(model_file, output, method, frames, config_path):
+def solve_cmd(model_file, output, method, frames, search, config_path):
     """Find the transition latents between A's last and B's first latent."""
     from . import pipeline
-    pipeline.run_solve(model_file, output, _config(config_path, frames, method))
+    pipeline.run_solve(model_file, output, _config(config_path, frames, method, search))
 
 
 @main.command("refit")
@@ -213,7 +231,9 @@ def chain_cmd(clip_a, clip_b, folder, output, config_path, time_files):
 @click.argument("clip_b", type=click.Path())
 @output_option
 @config_option
-@click.option("--frames", type=int, default=None, help="N': transition frames at the model rate (default 15).")
+@click.option("--frames", type=FRAMES, default=None,
+              help="N': transition frames at the model rate (default 15), or auto: from what the transition must cover.")
+@search_option
 @click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
               help="Transition method (see README, 'Methods'). Default: solve.method.")
 @click.option("--keep-artifacts", type=click.Path(), default=None,
@@ -227,11 +247,11 @@ def chain_cmd(clip_a, clip_b, folder, output, config_path, time_files):
               help="Folder of clips of A's skeleton a long transition may draw segments from (solve.library).")
 @click.option("--quiet", is_flag=True, help="No progress on stderr.")
 @_clean_errors
-def blend_cmd(clip_a, clip_b, output, config_path, frames, method, keep_artifacts, asf_a, asf_b,
+def blend_cmd(clip_a, clip_b, output, config_path, frames, search, method, keep_artifacts, asf_a, asf_b,
               fps_a, fps_b, keep_tpose, library, quiet):
     """One BVH: CLIP_A, a generated transition, then CLIP_B continuing from where it ends."""
     from . import pipeline
-    config = _config(config_path, frames, method)
+    config = _config(config_path, frames, method, search)
     if library is not None:
         if not Path(library).is_dir():
             raise InputError("not a folder of clips", library)

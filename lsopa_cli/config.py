@@ -58,6 +58,9 @@ DEFAULTS: dict = {
         "C": "auto",
         "seed": 0,
         "library": None,
+        "search": None,
+        "inertialization_s": None,
+        "dead_blending_half_life_s": 0.1,
     },
     "refit": {
         "max_iter": 3000,
@@ -70,6 +73,7 @@ DEFAULTS: dict = {
 }
 
 MAX_TRANSITION_S = 10.0   # the longest transition solve.frames may ask for (seconds)
+MAX_SEARCH_S = 10.0       # the longest stretch of each clip solve.search may look through (seconds)
 
 
 def _lsopa_estimate_s(n_frames: int) -> float:
@@ -310,22 +314,39 @@ def _check_refit(config: dict, path: str | None) -> None:
 def _check_solve(config: dict, path: str | None) -> None:
     """N' (in seconds at init.model_fps), the method, the schedules and C (q values)."""
     solve = config["solve"]
-    n_frames = _number(config, "solve.frames", path, integer=True, positive=False, minimum=1)
-    seconds = n_frames / float(config["init"]["model_fps"])
-    if seconds > MAX_TRANSITION_S:
-        limit = int(MAX_TRANSITION_S * float(config["init"]["model_fps"]))
-        raise InputError(
-            f"solve.frames = {n_frames} is {seconds:.1f} s at init.model_fps {config['init']['model_fps']:g}, above "
-            f"the {MAX_TRANSITION_S:g} s limit ({limit} frames): a transition that long is no longer a move from "
-            f"A into B, and the lsopa method would take at least {_lsopa_estimate_s(n_frames) / 60:.0f} min "
-            f"(the pose methods a few seconds); blend in steps through an intermediate clip instead", path)
+    if solve["frames"] == "auto":
+        n_frames = None
+    else:
+        if isinstance(solve["frames"], str):
+            raise InputError(f"config key 'solve.frames' must be an integer or auto, got {quote(solve['frames'])}", path)
+        n_frames = _number(config, "solve.frames", path, integer=True, positive=False, minimum=1)
+        seconds = n_frames / float(config["init"]["model_fps"])
+        if seconds > MAX_TRANSITION_S:
+            limit = int(MAX_TRANSITION_S * float(config["init"]["model_fps"]))
+            raise InputError(
+                f"solve.frames = {n_frames} is {seconds:.1f} s at init.model_fps {config['init']['model_fps']:g}, above "
+                f"the {MAX_TRANSITION_S:g} s limit ({limit} frames): a transition that long is no longer a move from "
+                f"A into B, and the lsopa method would take at least {_lsopa_estimate_s(n_frames) / 60:.0f} min "
+                f"(the pose methods a few seconds); blend in steps through an intermediate clip instead", path)
     if solve["method"] not in METHODS:
         raise InputError(f"config key 'solve.method' must be one of {', '.join(METHODS)}", path)
     _number(config, "solve.seed", path, integer=True, positive=False, minimum=0)
     if solve.get("library") is not None and not isinstance(solve["library"], str):
         raise InputError("config key 'solve.library' must be a folder of clips or null", path)
     for key in ("l", "theta"):
-        _schedule(solve[key], f"solve.{key}", n_frames, path)
+        if n_frames is None and isinstance(solve[key], list):
+            raise InputError(f"config key 'solve.{key}' is a list of N' values, which solve.frames: auto does not "
+                             f"know in advance; give a schedule ({{schedule: ...}}) or a fixed solve.frames", path)
+        _schedule(solve[key], f"solve.{key}", 1 if n_frames is None else n_frames, path)
+    for key in ("search", "inertialization_s"):
+        if solve[key] is not None:
+            value = _number(config, f"solve.{key}", path)
+            if key == "search" and value > MAX_SEARCH_S:
+                raise InputError(f"config key 'solve.search' must be at most {MAX_SEARCH_S:g} s, got {quote(value)}", path)
+    _number(config, "solve.dead_blending_half_life_s", path)
+    if solve["search"] is not None and _uses_model(solve["method"]):
+        raise InputError(f"solve.search needs a pose method (the {solve['method']} method's model is fitted on the "
+                         f"clips' uncut ends); choose e.g. --method continuation", path)
     if solve["C"] != "auto":
         _vector(solve["C"], "solve.C", config["init"]["q"], path)
 
@@ -372,15 +393,34 @@ def check_sections(sections: dict, context: dict | None = None, path: str | None
         SECTION_CHECKS[name](config, path)
 
 
-def with_frames(config: dict, frames: int | None) -> dict:
-    """The config with solve.frames (N') overridden from the command line, revalidated."""
+def _uses_model(method: str) -> bool:
+    from .transition.methods import get
+
+    return get(method).uses_model
+
+
+def with_frames(config: dict, frames: int | str | None) -> dict:
+    """The config with solve.frames (N', or auto) overridden from the command line, revalidated."""
     if frames is None:
         return config
     config = copy.deepcopy(config)
-    if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
-        raise InputError(f"--frames must be an integer >= 1 (N' transition frames), got {quote(frames)}")
+    if frames != "auto" and (isinstance(frames, bool) or not isinstance(frames, int) or frames < 1):
+        raise InputError(f"--frames must be an integer >= 1 (N' transition frames) or auto, got {quote(frames)}")
     config["solve"]["frames"] = frames
     validate(config, "--frames")
+    return config
+
+
+def with_options(config: dict, method: str | None = None, search: float | None = None) -> dict:
+    """The config with solve.method and solve.search overridden from the command line, revalidated."""
+    if method is None and search is None:
+        return config
+    config = copy.deepcopy(config)
+    if method is not None:
+        config["solve"]["method"] = method
+    if search is not None:
+        config["solve"]["search"] = search
+    validate(config, "--search" if search is not None else "--method")
     return config
 
 

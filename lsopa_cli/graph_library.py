@@ -52,11 +52,11 @@ def _key(signature, hashes, params) -> str:
 def _build(clips, params):
     """The library's groups: per clip its frames at the graph rate (root in cm), features,
     velocities and figure height; and the jumps within the library."""
-    from .stages.ingest import ingest
+    from .pipeline import read_motion     # the runner calls the stage functions (test_layout)
 
     groups, feats, vels, sizes = {}, [], [], []
     for i, path in enumerate(clips):
-        m = ingest(path, DEFAULTS)[0].motion
+        m = read_motion(path, DEFAULTS)
         rot, root = mg._at_rate(m.rotations, m.root_positions, m.fps, params.graph_fps, from_end=False)
         f, v = mg.frame_features(m.skeleton, rot, root, params.graph_fps, params)
         groups[f"clip_{i:04d}"] = {"rotations": rot, "root_cm": root * m.skeleton.unit_cm, "features": f,

@@ -128,18 +128,25 @@ def pair_row(a: str, b: str, build: Path, out: Path, keys: dict, window_s: float
     solve_cfg = json.loads(read_artifact(d / "transition.h5", "solve", "table").meta["stage_config"])["solve"]
     clip_a, init, model, trans, refit = from_artifact(art, "clip_a", "init", "model", "transition", "refit")
     n_a = clip_a.motion.n_frames
+    cut = {"exit_frame": None, "entry_frame": None, "match_cost": None}
     if isinstance(trans, PoseTransition):
         k = len(trans.rotations)
+        if trans.exit_frame is not None:              # solve.search: A ends at its exit frame
+            n_a = int(trans.exit_frame) + 1
+            cut = {"exit_frame": int(trans.exit_frame), "entry_frame": int(trans.entry_frame),
+                   "match_cost": round(float(trans.match_cost), 3)}
     else:
         k = transition_frame_count(int(refit.n_transition), float(init.model_fps), float(clip_a.motion.fps))
     figures = {f: round(float(v), 4) for f, v in measure_bvh(bvh, n_a, n_a + k, window_s).items()}
-    n_frames = int(solve_cfg["frames"])
+    # N' as solved (solve.frames: auto chooses it): the model frames the K output frames span.
+    n_frames = (int(solve_cfg["frames"]) if solve_cfg["frames"] != "auto" else
+                max(1, int(round((k + 1) * float(init.model_fps) / float(clip_a.motion.fps))) - 1))
     times = {"ingest_a": build / "clips" / f"{keys[a]}.h5.time", "ingest_b": build / "clips" / f"{keys[b]}.h5.time",
              "init": d / "init.h5.time", "fit": d / "model.h5.time", "solve": d / "transition.h5.time",
              "refit": d / "refit.h5.time", "export": out / f"{name}.bvh.time"}
     variance = trans.variance if isinstance(trans, LatentTransition) else None
     return {"a": a, "b": b, "frames": n_frames,
-            "method": solve_cfg["method"] if trans.method is None else trans.method,
+            "method": solve_cfg["method"] if trans.method is None else trans.method, **cut,
             **{f"t_{s}_s": _seconds(p) for s, p in times.items()},
             "fit_stop_reason": model.stop_reason,
             "max_variance": None if variance is None else round(float(np.max(variance)), 4),
@@ -158,7 +165,7 @@ def transition_table(pairs_path: str, build: str, out: str) -> list[dict]:
     return rows
 
 
-COLUMNS = (["a", "b", "frames", "method"] + [f"t_{s}_s" for s in TIMED_STAGES]
+COLUMNS = (["a", "b", "frames", "method", "exit_frame", "entry_frame", "match_cost"] + [f"t_{s}_s" for s in TIMED_STAGES]
            + ["fit_stop_reason", "max_variance", "skate_cm", "clips_skate_cm", "skate_ratio", "penetration_pct",
               "speed_ratio", "novelty_ratio", "legs_ratio", "root_dip_pct", "seam_acc_ratio",
               "foot_level_pct", "root_speed_ratio", "turning_deg", "required_turning_deg", "still_s", "clips_still_s",

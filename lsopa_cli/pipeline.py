@@ -35,6 +35,7 @@ from .artifacts import read_artifact, write_artifact
 from .config import canonical_json
 from .errors import InputError, printable
 from .stage_data import GROUP_TYPES, Clip, LatentTransition, from_artifact
+from .transition.report import report_lines
 from .stage_table import BY_NAME as STAGE
 from .fileio import atomic_write, check_input, check_output, display_path, same_file, sha256_file
 from .formats.bvh import write_bvh
@@ -52,6 +53,11 @@ def run_stage(name: str, *inputs, config: dict, **options):
     """Stage `name` on its inputs' stage data, given only the part of `config` it reads."""
     stage = STAGE[name]
     return stage.function(*inputs, stage.config(config), **options)
+
+
+def read_motion(path, config: dict):
+    """A clip file's motion as ingest makes it (the motion graph library reads its clips so)."""
+    return run_stage("ingest", str(path), config=config)[0].motion
 
 
 def progress_printer(stage: str, every: int = 25):
@@ -146,6 +152,8 @@ def run_solve(model_file, out, config) -> None:
     _check_output(out, model_file)
     art = read_artifact(model_file, "fit", "solve")
     trans = run_stage("solve", *from_artifact(art, "clip_a", "clip_b", "init", "model"), config=config)
+    for line in report_lines(trans, config):
+        _say(line)
     _check_variance(trans)
     _write(out, "solve", {**art.groups, "transition": trans}, config, _inputs(model_file))
 
@@ -317,6 +325,9 @@ class Chain:
     def _announce(self, name: str, out, config: dict) -> None:
         """What the file steps print for a stage (fit results, the variance warning)."""
         if name == "solve":
+            if not self.quiet:
+                for line in report_lines(out, config):
+                    _say(line)
             _check_variance(out)
         elif name == "export":
             _check_legs(out, config)

@@ -190,7 +190,7 @@ def test_make_reruns_on_content_and_two_runs_share_a_build_folder(tmp_path, fake
     assert run.returncode == 0, out + err
     done = log.read_text().split()
     assert done[::2].count("ingest") == 1 and "b_bvh.h5" in done[1]
-    assert done[::2].count("export") == 4     # the 4 pairs holding b, no others
+    assert done[::2].count("chain") == 4      # the 4 pairs holding b (one `lsopa chain` each), no others
 
 
 # --- YAML ------------------------------------------------------------------------------------------

@@ -48,20 +48,42 @@ def _run_commands(commands) -> None:
     for line in commands:
         argv = shlex.split(line)
         Path(argv[argv.index("-o") + 1]).parent.mkdir(parents=True, exist_ok=True)
+        if "--dir" in argv:
+            Path(argv[argv.index("--dir") + 1]).mkdir(parents=True, exist_ok=True)
         _cli(*argv[1:])
 
 
 def _make_commands(tmp_path, config) -> list[str]:
-    """The lsopa commands of the rules `make batch` includes, in rule order, $@ filled in."""
+    """The lsopa commands of the rules `make batch` includes, in rule order, each pattern rule
+    made for the stems make would give it (the clips' keys, the pair's name), $@, $* and the
+    prerequisites filled in."""
     pairs = tmp_path / "pairs.txt"
     pairs.write_text(f"{A} {B}\n")
     rules = make_rules(str(pairs), str(config), build=str(tmp_path / "mk"), out=str(tmp_path / "mk-out"))
-    commands, target = [], None
-    for line in rules.splitlines():
+    lines = rules.splitlines()
+    clips = dict(line.split(" := ") for line in lines if line.startswith("CLIP_"))
+    bvhs = [line.strip().rstrip(" \\") for line in lines[lines.index("BATCH_BVHS := \\") + 1:]
+            if line.startswith(" ")]
+    pair_stems = [Path(b).stem for b in bvhs]
+    commands, targets = [], None
+    for line in lines:
         if line and not line.startswith("\t"):
-            target = line.split(":")[0].split()[0] if ":" in line else target
+            targets = line.split(":")[0].split() if ":" in line and ":=" not in line else targets
         elif line.startswith("\tlsopa ") and " table " not in line:
-            commands.append(line[1:].replace("$@", target))
+            command, target = line[1:], targets[0]
+            if "%" not in target:
+                commands.append(command.replace("$@", target))
+            elif "$(CLIP_$*)" in command:                       # the clip rule: one per clip key
+                for name, path in clips.items():
+                    stem = name[len("CLIP_"):]
+                    commands.append(command.replace("$(CLIP_$*)", path).replace("$@", target.replace("%", stem))
+                                    .replace("$*", stem))
+            else:                                               # the pair rule: one per pair
+                clip_dir = str(tmp_path / "mk" / "clips")
+                for stem in pair_stems:
+                    first, last = stem.split("--")
+                    commands.append(command.replace("$(word 1,$^)", f"{clip_dir}/{first}.h5")
+                                    .replace("$(word 2,$^)", f"{clip_dir}/{last}.h5").replace("$*", stem))
     return commands
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputError
 from ..pipeline import Chain, ClipInput, with_method
 from ..skeleton import global_transforms
 from ..stage_data import LatentTransition
@@ -19,6 +20,8 @@ def compare_blend(clip_a: ClipInput, clip_b: ClipInput, config, out_dir, warn=No
                   methods=("lsopa", "linear", "random")) -> list[Path]:
     """filmstrip.png (A's last frame, the transition, B's first, per method) and, when a method
     uses the model, latent.png; returns the paths written."""
+    if config["solve"]["frames"] == "auto":
+        raise InputError("plot compares methods at one length: give --frames N' (solve.frames: auto is for blend and solve)")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     chain = Chain(clip_a, clip_b, **({"warn": warn} if warn else {}))

@@ -81,6 +81,7 @@ def evaluate_case(case: Case, config: dict, methods, context_s: float | None = N
     cfg = copy.deepcopy(config)
     cfg["init"]["context_a"], cfg["init"]["context_b"] = ctx_a, ctx_b
     cfg["solve"]["frames"] = case.gap_length
+    cfg["solve"]["search"] = None     # the gap is the take's: a moved exit or entry has no truth to meet
 
     span = int(np.ceil(max(ctx_a, ctx_b) / model_fps * fps)) + 2
     a = slice_motion(take, max(setup, a_last - span), a_last + 1)

@@ -59,15 +59,26 @@ class PoseTransition(Transition):
     rotations: np.ndarray                  # [K, J, 3, 3] local rotations of the K frames at A's rate
     root_positions: np.ndarray             # [K, 3]
     method: str | None = None
+    # With solve.search (transition.search): A's last frame kept, B's first (at A's rate), the
+    # matching cost there and at the clips' own ends (cm). None without a search.
+    exit_frame: int | None = None
+    entry_frame: int | None = None
+    match_cost: float | None = None
+    end_cost: float | None = None
+    # With solve.frames auto (transition.length): the length (s) and its pose, speed and turn parts.
+    length_s: float | None = None
+    length_parts: np.ndarray | None = None
+
+    FIELDS: ClassVar = ("method", "exit_frame", "entry_frame", "match_cost", "end_cost", "length_s", "length_parts")
 
     def to_group(self) -> dict:
         return present({"kind": self.kind, "rotations": self.rotations, "root_positions": self.root_positions,
-                        "method": self.method})
+                        **{key: getattr(self, key) for key in self.FIELDS}})
 
     @classmethod
     def read(cls, group: dict) -> "PoseTransition":
         """From a group already checked (from_group checks it)."""
-        return cls(group["rotations"], group["root_positions"], group.get("method"))
+        return cls(group["rotations"], group["root_positions"], *(group.get(key) for key in cls.FIELDS))
 
 
 KINDS = {t.kind: t for t in (LatentTransition, PoseTransition)}

@@ -38,6 +38,7 @@ from ..formats.bvh import channels_from_motion
 from ..motion_ops import heading
 from ..skeleton import Motion, Skeleton
 from ..transition.gap import blend_gap, given_gap, transition_frame_count
+from ..transition.search import Cut, cut_clips
 from ..stage_data import Clip, InitData, PoseTransition, Refit, Transition
 
 
@@ -150,6 +151,9 @@ def export(clip_a: Clip, clip_b: Clip, init: InitData, transition: Transition, r
 
     if isinstance(transition, PoseTransition):
         rots, pos = transition.rotations, transition.root_positions
+        if transition.exit_frame is not None:          # solve.search moved the exit and the entry
+            # (A's channel rows as read are cut with it: slice_motion keeps them)
+            a, b = cut_clips(a, b, Cut(int(transition.exit_frame), int(transition.entry_frame), 0.0, 0.0))
         gap = make_gap(a, b, len(rots))
     else:
         n_t = int(refit.n_transition)

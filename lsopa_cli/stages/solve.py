@@ -2,23 +2,48 @@
 
 A latent method (lsopa, linear, random) gives the N' transition latents between A's last and B's
 first latent, decoded here to features with their GP predictive variance. A pose method
-(slerp, hermite, continuation) needs no model: it fills the blend's gap between A's last frame
-and B's first (B placed by the root rule of transition.gap) with local rotations and root
-positions at A's frame rate: a PoseTransition (its group says kind = poses). With
-``place_b=False`` (gap filling, where B's placement is the truth) B stays where it is.
+(slerp, hermite, continuation, inertialization, dead_blending) needs no model: it fills the
+blend's gap between A's last frame and B's first (B placed by the root rule of transition.gap)
+with local rotations and root positions at A's frame rate: a PoseTransition (its group says
+kind = poses). With ``place_b=False`` (gap filling, where B's placement is the truth) B stays
+where it is.
+
+Before that, solve.search (pose methods) moves A's exit and B's entry to the best-matching pair
+of frames near the clips' ends (transition.search), and solve.frames: auto sets N' from what the
+transition must cover (transition.length); the transition records both.
 """
 
 from __future__ import annotations
+
+import copy
+
+import numpy as np
 
 from ..errors import InputError
 from ..stage_data import Clip, InitData, LatentTransition, Model, PoseTransition, SkippedModel, Transition
 from ..transition import methods
 from ..transition.gap import blend_gap, given_gap, transition_frame_count
+from ..transition.length import LENGTH, auto_seconds, model_frames
+from ..transition.search import at_rate, cut_clips, find_cut
 
 
 def solve(clip_a: Clip, clip_b: Clip, init: InitData, model: Model | SkippedModel, config: dict,
           place_b: bool = True) -> Transition:
     method = methods.get(config["solve"]["method"])
+    a, b = clip_a.motion, clip_b.motion
+    cut, n_frames, length = None, config["solve"]["frames"], None
+    if config["solve"].get("search") is not None:          # pose methods only (config checks it)
+        # The match is for a transition of the asked length; an automatic one is not known
+        # before the cut, so its shortest is assumed.
+        gap_s = LENGTH.min_s if n_frames == "auto" else (int(n_frames) + 1) / float(init.model_fps)
+        cut = find_cut(a, at_rate(b, a.fps), float(config["solve"]["search"]), gap_s)
+        a, b = cut_clips(a, b, cut)
+    if n_frames == "auto":
+        seconds, parts = auto_seconds(a, at_rate(b, a.fps))
+        n_frames = model_frames(seconds, float(init.model_fps))
+        length = seconds, np.array([parts["pose_s"], parts["speed_s"], parts["turn_s"]])
+        config = copy.deepcopy(config)
+        config["solve"]["frames"] = n_frames
     if method.uses_model:
         if model.skipped:
             raise InputError(f"method {method.name} needs the fitted model, but the fit was skipped "
@@ -27,11 +52,14 @@ def solve(clip_a: Clip, clip_b: Clip, init: InitData, model: Model | SkippedMode
         found = method.solve(model.X, int(model.starts[1]), gp, config)
         return LatentTransition(method=method.name, features=gp.predict(found["latents"]),
                                 variance=gp.predict_var(found["latents"]), **found)
-    a, b = clip_a.motion, clip_b.motion
-    k = transition_frame_count(int(config["solve"]["frames"]), float(init.model_fps), a.fps)
-    gap = (blend_gap if place_b else given_gap)(a, b, k)
+    k = transition_frame_count(int(n_frames), float(init.model_fps), a.fps)
+    gap = (blend_gap if place_b else given_gap)(a, b, k, config["solve"])
     if config["solve"].get("library"):
         from ..graph_library import library_graph
         gap.library = library_graph(config["solve"]["library"], a.skeleton)[0]
     rotations, root = method.fill(gap)
-    return PoseTransition(rotations, root, method=method.name)
+    found = {} if cut is None else {"exit_frame": cut.exit_frame, "entry_frame": cut.entry_frame,
+                                    "match_cost": cut.cost, "end_cost": cut.end_cost}
+    if length is not None:
+        found.update(length_s=length[0], length_parts=length[1])
+    return PoseTransition(rotations, root, method=method.name, **found)

@@ -62,6 +62,7 @@ class Gap:
     headings: np.ndarray | None = None
     path: np.ndarray | None = None
     library: object | None = None
+    settings: dict | None = None  # the solve config section, for a method's own keys (None: defaults)
 
 
 def _end_rates(rotations, root, fps, at_end: bool):
@@ -118,7 +119,7 @@ def ground_height(skeleton: Skeleton, rotations, root, fps: float) -> float:
     return motion_feet(skeleton, rotations, root, fps).ground.level_cm / skeleton.unit_cm
 
 
-def blend_gap(a: Motion, b: Motion, n_frames: int) -> Gap:
+def blend_gap(a: Motion, b: Motion, n_frames: int, settings: dict | None = None) -> Gap:
     """The gap of a blend: all of A, all of B at A's rate, placed by the root rule, and standing
     on A's ground as played on A's skeleton (B's own root height would float or sink a figure
     whose legs are longer or shorter than A's): B's contact level meets A's, so one deep squat
@@ -130,13 +131,14 @@ def blend_gap(a: Motion, b: Motion, n_frames: int) -> Gap:
     b_pos[:, 1] += (ground_height(a.skeleton, a.rotations, a.root_positions, a.fps)
                     - ground_height(a.skeleton, b_rot, b_pos, a.fps))
     b_rot, b_pos, path, psi = place_b(a, b_rot, b_pos, n_frames)
-    return Gap(a.skeleton, a.rotations, a.root_positions, b_rot, b_pos, n_frames, a.fps, psi, path)
+    return Gap(a.skeleton, a.rotations, a.root_positions, b_rot, b_pos, n_frames, a.fps, psi, path, settings=settings)
 
 
-def given_gap(a: Motion, b: Motion, n_frames: int) -> Gap:
+def given_gap(a: Motion, b: Motion, n_frames: int, settings: dict | None = None) -> Gap:
     """The gap of gap filling: A and B cut from one take, B where the take has it (its placement
     is the truth), so no root rule and no headings."""
-    return Gap(a.skeleton, a.rotations, a.root_positions, b.rotations, b.root_positions, n_frames, a.fps)
+    return Gap(a.skeleton, a.rotations, a.root_positions, b.rotations, b.root_positions, n_frames, a.fps,
+               settings=settings)
 
 
 def transition_frame_count(n_transition: int, model_fps: float, fps: float) -> int:

@@ -103,7 +103,8 @@ def test_evaluate_command_on_the_sample_walk(tmp_path):
                                        "--context", "1.5", "-o", str(out)])
     assert result.exit_code == 0, result.output
     m = json.loads((out / "metrics.json").read_text())
-    assert set(m["methods"]) == {"lsopa", "linear", "random", "slerp", "hermite", "continuation"}
+    assert set(m["methods"]) == {"lsopa", "linear", "random", "slerp", "hermite", "continuation", "inertialization",
+                                 "dead_blending"}
     assert m["case"]["transition_frames"] == 63 and m["case"]["context_a"] == 45
     for v in m["methods"].values():
         assert len(v["er_cm"]) == 63

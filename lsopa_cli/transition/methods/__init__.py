@@ -7,7 +7,7 @@ and `plot` all read their choices from REGISTRY. Adding a method is one module i
 
 from __future__ import annotations
 
-from . import continuation, hermite, latent, slerp
+from . import continuation, dead_blending, hermite, inertialization, latent, slerp
 from .base import LatentMethod, PoseMethod
 
 REGISTRY: dict = {m.name: m for m in (
@@ -17,6 +17,8 @@ REGISTRY: dict = {m.name: m for m in (
     slerp.METHOD,
     hermite.METHOD,
     continuation.METHOD,
+    inertialization.METHOD,
+    dead_blending.METHOD,
 )}
 
 NAMES = tuple(REGISTRY)

@@ -1,0 +1,20 @@
+"""The stderr lines solve prints about what --search and --frames auto chose."""
+
+from __future__ import annotations
+
+from .length import LENGTH
+
+
+def report_lines(trans, config: dict) -> list[str]:
+    lines = []
+    if getattr(trans, "exit_frame", None) is not None:
+        lines.append(f"solve: search ({float(config['solve']['search']):g} s): A's exit at frame {int(trans.exit_frame)}, "
+                     f"B's entry at frame {int(trans.entry_frame)} (at A's frame rate), matching cost "
+                     f"{float(trans.match_cost):.1f} cm (A's last against B's first: {float(trans.end_cost):.1f} cm)")
+    if getattr(trans, "length_s", None) is not None:
+        pose, speed, turn = (float(x) for x in trans.length_parts)
+        lines.append(f"solve: frames auto: {float(trans.length_s):.2f} s (pose {pose:.2f} s, speed {speed:.2f} s, "
+                     f"turn {turn:.2f} s; within {LENGTH.min_s:g}-{LENGTH.max_s:g} s), {len(trans.rotations)} frames")
+    elif config["solve"]["frames"] == "auto" and hasattr(trans, "latents"):
+        lines.append(f"solve: frames auto: N' = {len(trans.latents)}")
+    return lines
