@@ -440,6 +440,28 @@ def test_a_resealed_artifact_is_refused_by_every_reader(case, refit_file, tmp_pa
     assert not out.exists()
 
 
+@pytest.mark.parametrize("edit, word", [
+    (lambda g: g.attrs.__setitem__("exit_frame", 10 ** 6), "exit_frame"),
+    (lambda g: g.attrs.__setitem__("entry_frame", -1), "entry_frame"),
+    (lambda g: g.attrs.__delitem__("entry_frame"), "without the other"),
+])
+def test_a_resealed_search_cut_outside_the_clips_is_refused(tmp_path, edit, word):
+    """export slices A and B at the transition's exit and entry frames (solve.search): a cut
+    outside the clips is named, not sliced."""
+    d = tmp_path / "art"
+    r = _run("blend", SAMPLES / "walk.bvh", SAMPLES / "swing.bvh", "-o", tmp_path / "b.bvh", "--method", "slerp",
+             "--search", "0.5", "--keep-artifacts", d, "--quiet")
+    assert r.exit_code == 0, r.output
+    art = d / "refit.h5"
+    with h5py.File(art, "r+") as fh:
+        assert "exit_frame" in fh["transition"].attrs
+        edit(fh["transition"])
+    _reseal(art)
+    out = tmp_path / "o.bvh"
+    _one_error(_run("export", art, "-o", out), "damaged artifact", word)
+    assert not out.exists()
+
+
 def test_a_resealed_clip_is_refused_by_init(refit_file, tmp_path):
     art = _copy(refit_file.parent / "a.h5", tmp_path, "a.h5")
     with h5py.File(art, "r+") as fh:
