@@ -190,7 +190,7 @@ def test_make_reruns_on_content_and_two_runs_share_a_build_folder(tmp_path, fake
     assert run.returncode == 0, out + err
     done = log.read_text().split()
     assert done[::2].count("ingest") == 1 and "b_bvh.h5" in done[1]
-    assert done[::2].count("export") == 4     # the 4 pairs holding b, no others
+    assert done[::2].count("chain") == 4      # the 4 pairs holding b (one `lsopa chain` each), no others
 
 
 # --- YAML ------------------------------------------------------------------------------------------
@@ -437,6 +437,28 @@ def test_a_resealed_artifact_is_refused_by_every_reader(case, refit_file, tmp_pa
     out = tmp_path / "o.bvh"
     for command in (["export", art, "-o", out], ["inspect", art]):
         _one_error(_run(*command), "damaged artifact", word)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("edit, word", [
+    (lambda g: g.attrs.__setitem__("exit_frame", 10 ** 6), "exit_frame"),
+    (lambda g: g.attrs.__setitem__("entry_frame", -1), "entry_frame"),
+    (lambda g: g.attrs.__delitem__("entry_frame"), "without the other"),
+])
+def test_a_resealed_search_cut_outside_the_clips_is_refused(tmp_path, edit, word):
+    """export slices A and B at the transition's exit and entry frames (solve.search): a cut
+    outside the clips is named, not sliced."""
+    d = tmp_path / "art"
+    r = _run("blend", SAMPLES / "walk.bvh", SAMPLES / "swing.bvh", "-o", tmp_path / "b.bvh", "--method", "slerp",
+             "--search", "0.5", "--keep-artifacts", d, "--quiet")
+    assert r.exit_code == 0, r.output
+    art = d / "refit.h5"
+    with h5py.File(art, "r+") as fh:
+        assert "exit_frame" in fh["transition"].attrs
+        edit(fh["transition"])
+    _reseal(art)
+    out = tmp_path / "o.bvh"
+    _one_error(_run("export", art, "-o", out), "damaged artifact", word)
     assert not out.exists()
 
 
