@@ -181,6 +181,16 @@ def figure_height_cm(rest_positions_cm: np.ndarray) -> float:
     return float(y.max() - y.min())
 
 
+def _floor(feet_cm, t0: int, t1: int, ground_a, ground_b) -> float:
+    """The floor a transition is judged against: the lower of the clips' floors, or of the
+    lowest foot point on A's last and B's first frame when a seam frame is lower still."""
+    floor = min(ground_a.floor_cm, ground_b.floor_cm)
+    seams = [k for k in (t0 - 1, t1) if 0 <= k < len(feet_cm)]
+    if feet_cm.size and seams:
+        floor = min(floor, float(feet_cm[seams][..., 1].min()))
+    return floor
+
+
 def plausibility(positions_cm: np.ndarray, headings: np.ndarray, t0: int, t1: int, feet_cm: np.ndarray,
                  fps: float, height_cm: float, window_s: float = 2.0, shins=(),
                  contact_cm: float = 3.0, params: animator.MeasureParams | None = None) -> dict:
@@ -204,7 +214,8 @@ def plausibility(positions_cm: np.ndarray, headings: np.ndarray, t0: int, t1: in
       within `contact_cm` of its planted height) of the transition, and the larger of the windows';
     * ``penetration_pct``: deepest foot point of the transition under the floor, the lower of the
       two clips' floors (how deep each clip's own contacts go, ``Ground.floor_cm``): the
-      transition may go as deep as either clip's feet do when they stand, no deeper;
+      transition may go as deep as either clip's feet do when they stand, or as A's last and
+      B's first frame's feet are (it has to meet them), no deeper;
     * ``speed_ratio``: largest joint speed of the transition over the windows' largest;
     * ``foot_level_pct``: how far the transition's lowest-foot median height
       (:func:`lowest_foot_median`) lies outside the range of the two windows' medians;
@@ -242,7 +253,7 @@ def plausibility(positions_cm: np.ndarray, headings: np.ndarray, t0: int, t1: in
     return {
         "skate_cm": foot_skating(feet_span, ground_a.level_cm, contact_cm, clear_a),
         "clips_skate_cm": clips_skate,
-        "penetration_pct": penetration_cm(feet_cm[t0:t1], min(ground_a.floor_cm, ground_b.floor_cm)) * pct,
+        "penetration_pct": penetration_cm(feet_cm[t0:t1], _floor(feet_cm, t0, t1, ground_a, ground_b)) * pct,
         "speed_ratio": speed,
         "foot_level_pct": outside * pct,
         "root_speed_ratio": root_planar_speed_max(root[t0 - 1: t1 + 1], fps) / max(root_clips, 1e-12),
