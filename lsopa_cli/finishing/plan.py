@@ -86,6 +86,20 @@ def _release(c: SpanContacts, li: int, plant: Plant, t0: int, t1: int, fps: floa
         edge += -1 if forward else 1
 
 
+def _fades(c: SpanContacts, li: int, plant: Plant, free_from: int | None, free_to: int | None,
+           fps: float, params) -> bool:
+    """Does a contact of the method's own leave room for its correction to fade in from a free
+    stretch starting at `free_from` (None: a plant comes before it) and out to one ending at
+    `free_to` (None: a plant follows)? One too near a seam would be caught in a jump."""
+    def offset(k):
+        return float(np.linalg.norm(plant.position - c.points_cm[k, li, plant.point]))
+    if free_from is not None and plant.start - free_from < fade_frames(offset(plant.start), fps, params):
+        return False
+    if free_to is not None and free_to - plant.end < fade_frames(offset(plant.end - 1), fps, params):
+        return False
+    return True
+
+
 def _join(plants: list[Plant], c: SpanContacts, li: int, t0: int, t1: int, params) -> list[Phase]:
     """Phases covering [t0, t1) from time-ordered plants (each clipped to the transition): free
     before the first and after the last (unless they reach a seam), and between two plants a
@@ -165,7 +179,8 @@ def plan_feet(c: SpanContacts, root_cm: np.ndarray, t0: int, t1: int, fps: float
             landing = Plant(b.point, b.position, _release(c, li, b, t0, t1, fps, params, False), t1)
         lo = plants[0].end if plants else t0
         hi = landing.start if landing is not None else t1
-        plants += [p for p in c.inner[li] if p.start >= lo + 1 and p.end <= hi - 1]
+        plants += [p for p in c.inner[li] if p.start >= lo + 1 and p.end <= hi - 1
+                   and _fades(c, li, p, lo if not plants else None, hi if landing is None else None, fps, params)]
         if landing is not None:
             plants.append(landing)
         plans[li] = _join(plants, c, li, t0, t1, params)

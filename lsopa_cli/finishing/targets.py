@@ -151,8 +151,13 @@ def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, f
             if ph.kind == "swing":
                 swinging[ph.start:ph.end] = True
         lift = _skim_lift(tgt, rel[:, li], c.planted_cm[li], held[:, li] | swinging, fps, params)
-        skim = np.where(lift[:, None] > 0, c.planted_cm[li][None] + lift[:, None], -np.inf)
-        needed = np.max(np.maximum(c.floor_cm[li][None], skim) - rel[:, li, :, 1], axis=1)
+        # The floor for every point; the skim lift raises a gliding foot toward its planted height
+        # + lift, but by at most the lift itself, so a foot below its planted height (uneven
+        # ground) rises with the lift instead of jumping up to it.
+        floor = np.max(c.floor_cm[li][None] - rel[:, li, :, 1], axis=1)
+        skim = np.max(np.minimum(c.planted_cm[li][None] + lift[:, None] - rel[:, li, :, 1],
+                                 tgt[:, None, 1] + lift[:, None]), axis=1)
+        needed = np.maximum(floor, np.where(lift > 0, skim, -np.inf))
         inside = np.zeros(len(pts), dtype=bool)
         inside[t0:t1] = True
         tgt[inside, 1] = np.maximum(tgt[inside, 1], needed[inside])
