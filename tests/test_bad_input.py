@@ -215,10 +215,13 @@ def test_sigterm_and_sighup_stop_cleanly_without_leftovers(tmp_path):
         proc = subprocess.Popen([sys.executable, "-m", "lsopa_cli", "blend", str(SAMPLES / "walk.bvh"),
                                  str(SAMPLES / "swing.bvh"), "-o", str(tmp / "o.bvh"), "--method", "lsopa",
                                  "--frames", "120", "--quiet"], env=env, stderr=subprocess.PIPE, text=True)
-        deadline = time.time() + 60
-        while not any(tmp.iterdir()) and time.time() < deadline:   # the blend's temp folder exists
+        # The in-memory blend makes its temp files only when it writes, long after it starts
+        # fitting (the lsopa method at N' 120 fits for seconds): signal it mid-fit, once it has
+        # started, whatever it has on disk by then.
+        started = time.time()
+        while time.time() - started < 2.0 and proc.poll() is None:
             time.sleep(0.05)
-        time.sleep(0.5)
+        assert proc.poll() is None, "the blend ended before it could be signalled"
         proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
         assert proc.returncode == code, err
