@@ -65,6 +65,12 @@ def write_artifact(path, stage: str, groups: dict, stage_config: dict, inputs: l
     meta = {"schema": SCHEMAS[stage], "schema_version": SCHEMA_VERSION, "tool_version": __version__,
             "stage_config": canonical_json(stage_config), "config_sha256": config_sha256(stage_config),
             "inputs": json.dumps([{"path": p, "sha256": s} for p, s in inputs])}
+    write_sealed(path, meta, groups)
+
+
+def write_sealed(path, meta: dict, groups: dict) -> None:
+    """Write root attributes `meta` and group dicts atomically (temporary file, then rename),
+    sealed with their content_sha256."""
     with atomic_path(path) as tmp, h5py.File(tmp, "w", track_order=False) as fh:
         for key, value in meta.items():
             fh.attrs[key] = value

@@ -25,10 +25,10 @@ import h5py
 import numpy as np
 
 from . import __version__
-from .artifacts import _read_group, _write_group, content_sha256
+from .artifacts import _read_group, content_sha256, write_sealed
 from .config import DEFAULTS
 from .errors import InputError
-from .fileio import atomic_path, sha256_file
+from .fileio import sha256_file
 from .library import library_clips, skeleton_signature
 from .transition import motion_graph as mg
 
@@ -88,12 +88,7 @@ def _write(path: Path, groups, inputs):
     meta = {"schema": SCHEMA, "schema_version": SCHEMA_VERSION, "tool_version": __version__,
             "inputs": json.dumps([{"path": p, "sha256": s} for p, s in inputs])}
     path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as tmp, h5py.File(tmp, "w", track_order=False) as fh:
-        for key, value in meta.items():
-            fh.attrs[key] = value
-        fh.attrs["content_sha256"] = content_sha256(meta, groups)
-        for name in sorted(groups):
-            _write_group(fh.create_group(name), groups[name])
+    write_sealed(path, meta, groups)
 
 
 def library_graph(folder, skeleton, params: mg.GraphParams = mg.PARAMS, cache=None, warn=None):

@@ -13,10 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..body import (  # noqa: F401  (re-exported: the finishing's view of the model)
-    CONTACT, ContactParams, Feet, Ground, Leg, _hysteresis, _runs, clean_runs, contact_ground,
-    detect_contacts, detect_point_contacts, foot_points, ground_level, horizontal_speed, legs,
-    motion_feet, motion_foot_points_cm, planted_clearance, toe_offset,
+from ..body import (
+    Ground, _hysteresis, _runs, contact_ground, detect_point_contacts, foot_points, legs, planted_clearance, toe_offset,
 )
 from ..skeleton import Skeleton, global_transforms
 from .params import DEFAULT, FinishingParams

@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..skeleton import Skeleton, global_transforms
-from .contacts import Leg, toe_offset
+from ..body import Leg, toe_offset
 
 SLACK = 1e-6   # relative: the ankle reaches at most (1 - SLACK) of the straight leg's length
 POLE_WEIGHT = 1.0    # how much solve_leg's frame-to-frame pole counts (see two_bone_ik's pole_weight)

@@ -32,7 +32,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..motion_ops import smoothstep
-from .contacts import Plant, SpanContacts, _runs
+from ..body import _runs
+from .contacts import Plant, SpanContacts
 from .params import DEFAULT, FinishingParams
 
 

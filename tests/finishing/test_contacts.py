@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lsopa_cli.finishing.contacts import (
+from lsopa_cli.body import (
     ContactParams,
     Leg, clean_runs, detect_contacts, detect_point_contacts, ground_level, legs, motion_foot_points_cm,
     planted_clearance,

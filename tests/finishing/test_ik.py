@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from lsopa_cli.finishing.contacts import Leg
+from lsopa_cli.body import Leg
 from lsopa_cli.finishing.ik import SLACK, set_global_rotation, solve_leg, two_bone_ik
 from lsopa_cli.skeleton import Skeleton, global_transforms
 

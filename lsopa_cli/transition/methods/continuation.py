@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...motion_ops import heading, yaw_matrix
-from ...finishing.contacts import legs, motion_foot_points_cm
+from ...body import legs, motion_foot_points_cm
 from ...skeleton import global_transforms
 from ..gap import LONG_GAP_S, smoothstep
 from .. import motion_graph
