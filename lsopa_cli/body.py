@@ -298,10 +298,19 @@ def horizontal_speed(points_cm: np.ndarray, fps: float, smooth_s: float = CONTAC
     """Horizontal (XZ) speed in cm/s of points [F, ..., 3], central differences, then a centred
     moving average of `smooth_s` seconds (mocap marker noise alone is 5-15 cm/s frame to frame
     at 120 fps)."""
+    return _smoothed_speed(points_cm, fps, smooth_s, [0, 2])
+
+
+def vertical_speed(points_cm: np.ndarray, fps: float, smooth_s: float = CONTACT.speed_smooth_s) -> np.ndarray:
+    """Vertical (Y) speed in cm/s of points [F, ..., 3], smoothed as :func:`horizontal_speed`."""
+    return _smoothed_speed(points_cm, fps, smooth_s, [1])
+
+
+def _smoothed_speed(points_cm: np.ndarray, fps: float, smooth_s: float, axes: list) -> np.ndarray:
     from scipy.ndimage import uniform_filter1d
     if points_cm.shape[0] < 2:
         return np.zeros(points_cm.shape[:-1])
-    v = np.gradient(points_cm[..., [0, 2]], axis=0) * fps
+    v = np.gradient(points_cm[..., axes], axis=0) * fps
     speed = np.linalg.norm(v, axis=-1)
     window = max(1, int(round(smooth_s * fps)))
     if window > 1:
@@ -319,7 +328,8 @@ def detect_point_contacts(points_cm: np.ndarray, ground_cm: float, fps: float, *
     starts on a frame where the point is under `params.height_on_cm` and its horizontal speed
     under `params.speed_on_cm_s`, and lasts while it stays under `height_off_cm` and
     `speed_off_cm_s` (hysteresis: noise around one threshold does not make the contact flicker).
-    Then breaks shorter than `min_gap_s` are filled and contacts shorter than `min_contact_s`
+    A point moving up or down faster than `speed_off_cm_s` is not in contact (a foot landing or
+    lifting straight). Then breaks shorter than `min_gap_s` are filled and contacts shorter than `min_contact_s`
     dropped.
 
     How the defaults were chosen, measured on CMU 02_01 and 05_01 (walks) and 13_29 (jumping
@@ -354,6 +364,9 @@ def detect_point_contacts(points_cm: np.ndarray, ground_cm: float, fps: float, *
     h = points_cm[..., 1] - ground_cm - np.asarray(clearance)[None]
     speed = horizontal_speed(points_cm, fps, p.speed_smooth_s)
     raw = _hysteresis(h < p.height_on_cm, h < p.height_off_cm, speed < p.speed_on_cm_s, speed < p.speed_off_cm_s)
+    # A point still falling onto the ground or rising off it is not planted, however slowly it
+    # moves sideways: on uneven ground (a step down from a block) "low" alone does not tell.
+    raw &= vertical_speed(points_cm, fps, p.speed_smooth_s) < p.speed_off_cm_s
     min_run = max(1, int(round(p.min_contact_s * fps)))
     min_gap = max(1, int(round(p.min_gap_s * fps)))
     flat = raw.reshape(n_frames, -1)
@@ -452,3 +465,31 @@ def motion_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.nd
     ground = contact_ground(pts, fps, params)
     contacts = detect_point_contacts(pts, ground.level_cm, fps, params=params)
     return Feet(leg_list, pts, contacts, ground)
+
+
+# --- shins -----------------------------------------------------------------------------------------
+
+def segment_gap(p0, p1, q0, q1) -> np.ndarray:
+    """[..., 3] from the closest point of segment q0-q1 to the closest point of p0-p1 (3-D
+    segments, arrays [..., 3]); its length is the segments' closest distance."""
+    p0, p1, q0, q1 = (np.asarray(x, dtype=float) for x in (p0, p1, q0, q1))
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a = (d1 * d1).sum(-1)
+    e = (d2 * d2).sum(-1)
+    f = (d2 * r).sum(-1)
+    c = (d1 * r).sum(-1)
+    b = (d1 * d2).sum(-1)
+    denom = a * e - b * b
+    tiny = 1e-12
+    # The closest points of the two lines, then clamped onto the segments (s, then t, then s again).
+    s = np.where(denom > tiny, np.clip((b * f - c * e) / np.maximum(denom, tiny), 0, 1), 0.0)
+    t = np.where(e > tiny, (b * s + f) / np.maximum(e, tiny), 0.0)
+    t_c = np.clip(t, 0, 1)
+    s = np.where(t != t_c, np.where(a > tiny, np.clip((b * t_c - c) / np.maximum(a, tiny), 0, 1), 0.0), s)
+    gap = (p0 + d1 * s[..., None]) - (q0 + d2 * t_c[..., None])
+    return gap
+
+
+def segment_distance(p0, p1, q0, q1) -> np.ndarray:
+    """[...] closest distance between 3-D segments p0-p1 and q0-q1 (arrays [..., 3])."""
+    return np.linalg.norm(segment_gap(p0, p1, q0, q1), axis=-1)

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..body import segment_distance
 from ..motion_ops import yaw_matrix
 
 
@@ -109,26 +110,6 @@ def novelty_ratio(positions_cm, headings, t0: int, t1: int, fps: float,
 
 
 # --- legs ------------------------------------------------------------------------------------------
-
-
-def segment_distance(p0, p1, q0, q1) -> np.ndarray:
-    """[...] closest distance between 3-D segments p0-p1 and q0-q1 (arrays [..., 3])."""
-    p0, p1, q0, q1 = (np.asarray(x, dtype=float) for x in (p0, p1, q0, q1))
-    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
-    a = (d1 * d1).sum(-1)
-    e = (d2 * d2).sum(-1)
-    f = (d2 * r).sum(-1)
-    c = (d1 * r).sum(-1)
-    b = (d1 * d2).sum(-1)
-    denom = a * e - b * b
-    tiny = 1e-12
-    # The closest points of the two lines, then clamped onto the segments (s, then t, then s again).
-    s = np.where(denom > tiny, np.clip((b * f - c * e) / np.maximum(denom, tiny), 0, 1), 0.0)
-    t = np.where(e > tiny, (b * s + f) / np.maximum(e, tiny), 0.0)
-    t_c = np.clip(t, 0, 1)
-    s = np.where(t != t_c, np.where(a > tiny, np.clip((b * t_c - c) / np.maximum(a, tiny), 0, 1), 0.0), s)
-    gap = (p0 + d1 * s[..., None]) - (q0 + d2 * t_c[..., None])
-    return np.linalg.norm(gap, axis=-1)
 
 
 def shin_distance(positions_cm: np.ndarray, shins) -> np.ndarray:

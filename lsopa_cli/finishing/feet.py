@@ -10,29 +10,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..motion_ops import smoothstep
+from ..body import segment_gap
 from ..skeleton import Skeleton, global_transforms
 from .contacts import span_contacts
 from .ik import solve_leg
 from .params import DEFAULT, FinishingParams
 from .plan import plan_feet
-from .targets import ankle_targets, foot_orientations
-
-SHIN_SAMPLES = np.linspace(0.0, 1.0, 9)   # points along a shin where the legs' gap is measured
-
+from .targets import ankle_targets, bow_weights, foot_orientations
 
 def shin_gap(positions_cm: np.ndarray, leg_list):
-    """([F] closest distance between the two shins (knee-ankle) in cm, [F, 3] the direction from
-    the first shin's closest point to the second's), measured on points along each shin."""
-    def shin(leg):
-        k, a = positions_cm[:, leg.knee], positions_cm[:, leg.ankle]
-        return k[:, None] + SHIN_SAMPLES[None, :, None] * (a - k)[:, None]
-    s0, s1 = shin(leg_list[0]), shin(leg_list[1])
-    diff = s1[:, None, :, :] - s0[:, :, None, :]                  # [F, 9, 9, 3]
-    dist = np.linalg.norm(diff, axis=-1).reshape(len(diff), -1)
-    best = dist.argmin(axis=1)
-    way = diff.reshape(len(diff), -1, 3)[np.arange(len(diff)), best]
-    return dist[np.arange(len(diff)), best], way
+    """([F] closest distance between the two shins (knee-ankle segments) in cm, [F, 3] the
+    direction from the first shin's closest point to the second's): exactly, as the legs
+    measure judges them (points sampled along the shins miss a crossing between samples)."""
+    k0, a0 = positions_cm[:, leg_list[0].knee], positions_cm[:, leg_list[0].ankle]
+    k1, a1 = positions_cm[:, leg_list[1].knee], positions_cm[:, leg_list[1].ankle]
+    way = segment_gap(k1, a1, k0, a0)
+    return np.linalg.norm(way, axis=-1), way
 
 
 def place_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, fps: float,
@@ -52,24 +45,18 @@ def place_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.nda
     solved = _solve(skeleton, out, root_positions, c, targets, feet_rot, t0, t1, params)
     if len(c.legs) == 2:
         solved, targets = _shins_apart(skeleton, out, solved, root_positions, c, plans, targets, feet_rot,
-                                       t0, t1, params)
+                                       t0, t1, fps, params)
     return (solved, (c, plans, targets)) if return_plan else solved
 
 
-def _envelope(n: int) -> np.ndarray:
-    """[n] 0 -> 1 -> 0: flat over the middle half, smoothstep ramps over the first and last
-    quarter, 0 just outside (so a move shaped by it starts and ends still)."""
-    u = (np.arange(n) + 1.0) / (n + 1)
-    return smoothstep(np.minimum(u, 1 - u) / 0.25)
-
-
 def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets, feet_rot, t0: int, t1: int,
-                 params):
+                 fps: float, params):
     """The ankle targets keep the ankles apart, but a swinging knee can still pass through the
     standing shin. Where the shins come closer than legs_apart of the clips' closest approach,
     each moving (swinging or free) stretch of the foot concerned bows out, horizontally away from
-    the other shin where they come closest, by its largest shortfall (an envelope that is 0 at the
-    stretch's ends, so the foot still leaves and lands on its spots), and the legs are solved
+    the other shin where they come closest, by its largest shortfall over the frames that fall
+    short, fading in and out like any correction within the stretch (so the foot still leaves
+    and lands on its spots), and the legs are solved
     again, for legs_rounds rounds at most. A stretch's bow is capped at twice the gap the shins
     must keep."""
     unit = skeleton.unit_cm
@@ -91,10 +78,17 @@ def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets,
                 worst = s + int(np.argmax(short[s:e]))
                 if short[worst] <= 0:
                     continue
-                away = way[worst] * (1.0 if li == 1 else -1.0)
+                close = np.flatnonzero(short[s:e] > 0) + s
+                # Away from the other shin on the side they are on just outside the frames that
+                # fall short (where they cross, the closest points' direction means nothing).
+                side = max((int(close[0]) - 1, int(close[-1]) + 1), key=lambda k: gap[k] if 0 <= k < len(gap) else -1)
+                away = way[side] * (1.0 if li == 1 else -1.0)
                 away[1] = 0.0
                 away /= max(float(np.linalg.norm(away)), 1e-9)
-                bow[s:e, li] += (1.5 * short[worst] * _envelope(e - s))[:, None] * away
+                free = np.zeros(len(solved), dtype=bool)
+                free[s:e] = True
+                w = bow_weights(free, int(close[0]), int(close[-1]) + 1, 1.5 * short[worst], fps, params)
+                bow[:, li] += (1.5 * short[worst] * w)[:, None] * away
                 size = np.linalg.norm(bow[s:e, li], axis=1, keepdims=True)
                 bow[s:e, li] *= np.minimum(1.0, 2 * least / np.maximum(size, 1e-9))
         moved = targets + bow

@@ -272,7 +272,11 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     lo, hi = t0 + run[0], t0 + run[1]
     room = hi - lo
     if frames.sum() > room:
-        frames = np.maximum(2.0, frames * room / frames.sum())
+        # Short of time, the steps share it by length, so that they swing equally fast: the
+        # fastest foot is as slow as the stretch allows (cutting every swing by one ratio would
+        # leave a long step as much faster than a short one as it was).
+        way_of_turn = np.array([lengths[li] for li in turns])
+        frames = np.maximum(2.0, room * way_of_turn / max(float(way_of_turn.sum()), 1e-9))
     # Each step is timed by the body: its swing is centred where the root passes the middle of
     # the step (the swinging foot passes under the body), then the swings are pushed apart so
     # they follow one another, and into the stretch. A body that does not travel along a step

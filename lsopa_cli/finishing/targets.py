@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..body import _runs
 from ..motion_ops import smoothstep
 from .contacts import SpanContacts
 from .params import DEFAULT, FinishingParams
@@ -162,7 +163,7 @@ def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, f
         inside[t0:t1] = True
         tgt[inside, 1] = np.maximum(tgt[inside, 1], needed[inside])
     if len(c.legs) == 2:
-        _keep_apart(targets, c, held, t0, t1, params)
+        _keep_apart(targets, c, held, t0, t1, fps, params)
     return targets
 
 
@@ -184,28 +185,80 @@ def _skim_lift(target, rel, planted, fixed, fps: float, params) -> np.ndarray:
     return params.skim_cm * smoothstep(np.clip(np.minimum(near, away), 0.0, 1.0))
 
 
-def _keep_apart(targets, c: SpanContacts, held, t0: int, t1: int, params) -> None:
-    """Push the ankles apart horizontally where they come closer than legs_apart x the clips'
-    closest approach; a held foot stays, a free one makes way (both halves when both are free)."""
+def _keep_apart(targets, c: SpanContacts, held, t0: int, t1: int, fps: float, params) -> None:
+    """Where the ankles come closer (horizontally) than legs_apart x the clips' closest approach,
+    the free foot goes around the other (both halves when both are free; a held foot stays).
+
+    Per run of such frames, the free foot is moved along one direction for the whole run, their
+    offset where they come closest (a foot passing by the other bows out around it; one that
+    would move into it keeps off on its side), by the least distance that keeps every frame of
+    the run apart. The bow fades in before the run and
+    out after it like any correction (:func:`.plan.fade_frames`), within the foot's free frames.
+    A push frame by frame, away from the other ankle, turns half a circle in one frame where the
+    feet cross."""
     real = np.r_[np.arange(t0), np.arange(t1, len(targets))]
     gap = np.linalg.norm((c.points_cm[real, 1, 0] - c.points_cm[real, 0, 0])[:, [0, 2]], axis=1)
     least = params.legs_apart * float(gap.min())
     if least <= 0:
         return
-    for k in range(t0, t1):
-        v = (targets[k, 1] - targets[k, 0])[[0, 2]]
-        d = float(np.linalg.norm(v))
-        if d >= least:
-            continue
-        if d > 1e-6:
-            u = v / d
-        else:
-            h = (c.hips_cm[k, 1] - c.hips_cm[k, 0])[[0, 2]]
-            u = h / max(float(np.linalg.norm(h)), 1e-9)
-        push = least - d
-        share = np.array([0.0 if held[k, 0] else 1.0, 0.0 if held[k, 1] else 1.0])
-        if share.sum() == 0:
-            continue
-        share = share / share.sum() * push
-        targets[k, 0, [0, 2]] -= share[0] * u
-        targets[k, 1, [0, 2]] += share[1] * u
+    share = (~held).astype(float)                                  # [F, 2] who makes way
+    for _ in range(2):                                             # a second pass for what the first bow moved
+        v = (targets[:, 1] - targets[:, 0])[:, [0, 2]]             # [F, 2] right minus left, XZ
+        close = np.linalg.norm(v, axis=1) < least
+        close[:t0] = close[t1:] = False
+        close &= share.sum(axis=1) > 0
+        if not close.any():
+            return
+        for s, e in _runs(close):
+            s, e = int(s), int(e)
+            u = _bow_direction(v[s - 1:e + 1], least)
+            d = v[s:e]
+            along = d @ u
+            across2 = np.maximum(0.0, least * least - (np.sum(d * d, axis=1) - along ** 2))
+            need = float(np.max(np.maximum(0.0, np.sqrt(across2) - along)))
+            for li, sign in ((0, -1.0), (1, 1.0)):
+                part = share[s:e, li].max() / max(share[s:e].max(axis=0).sum(), 1e-9)
+                if part > 0:
+                    w = bow_weights(~held[:, li], s, e, need * part, fps, params)
+                    targets[:, li, 0] += sign * part * need * w * u[0]
+                    targets[:, li, 2] += sign * part * need * w * u[1]
+
+
+def _bow_direction(v: np.ndarray, least: float) -> np.ndarray:
+    """[2] unit direction (XZ) that moves the right ankle away from the left over a run of their
+    offsets `v` [n, 2] (the frame before the run to the frame after): their offset where they
+    come closest (for feet passing by each other it is across their relative motion, for one
+    moving into the other, back the way it came); across the relative motion, on the side of
+    their mean offset, where they meet exactly."""
+    k = int(np.argmin(np.linalg.norm(v, axis=1)))
+    closest = float(np.linalg.norm(v[k]))
+    if closest > 1e-3 * least:
+        return v[k] / closest
+    chord = v[-1] - v[0]
+    if np.linalg.norm(chord) < 1e-9:
+        return np.array([1.0, 0.0])
+    u = np.array([-chord[1], chord[0]]) / np.linalg.norm(chord)
+    return u if float(v.mean(axis=0) @ u) >= 0 else -u
+
+
+def bow_weights(free: np.ndarray, s: int, e: int, size_cm: float, fps: float, params) -> np.ndarray:
+    """[F] weights of a correction of size_cm needed over [s, e): 1 there, fading in before and
+    out after over what such a correction takes (:func:`.plan.fade_frames`), within the foot's
+    free frames around the run (0 on its held frames). Where the free frames leave no room for
+    a whole fade (a run starting at a seam), the fade keeps its length and finishes inside the
+    run: a few frames short of the correction rather than a jump at the seam."""
+    w = np.zeros(len(free))
+    lo = s
+    while lo > 0 and free[lo - 1]:
+        lo -= 1
+    hi = e
+    while hi < len(free) and free[hi]:
+        hi += 1
+    n = fade_frames(size_cm, fps, params)
+    a = max(lo, s - n)                  # the fade in starts here ...
+    b = min(hi, e + n)                  # ... and the fade out ends here
+    k = np.arange(lo, hi)
+    rise = smoothstep((k - (a - 1)) / (n + 1))
+    fall = smoothstep((b - k) / (n + 1))
+    w[lo:hi] = np.minimum(rise, fall)
+    return w

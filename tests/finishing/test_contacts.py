@@ -1,5 +1,7 @@
 """Legs found by hierarchy, ground level, foot contacts (constructed motions and real CMU walks)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -139,18 +141,37 @@ def _points(height, x=None):
 
 
 def test_height_hysteresis_blips_and_gaps():
+    # Heights only: the vertical speeds here (1-2 cm a frame) are let through, so what is
+    # tested is the height rule alone (the vertical one has its own test).
+    params = replace(THRESH, speed_off_cm_s=1000.0)
     h = np.zeros(100)
     h[10] = 10.0                                     # one frame up: a 1-frame break, filled
     h[20:40] = np.arange(20, 40) - 19.0              # rises 1 cm a frame: 8 at 27 keeps, 9 at 28 ends
     h[40:60] = 20.0
     h[46:49] = 0.0                                   # 3 frames down: a blip, dropped
     h[60:70] = 20.0 - 2.0 * np.arange(10)            # comes down: 8 at 66 does not start, 6 at 67 does
-    contact = detect_point_contacts(_points(h), 0.0, FPS, clearance=np.array([[5.0, 0.0]]), params=THRESH)
+    contact = detect_point_contacts(_points(h), 0.0, FPS, clearance=np.array([[5.0, 0.0]]), params=params)
     expected = np.zeros(100, dtype=bool)
     expected[0:28] = True
     expected[67:] = True
     for point in range(2):
         np.testing.assert_array_equal(contact[:, 0, point], expected)
+
+
+def test_a_point_falling_or_rising_fast_is_not_in_contact():
+    # A foot stepping down from a block: within the height band all the way, barely moving
+    # sideways, but falling 0.5 cm a frame (60 cm/s at 120 fps, over speed_off) until frame 40.
+    # Low alone would call it planted from frame 26; it lands (is still) at 40.
+    h = np.zeros(100)
+    h[:40] = 0.5 * (40 - np.arange(40))
+    contact = detect_point_contacts(_points(h), 0.0, FPS, clearance=np.array([[5.0, 0.0]]), params=THRESH)
+    expected = np.zeros(100, dtype=bool)
+    expected[40:] = True            # the central difference at 40 sees half a step: 30 cm/s
+    np.testing.assert_array_equal(contact[:, 0, 1], expected)
+    # Rising slowly (0.2 cm a frame, 24 cm/s) within the band stays a contact.
+    slow = np.minimum(0.2 * np.arange(100), 8.5)
+    assert detect_point_contacts(_points(slow), 0.0, FPS, clearance=np.array([[5.0, 0.0]]),
+                                 params=THRESH)[:, 0, 1].all()
 
 
 def test_speed_hysteresis():
@@ -189,12 +210,14 @@ def test_stand_lift_stand_with_the_leg_api():
     leg = Leg(0, 1, 2, 3, "left")
     leg_contact, point = detect_contacts(pos, [leg], 0.0, FPS, clearance=np.array([[8.0, 2.0]]),
                                          return_points=True, params=THRESH)
-    # The toe leaves when the foot starts moving (frame 40 sees 90 cm/s) and is back once it
-    # has stopped (frame 60 still sees the last step; 61 is still); the heel leaves when it is
-    # 9 cm up (frame 38).
-    assert _runs(point[:, 0, 1]) == [(0, 40), (61, 100)]
-    assert _runs(point[:, 0, 0]) == [(0, 38), (61, 100)]
-    assert _runs(leg_contact[:, 0]) == [(0, 40), (61, 100)]
+    # The toe leaves when the foot starts moving (frame 39's central difference sees it rise 3 cm
+    # in the next frame: 180 cm/s up; frame 40 sees 90 cm/s forward) and is back once it
+    # has stopped (frame 60 still sees the last step; 61 is still); the heel leaves as it starts
+    # to rise at 120 cm/s, over speed_off (frame 29's central difference sees half the first
+    # 1 cm step: 60 cm/s), well before it is 9 cm up.
+    assert _runs(point[:, 0, 1]) == [(0, 39), (61, 100)]
+    assert _runs(point[:, 0, 0]) == [(0, 29), (61, 100)]
+    assert _runs(leg_contact[:, 0]) == [(0, 39), (61, 100)]
 
 
 def test_clean_runs_keeps_runs_at_the_ends():
