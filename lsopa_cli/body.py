@@ -23,7 +23,8 @@ finishing step then leaves its motion alone.
 
 Each foot has two contact points: the ankle (the heel's stand-in) and the toe point (the toe
 joint, i.e. the ball of the foot; for a leg without a toe joint, the ankle's End Site). A point
-is in contact when it is low and slow; a foot (leg) is in contact when either point is.
+is in contact when it is low and slow (sideways, and not falling or rising); a foot (leg) is in
+contact when either point is.
 """
 
 from __future__ import annotations
@@ -45,7 +46,8 @@ class ContactParams:
     height_on_cm: float = 7.0      # a point becomes low within this of its own planted height
     height_off_cm: float = 9.0     # ... and stays low until it rises this far above it
     speed_on_cm_s: float = 20.0    # a point becomes still under this horizontal speed
-    speed_off_cm_s: float = 40.0   # ... and stays still until it moves this fast
+    speed_off_cm_s: float = 40.0   # ... and stays still until it moves this fast (falling or
+    #                                rising this fast it is never still: a foot landing or lifting)
     speed_smooth_s: float = 0.05   # moving-average window on the speed (marker noise)
     min_contact_s: float = 0.05    # contacts shorter than this are dropped (blips)
     min_gap_s: float = 0.05        # breaks in a contact shorter than this are filled
