@@ -54,6 +54,8 @@ def solve(clip_a: Clip, clip_b: Clip, init: InitData, model: Model | SkippedMode
                                 variance=gp.predict_var(found["latents"]), **found)
     k = transition_frame_count(int(n_frames), float(init.model_fps), a.fps)
     gap = (blend_gap if place_b else given_gap)(a, b, k, config["solve"])
+    fps = float(init.model_fps)
+    gap.context_s = (init.n_a / fps, (len(init.Y) - init.n_a) / fps)
     if config["solve"].get("library"):
         from ..graph_library import library_graph
         gap.library = library_graph(config["solve"]["library"], a.skeleton)[0]

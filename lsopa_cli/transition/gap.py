@@ -51,7 +51,8 @@ class Gap:
     ``headings`` [n_frames + 2] is the root rule's heading from A's last frame to B's first in a
     blend (None where B's placement is given, as in gap filling); ``path`` [n_frames + 2, 3] the
     rule's root path along them. ``library`` is a motion_graph.GraphClips of more clips of the
-    skeleton a long transition may draw segments from (``--library``), or None."""
+    skeleton a long transition may draw segments from (``--library``), or None; ``context_s`` how
+    much of A's end and B's start its own segments come from."""
 
     skeleton: Skeleton
     a_rotations: np.ndarray      # [Fa, J, 3, 3] local rotations
@@ -64,6 +65,9 @@ class Gap:
     path: np.ndarray | None = None
     library: object | None = None
     settings: dict | None = None  # the solve config section, for a method's own keys (None: defaults)
+    # Seconds of A's end and B's start the transition may draw real frames from (the model's
+    # context windows, init.context_a/b); None: the whole clips.
+    context_s: tuple[float, float] | None = None
 
 
 def _end_rates(rotations, root, fps, at_end: bool):

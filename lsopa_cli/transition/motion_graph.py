@@ -2,7 +2,9 @@
 
 A long gap filled by one curve has nothing to do for seconds: the body stands still in the
 middle (issue 16). Here the gap is filled, as in Kovar, Gleicher and Pighin's motion graphs
-(2002), with segments of the clips' own frames, joined where two frames look alike:
+(2002), with segments of the clips' own frames, joined where two frames look alike. The frames
+are A's end and B's start as far as the model's context windows reach (``Gap.context_s``, from
+``init.context_a/b``: 2 s by default), the motion next to the cut, and a library's clips:
 
 1. Every clip is resampled to ``GraphParams.graph_fps``. A frame's feature is its joint
    positions over a short window (``window``, in graph frames) in the frame's own heading frame
@@ -240,8 +242,14 @@ class _Graph:
 
 def build_graph(gap, library: GraphClips | None = None, params: GraphParams = PARAMS) -> _Graph:
     rate, sk = params.graph_fps, gap.skeleton
-    a = _at_rate(gap.a_rotations, gap.a_root, gap.fps, rate, from_end=True)
-    b = _at_rate(gap.b_rotations, gap.b_root, gap.fps, rate, from_end=False)
+    a_rot, a_root, b_rot, b_root = gap.a_rotations, gap.a_root, gap.b_rotations, gap.b_root
+    if gap.context_s is not None:
+        # The motion next to the cut, as the model sees it: what a take did a minute before
+        # its end (another exercise, another dance figure) is a pose the animator did not cut to.
+        na, nb = (max(2, int(round(s * gap.fps))) for s in gap.context_s)
+        a_rot, a_root, b_rot, b_root = a_rot[-na:], a_root[-na:], b_rot[:nb], b_root[:nb]
+    a = _at_rate(a_rot, a_root, gap.fps, rate, from_end=True)
+    b = _at_rate(b_rot, b_root, gap.fps, rate, from_end=False)
     clips = [a, b]
     feats = [frame_features(sk, *c, rate, params) for c in clips]
     n_own = len(a[0]) + len(b[0])

@@ -79,6 +79,24 @@ def test_a_periodic_motion_loops_through_real_frames_with_smooth_joins():
     assert np.linalg.norm(acc, axis=-1).max() <= 1.05 * np.linalg.norm(own_acc, axis=-1).max()
 
 
+def test_the_graph_draws_on_the_context_windows_only():
+    # A long A whose first frames are another motion (the arm held up): with the model's context
+    # windows given, the graph holds A's last and B's first context seconds and nothing else,
+    # so no frame of that earlier motion can be played into the transition.
+    gap = _gap(59, a_frames=6 * PERIOD)
+    gap.a_rotations = gap.a_rotations.copy()
+    gap.a_rotations[:3 * PERIOD, 4] = exp(np.array([0.0, 0.0, 1.5]))
+    whole = mg.build_graph(gap)
+    gap.context_s = (2 * PERIOD / FPS, 2 * PERIOD / FPS)
+    g = mg.build_graph(gap)
+    assert (whole.clip_of == 0).sum() == 6 * PERIOD
+    assert (g.clip_of == 0).sum() == 2 * PERIOD and (g.clip_of == 1).sum() == 2 * PERIOD
+    up = exp(np.array([0.0, 0.0, 1.5]))
+    assert not np.any(np.abs(g.rot[:, 4] - up).max(axis=(1, 2)) < 1e-9)   # the held-up arm is gone
+    rots, _ = mg.fill(gap, hermite.fill)
+    assert not np.any(np.abs(rots[:, 4] - up).max(axis=(1, 2)) < 0.2)
+
+
 def test_joins_of_unmatched_phases_are_blended_not_popped():
     # A and B at phases no frame of the graph matches exactly: the joins carry an offset, which
     # the inertialization spreads, so no step is much larger than the motion's own.
