@@ -187,7 +187,33 @@ def plan_feet(c: SpanContacts, root_cm: np.ndarray, t0: int, t1: int, fps: float
         plans[li] = _join(plants, c, li, t0, t1, params)
     if steps:
         _schedule(c, plans, steps, root_cm, t0, t1, fps, params)
+    if n_legs == 2:
+        _make_room(c, plans, t0, t1, params)
     return plans
+
+
+def _make_room(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, params) -> None:
+    """A foot does not land where the other stands: when one foot's A plant is held (before it
+    goes free) until the other foot sets down within legs_apart x the clips' closest ankle
+    approach of it, the standing foot lets go as the other starts the move that lands it, and
+    makes way (the targets' keep-apart) while it comes."""
+    real = np.r_[np.arange(t0), np.arange(t1, len(c.points_cm))]
+    least = params.legs_apart * float(np.linalg.norm(
+        (c.points_cm[real, 1, 0] - c.points_cm[real, 0, 0])[:, [0, 2]], axis=1).min())
+    for li, lj in ((0, 1), (1, 0)):
+        first = plans[li][0]
+        if first.kind != "plant" or first.start != t0 or len(plans[li]) < 2 or plans[li][1].kind != "free":
+            continue
+        standing = c.points_cm[t0 - 1, li, 0]
+        for k, ph in enumerate(plans[lj]):
+            if k == 0 or ph.kind != "plant" or not t0 < ph.start <= first.end:
+                continue
+            ankle = ph.positions[0] - (c.foot_rot[ph.start, lj] @ c.toe_cm[lj] if ph.point == 1 else 0.0)
+            if np.linalg.norm((ankle - standing)[[0, 2]]) < least:
+                release = max(plans[lj][k - 1].start, t0 + 1)
+                plans[li][:2] = [Phase("plant", t0, release, first.point, first.positions[:release - t0]),
+                                 Phase("free", release, plans[li][1].end)]
+                break
 
 
 def _point_segment(p, a, b) -> float:

@@ -583,6 +583,16 @@ def fill(gap, short_fill, library: GraphClips | None = None, params: GraphParams
         e = j + 1
         while e < n - 1 and not hole[e]:
             e += 1
+        # A run of real frames too short to give the short-gap method B's side (its end
+        # velocities need 3 frames) between two holes is bridged with them.
+        while e < n - 1 and e - (j + 1) < 3:
+            hole[j + 1:e] = True
+            j = e
+            while hole[j + 1]:
+                j += 1
+            e = j + 1
+            while e < n - 1 and not hole[e]:
+                e += 1
         hist_r = np.concatenate([g.rot[:g.a_last], rot[:i]])
         hist_p = np.concatenate([g.root[:g.a_last], pos[:i]])
         fut_r, fut_p = rot[j + 1:e], pos[j + 1:e]

@@ -121,6 +121,29 @@ def test_a_foot_let_go_has_room_to_fade_before_b():
     assert t1 - phases[0].end >= fade_frames(offset, FPS)
 
 
+def test_a_foot_does_not_land_where_the_other_stands():
+    # A: both feet planted, 20 cm apart. B: the left foot planted 18 cm across, 2 cm from where
+    # the right stands in A, and the right lifted further out (planted at A only). The right must let go by
+    # the time the left starts the move that lands it, instead of standing until it lands.
+    sk, rot, root, t0, t1 = glide_scene(distance=0.0)
+    n = len(rot)
+    lift = np.zeros(n)
+    lift[t1 - 10:] = 40.0
+    rot = pose(n, np.zeros(n), lift)
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    assert c.a_plant[1] is not None and c.b_plant[1] is None
+    c.points_cm[t1:, 0, :, 0] -= 18.0                       # B's left foot, across
+    c.points_cm[t1:, 1, :, 0] -= 25.0                       # ... and B's right further out (B's stance 27 cm)
+    c.b_plant[0].position[0] -= 18.0
+    plans = plan_feet(c, root, t0, t1, FPS)
+    left, right = plans
+    landing = next(k for k, ph in enumerate(left) if ph.kind == "plant" and ph.start > t0
+                   and abs(ph.positions[0][0] - c.b_plant[0].position[0]) < 1e-6)
+    assert right[0].kind == "plant" and right[1].kind == "free"
+    assert right[0].end <= left[landing - 1].start            # gone before the left comes down
+    assert np.linalg.norm((c.points_cm[t0 - 1, 1, 0] - c.points_cm[t1, 0, 0])[[0, 2]]) < 5.0
+
+
 # --- targets and the legs -------------------------------------------------------------------------
 
 def test_swing_curves_start_and_end_still():
