@@ -9,7 +9,7 @@ from lsopa_cli.finishing.contacts import span_contacts
 from lsopa_cli.finishing.feet import place_feet
 from lsopa_cli.finishing.params import DEFAULT, FinishingParams
 from lsopa_cli.finishing.plan import fade_frames, plan_feet
-from lsopa_cli.finishing.targets import bump, quintic
+from lsopa_cli.finishing.targets import bump, foot_orientations, quintic
 from lsopa_cli.skeleton import Skeleton
 
 from synthetic import FPS, glide_scene, points, pose, root_height, skeleton
@@ -145,6 +145,26 @@ def test_a_foot_does_not_land_where_the_other_stands():
 
 
 # --- targets and the legs -------------------------------------------------------------------------
+
+def test_a_foot_turning_at_the_seam_comes_to_rest_smoothly():
+    # A's left foot pitches 0.5 degrees a frame over its last frames (a heel rising at
+    # push-off) and is planted at A's seam: over the plant the foot keeps turning at that rate
+    # at first, decaying to rest within a few fades, instead of stopping dead at the seam.
+    sk, rot, root, t0, t1 = glide_scene(distance=0.0)
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    rate = np.radians(0.5)
+    for k in range(t0):
+        c.foot_rot[k, 0] = Rotation.from_rotvec([rate * (k - t0 + 1), 0, 0]).as_matrix() @ c.foot_rot[k, 0]
+    plans = plan_feet(c, root, t0, t1, FPS)
+    assert plans[0][0].kind == "plant" and plans[0][0].start == t0
+    feet = foot_orientations(c, plans, t0, t1, FPS)
+    turn = Rotation.from_matrix(feet[1:, 0]) * Rotation.from_matrix(feet[:-1, 0]).inv()
+    step = np.linalg.norm(turn.as_rotvec(), axis=1)              # step[k]: frame k -> k + 1
+    assert step[t0 - 1] == pytest.approx(rate, rel=0.15)          # the seam: no stop
+    assert np.all(np.diff(step[t0 - 1:plans[0][0].end - 1]) <= 1e-12)   # slowing down, never faster
+    tau = DEFAULT.blend_min_s * FPS
+    assert step[t0 - 1 + int(5 * tau)] < 0.01 * rate              # at rest after five fades
+
 
 def test_swing_curves_start_and_end_still():
     u = np.linspace(0, 1, 1001)
