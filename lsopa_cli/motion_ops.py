@@ -38,6 +38,38 @@ def sample(rotations: np.ndarray, root_positions: np.ndarray, fps: float, times:
     return out_rot, out_pos
 
 
+def smooth_sample(rotations: np.ndarray, root_positions: np.ndarray, fps: float, times: np.ndarray):
+    """As :func:`sample`, but along a Catmull-Rom curve through the frames (each joint's unit
+    quaternion, sign-aligned frame to frame and renormalised, and the root position): velocity
+    is continuous at the frames, where a slerp turns at every frame. Played at a higher rate
+    than it was made, a linear interpolation accelerates only on the source frames: at 60 fps
+    from 30, every other frame jolts."""
+    from scipy.spatial.transform import Rotation
+    n_frames, n_joints = rotations.shape[:2]
+    if n_frames < 3:
+        return sample(rotations, root_positions, fps, times)
+    frame = np.clip(np.asarray(times, dtype=float) * fps, 0.0, n_frames - 1.0)
+    q = Rotation.from_matrix(rotations.reshape(-1, 3, 3)).as_quat().reshape(n_frames, n_joints, 4)
+    for f in range(1, n_frames):
+        q[f] *= np.where((q[f] * q[f - 1]).sum(-1, keepdims=True) < 0, -1.0, 1.0)
+    x = np.concatenate([q.reshape(n_frames, -1), root_positions], axis=1)          # [F, 4J + 3]
+    tangent = np.empty_like(x)
+    tangent[1:-1] = (x[2:] - x[:-2]) / 2
+    tangent[0], tangent[-1] = x[1] - x[0], x[-1] - x[-2]
+    i = np.minimum(np.floor(frame).astype(int), n_frames - 2)
+    u = (frame - i)[:, None]
+    h00, h10, h01, h11 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u, -2 * u**3 + 3 * u**2, u**3 - u**2
+    y = h00 * x[i] + h10 * tangent[i] + h01 * x[i + 1] + h11 * tangent[i + 1]
+    quat = y[:, :4 * n_joints].reshape(-1, n_joints, 4)
+    quat /= np.linalg.norm(quat, axis=-1, keepdims=True)
+    out_rot = Rotation.from_quat(quat.reshape(-1, 4)).as_matrix().reshape(-1, n_joints, 3, 3)
+    on_frame = np.abs(frame - np.round(frame)) < 1e-9
+    out_rot[on_frame] = rotations[np.round(frame[on_frame]).astype(int)]
+    out_pos = y[:, 4 * n_joints:]
+    out_pos[on_frame] = root_positions[np.round(frame[on_frame]).astype(int)]
+    return out_rot, out_pos
+
+
 def yaw_matrix(angle) -> np.ndarray:
     """Rotation(s) about +Y by `angle` radians: [..., 3, 3]. Ry(psi) maps +Z to (sin psi, 0, cos psi)."""
     angle = np.asarray(angle, dtype=float)

@@ -36,3 +36,26 @@ def test_replace_rigidly_turns_and_moves_on_the_ground():
     # Distances travelled are unchanged.
     np.testing.assert_allclose(np.linalg.norm(np.diff(p, axis=0), axis=1),
                                np.linalg.norm(np.diff(pos, axis=0), axis=1))
+
+
+def test_smooth_sample_goes_through_the_frames_without_jolts_between_them():
+    # A joint turning on a sine at 30 fps, played at 120 fps. Slerp is exact on the frames but
+    # turns at every one of them: its second differences spike there. The Catmull-Rom curve is
+    # exact on the frames too and accelerates about as the sine itself does.
+    from lsopa_cli.motion_ops import smooth_sample
+    t30 = np.arange(31) / 30.0
+    angle = 0.8 * np.sin(2 * np.pi * t30)
+    rot = Rotation.from_rotvec(np.outer(angle, [1.0, 0, 0])).as_matrix()[:, None]
+    root = np.stack([100 * np.sin(2 * np.pi * t30), np.zeros(31), np.zeros(31)], axis=1)
+    times = np.arange(4 * 30 + 1) / 120.0
+    smooth_rot, smooth_pos = smooth_sample(rot, root, 30.0, times)
+    np.testing.assert_allclose(smooth_rot[::4], rot, atol=1e-12)
+    np.testing.assert_allclose(smooth_pos[::4], root, atol=1e-12)
+    true_acc = 0.8 * (2 * np.pi) ** 2 / 120.0 ** 2                  # largest second difference of the sine
+    def acc(r):
+        a = Rotation.from_matrix(r[:, 0]).as_rotvec()[:, 0]
+        return np.abs(np.diff(a, n=2)).max()
+    linear_rot, _ = sample(rot, root, 30.0, times)
+    assert acc(linear_rot) > 3 * true_acc                            # slerp jolts on the frames
+    assert acc(smooth_rot) < 1.5 * true_acc
+    assert np.abs(np.diff(smooth_pos[:, 0], n=2)).max() < 1.5 * 100 * (2 * np.pi) ** 2 / 120.0 ** 2

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..motion_ops import heading, sample, smoothstep, yaw_matrix
+from ..motion_ops import heading, sample, smooth_sample, smoothstep, yaw_matrix
 from ..skeleton import global_transforms
 from .rotations import exp, log
 
@@ -605,4 +605,4 @@ def fill(gap, short_fill, library: GraphClips | None = None, params: GraphParams
         rot[i:j + 1], pos[i:j + 1] = short_fill(sub)
         i = j + 1
     t = np.arange(1, k + 1) / (k + 1) * (n - 1) / rate
-    return sample(rot, pos, rate, t)
+    return smooth_sample(rot, pos, rate, t)
