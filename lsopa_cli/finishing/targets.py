@@ -198,7 +198,11 @@ def _skim_lift(target, rel, planted, fixed, fps: float, params) -> np.ndarray:
     skim = ~fixed & low & (speed > params.skim_speed_cm_s)
     if not skim.any():
         return np.zeros(len(target))
-    rise = max(1.0, params.skim_rise_s * fps)
+    # The lift rises over skim_rise_s, or over a third of a free stretch too short for that (a
+    # foot gliding between A's seam and a plant a quarter second later still clears the floor).
+    rise = np.full(len(target), max(1.0, params.skim_rise_s * fps))
+    for s, e in _runs(~fixed):
+        rise[s:e] = np.clip((e - s) / 3.0, 1.0, rise[s:e])
     near = 1.0 - distance_transform_edt(~skim) / rise
     away = distance_transform_edt(~fixed) / rise
     return params.skim_cm * smoothstep(np.clip(np.minimum(near, away), 0.0, 1.0))

@@ -296,3 +296,20 @@ def test_a_way_too_long_for_its_time_takes_fewer_longer_steps_not_quicker_ones()
         assert 1 < len(swings) < int(np.ceil(200.0 / (DEFAULT.max_step_legs * c.leg_cm[li])))
         for s in swings:       # squeezed at most to fit (320 frames of swings in 300), not more
             assert s.end - s.start >= 0.9 * DEFAULT.swing_frames(s.length_cm, FPS)
+
+
+def test_a_short_glide_between_held_frames_is_lifted_clear_of_the_floor():
+    # A foot gliding 1 cm a frame (120 cm/s) at its planted height for 20 free frames between
+    # held ones: shorter than two skim rises (0.15 s = 18 frames each), the lift rises over a
+    # third of the stretch and so reaches skim_cm in its middle; held frames stay unlifted.
+    from lsopa_cli.finishing.targets import _skim_lift
+    n = 60
+    target = np.zeros((n, 3))
+    target[:, 0] = np.arange(n) * 1.0
+    rel = np.zeros((n, 2, 3))                      # both points at the ankle, planted at y = 0
+    fixed = np.ones(n, dtype=bool)
+    fixed[20:40] = False
+    lift = _skim_lift(target, rel, np.zeros(2), fixed, FPS, DEFAULT)
+    assert lift[29] == pytest.approx(DEFAULT.skim_cm)
+    assert np.all(lift[fixed] == 0.0)
+    assert np.abs(np.diff(lift)).max() < DEFAULT.skim_cm / 3     # rises over several frames
