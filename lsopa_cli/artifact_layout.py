@@ -28,7 +28,7 @@ GROUPS = {
              "spec": {"keep": "i[R]", "mean": "f[R]", "scale": "f[R]", "reference": "f[J,3,3]"}},
     # alpha [A] and beta [B]: as many as their kernels have parameters (_check_kernels).
     "model": {"X": "f[N,Q]", "Y": "f[N,D]", "alpha": "f[A]", "beta": "f[B]", "mean": "f[D]", "w": "f[D]",
-              "starts": "i[S]", "dynamics_kernel?": "str", "observation_kernel?": "str"},
+              "starts": "i[S]", "dynamics_kernel?": "str", "observation_kernel?": "str", "inducing?": "int"},
 }
 TRANSITION = {
     "latents": {"latents": "f[T,Q]", "features": "f[T,D]", "variance": "f[T]"},
@@ -36,7 +36,8 @@ TRANSITION = {
               "match_cost?": "num0", "end_cost?": "num0", "length_s?": "num+", "length_parts?": "f[3]"},
 }
 REFIT = {"X": "f[M,Q]", "Y": "f[M,D]", "alpha": "f[A]", "beta": "f[B]", "mean": "f[D]", "w": "f[D]",
-         "n_a": "int", "n_transition": "int", "dynamics_kernel?": "str", "observation_kernel?": "str"}
+         "n_a": "int", "n_transition": "int", "dynamics_kernel?": "str", "observation_kernel?": "str",
+         "inducing?": "int"}
 
 _ARRAY = re.compile(r"([fi])\[(.*)\]")
 

@@ -49,6 +49,8 @@ DEFAULTS: dict = {
         "kernels": "fixed",
         "max_iter": 3000,
         "gtol": 1e-3,
+        "approximation": "exact",
+        "inducing": 48,
     },
     "solve": {
         "frames": 15,
@@ -89,6 +91,7 @@ def _lsopa_estimate_s(n_frames: int) -> float:
 STAGE_SECTIONS = {s.name: s.sections for s in STAGES}
 
 KERNEL_MODES = ("fixed", "map")
+APPROXIMATIONS = ("exact", "sparse", "auto")
 SEAMS = ("velocity", "linear")
 
 
@@ -308,6 +311,11 @@ def _check_fit(config: dict, path: str | None) -> None:
         raise InputError(f"config key 'fit.w' must lie within fit.bounds.w {lo:g}..{hi:g}, got {quote(fit['w'])}", path)
     _number(config, "fit.max_iter", path, integer=True)
     _number(config, "fit.gtol", path)
+    if fit["approximation"] not in APPROXIMATIONS:
+        raise InputError(f"config key 'fit.approximation' must be one of {', '.join(APPROXIMATIONS)}, "
+                         f"got {quote(fit['approximation'])}", path)
+    # Two sequences of at least SPARSE.min_per_sequence inducing latents each.
+    _number(config, "fit.inducing", path, integer=True, minimum=4)
 
 
 def _check_refit(config: dict, path: str | None) -> None:

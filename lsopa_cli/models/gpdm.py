@@ -32,6 +32,7 @@ from .objective import (  # noqa: F401  (re-exported: the objective's public nam
     pack_log_params,
     unpack_log_params,
 )
+from .sparse import SparseGPDMObjective
 from .validation import NotFittedError, check_is_fitted  # noqa: F401
 
 DEFAULT_BOUNDS = (1e-6, 1e6)  # the reference code's box for w, natural units (kernels: default_bounds)
@@ -77,7 +78,10 @@ class GPDM:
     group gets its kernel's default_bounds, w DEFAULT_BOUNDS; None or a None side = unbounded; X
     is never bounded), gtol / ftol (L-BFGS-B's projected-gradient and relative-decrease tests),
     max_iter, max_fun (default max(15000, 20 max_iter)), fixed_kernels, dynamics_kernel and
-    observation_kernel (registry names, see kernels.KERNELS), center (fit centres Y itself).
+    observation_kernel (registry names, see kernels.KERNELS), center (fit centres Y itself),
+    inducing (None: the exact objective; a count M: fit the sparse DTC objective of
+    ``sparse`` on M inducing latents, O(N M^2) an evaluation; objective_ is then that
+    objective's value, while the map below stays the exact one on all N latents).
 
     The bounds matter: unbounded, the dynamics noise precision drifts to ~1e8 on real data and L
     keeps falling. fixed_kernels=True holds alpha and beta at alpha0 and beta0 (their bounds are
@@ -107,7 +111,7 @@ class GPDM:
                  gtol: float = 1e-5, ftol: float = 2.220446049250313e-09, max_iter: int = 1000,
                  max_fun: int | None = None, fixed_kernels: bool = False,
                  dynamics_kernel: str = DEFAULT_DYNAMICS, observation_kernel: str = DEFAULT_OBSERVATION,
-                 center: bool = True):
+                 center: bool = True, inducing: int | None = None):
         self.lam = lam
         self.kappa = kappa
         self.bounds = bounds
@@ -119,6 +123,7 @@ class GPDM:
         self.dynamics_kernel = dynamics_kernel
         self.observation_kernel = observation_kernel
         self.center = center
+        self.inducing = inducing
 
     # ------------------------------------------------------------------------- fitting
     def fit(self, Y: np.ndarray, X0: np.ndarray, starts: Sequence[int], alpha0: ArrayLike, beta0: ArrayLike,
@@ -135,7 +140,11 @@ class GPDM:
             raise ValueError(f"Y must be [N, D], got shape {Y.shape}")
         mean = Y.mean(axis=0) if self.center else np.zeros(Y.shape[1])
         Yc = Y - mean if self.center else Y
-        obj = GPDMObjective(Yc, starts, self.lam, self.kappa, self.dynamics_kernel, self.observation_kernel)
+        if self.inducing is None:
+            obj = GPDMObjective(Yc, starts, self.lam, self.kappa, self.dynamics_kernel, self.observation_kernel)
+        else:
+            obj = SparseGPDMObjective(Yc, starts, self.inducing, self.lam, self.kappa, self.dynamics_kernel,
+                                      self.observation_kernel)
         X0, alpha0, beta0, w0 = obj._check(np.asarray(X0, dtype=np.float64), alpha0, beta0, w0)
         N, q = X0.shape
         lb = [(None, None)] * (N * q) + self._param_bounds(obj, alpha0, beta0, w0)

@@ -22,7 +22,7 @@ from .common import present
 DEFAULT_KERNELS = {key: default for key, (_, default) in KERNEL_KEYS.items()}
 # The fit's record: field -> group key ("lambda" is a Python keyword).
 RECORD = {"objective_trace": "objective_trace", "objective": "objective", "stop_reason": "stop_reason",
-          "n_iter": "n_iter", "lam": "lambda"}
+          "n_iter": "n_iter", "lam": "lambda", "inducing": "inducing"}
 
 
 @dataclass
@@ -46,6 +46,9 @@ class Model:
     stop_reason: str | None = None
     n_iter: int | None = None
     lam: float | None = None
+    # The sparse fit's inducing-latent count (models.sparse); None = the exact fit, which the
+    # group leaves unnamed (a default fit's group holds what it held before).
+    inducing: int | None = None
 
     skipped: ClassVar[bool] = False
 
@@ -114,5 +117,6 @@ def run_fit(Y: np.ndarray, X0: np.ndarray, starts: Sequence[int], alpha0: ArrayL
         starts=np.asarray(starts, dtype=np.int64),
         objective_trace=np.asarray(gp.objective_trace_, dtype=float), objective=float(gp.objective_),
         stop_reason=gp.stop_reason_, n_iter=int(gp.n_iter_), lam=float(options["lam"]),
+        inducing=options.get("inducing"),
         **{key: options[key] for key, default in DEFAULT_KERNELS.items() if options[key] != default},
     )

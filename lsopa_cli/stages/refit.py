@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
+from ..models.sparse import inducing_count
 from ..stage_data import Model, PoseTransition, Refit, SkippedModel, Transition, gpdm_options, run_fit
 
 
@@ -23,6 +24,8 @@ def refit(model: Model | SkippedModel, transition: Transition, config: dict, pro
     Y_new = np.concatenate([Y[:n_a], transition.features, Y[n_a:]])
     X_new = np.concatenate([X[:n_a], transition.latents, X[n_a:]])
     options = gpdm_options(config, Y.shape[1], X.shape[1])
+    # The refit uses the fit's approximation: sparse on as many inducing latents if the fit was.
+    options["inducing"] = None if model.inducing is None else inducing_count("sparse", model.inducing, len(Y_new))
     # The fitted hyperparameters the refit starts from belong to the model's kernels.
     for key, name in model.kernels().items():
         if options[key] != name:

@@ -268,3 +268,28 @@ class Kernel:
     def cross_grad_x(self, X, x, params, k=None) -> np.ndarray:
         """d k(x_i, x)/dx for one point x [q] -> [n, q]; k = cross(X, x[None]) if known."""
         raise NotImplementedError
+
+    # -- the sparse objective's products (models.sparse): noise-free k on two point sets
+    def cross_parts(self, A, B, params) -> tuple[np.ndarray, dict]:
+        """(k(A [n, q], B [m, q]) noise-free [n, m], cache for cross_grads)."""
+        raise NotImplementedError
+
+    def cross_grads(self, H, cache: dict, params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For H = dL/dk(A, B) [n, m] (any matrix): (sum_ij H_ij dk_ij/dparams [n_params],
+        d/dA [n, q], d/dB [m, q]) of the noise-free kernel of cross_parts."""
+        raise NotImplementedError
+
+    def noise_variance_grad(self, params) -> np.ndarray:
+        """d noise_variance / d params [n_params]."""
+        raise NotImplementedError
+
+
+def rbf_cross_moments(HE: np.ndarray, A: np.ndarray, B: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """For HE = H * E, E = exp(-gamma/2 |a_i - b_j|^2) [n, m]: (sum_ij HE_ij r2_ij,
+    D_A = diag(HE 1) A - HE B [n, q], D_B = diag(HE^T 1) B - HE^T A [m, q]); then
+    d/dA sum H E = -gamma D_A and d/dB = -gamma D_B (dE_ij/da_i = -gamma (a_i - b_j) E_ij).
+    r2 is never formed: sum HE r2 = s.|a|^2 + t.|b|^2 - 2 sum_i a_i.(HE B)_i."""
+    s, t = HE.sum(axis=1), HE.sum(axis=0)
+    HB, HA = matmul(HE, B), matmul(HE.T, A)
+    r2_dot = s @ np.einsum("ij,ij->i", A, A) + t @ np.einsum("ij,ij->i", B, B) - 2.0 * float(np.sum(A * HB))
+    return r2_dot, s[:, None] * A - HB, t[:, None] * B - HA

@@ -11,7 +11,8 @@ import math
 
 import numpy as np
 
-from .base import Kernel, add_diag, hadamard, rbf, rbf_moments, scaled_sq_dists, sq_dists, tri_blocks
+from .base import (Kernel, add_diag, hadamard, rbf, rbf_cross_moments, rbf_moments, scaled_sq_dists, sq_dists,
+                   tri_blocks)
 
 
 class RBF(Kernel):
@@ -62,3 +63,14 @@ class RBF(Kernel):
         if k is None:
             k = self.cross(X, x[None, :], params)
         return (-params[0] * np.ravel(k))[:, None] * (x - X)
+
+    def cross_parts(self, A, B, params):
+        E = rbf(sq_dists(A, B), params[0])
+        return E, {"A": A, "B": B, "E": E}
+
+    def cross_grads(self, H, cache, params):
+        r2_dot, dA, dB = rbf_cross_moments(H * cache["E"], cache["A"], cache["B"])
+        return np.array([-0.5 * r2_dot, 0.0]), -params[0] * dA, -params[0] * dB
+
+    def noise_variance_grad(self, params):
+        return np.array([0.0, -1.0 / params[1] ** 2])

@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
-from .base import (Kernel, add_diag, hadamard, matmul, rbf, rbf_moments, scaled_sq_dists, sq_dists,
-                   sym_matmul, sym_update, tri_blocks)
+from .base import (Kernel, add_diag, hadamard, matmul, rbf, rbf_cross_moments, rbf_moments, scaled_sq_dists,
+                   sq_dists, sym_matmul, sym_update, tri_blocks)
 
 
 class RBFLinear(Kernel):
@@ -73,3 +73,20 @@ class RBFLinear(Kernel):
         # k holds the linear part too, so the RBF factor is recomputed rather than read off k.
         E = rbf(sq_dists(X, x[None, :]), params[1])[:, 0]
         return (-params[1] * params[0] * E)[:, None] * (x - X) + params[2] * X
+
+    def cross_parts(self, A, B, params):
+        E = rbf(sq_dists(A, B), params[1])
+        K = matmul(A, B.T, out=params[0] * E, alpha=params[2], beta=1.0)
+        return K, {"A": A, "B": B, "E": E}
+
+    def cross_grads(self, H, cache, params):
+        A, B = cache["A"], cache["B"]
+        HE = H * cache["E"]
+        r2_dot, dA, dB = rbf_cross_moments(HE, A, B)
+        HB, HA = matmul(H, B), matmul(H.T, A)
+        gp = np.array([HE.sum(), -0.5 * params[0] * r2_dot, float(np.sum(A * HB)), 0.0])
+        c = -params[0] * params[1]
+        return gp, c * dA + params[2] * HB, c * dB + params[2] * HA
+
+    def noise_variance_grad(self, params):
+        return np.array([0.0, 0.0, 0.0, -1.0 / params[3] ** 2])
