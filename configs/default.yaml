@@ -67,6 +67,19 @@ fit:
   # guards against a runaway); the artifact records which stop happened.
   max_iter: 3000
   gtol: 1.0e-3
+  # How the fit evaluates the GPDM's two GPs (docs/method.md, "Long contexts: the sparse fit"):
+  #   exact   the full N x N kernels, O(N^3) an evaluation (about 2 s a fit at N = 120, a minute
+  #           at N = 600).
+  #   sparse  both GPs under the DTC approximation on `inducing` inducing latents, O(N M^2) an
+  #           evaluation (N = 600: about 6 s a fit against 63). The inducing latents are the
+  #           latents of evenly spaced frames of each clip (its first and last included), shared
+  #           out in proportion to the clips' lengths; they move with the latents. The model
+  #           records the count, and the refit uses the same approximation. With inducing >= N
+  #           the fit is exact.
+  #   auto    sparse when the fit has more than 120 frames (context_a + context_b), else exact.
+  # The map from latents to poses is the exact GP on all N latents either way.
+  approximation: exact
+  inducing: 40
 
 solve:
   # N': transition frames at model_fps (15 at 30 fps = 0.5 s), at most 10 s. --frames overrides it.

@@ -50,7 +50,7 @@ DEFAULTS: dict = {
         "max_iter": 3000,
         "gtol": 1e-3,
         "approximation": "exact",
-        "inducing": 48,
+        "inducing": 40,
     },
     "solve": {
         "frames": 15,

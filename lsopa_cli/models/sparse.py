@@ -33,10 +33,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cho_solve
-
-from .kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, Kernel, get_kernel, matmul
-from .linalg import chol, logdet
+from .kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, Kernel, add_diag, get_kernel, matmul, sq_dists
+from .linalg import chol, chol_inv, logdet
 from .objective import GPDMObjective, dynamics_indices
 
 
@@ -93,11 +91,13 @@ def inducing_rows(n: int, starts: Sequence[int], m: int) -> np.ndarray:
 
 
 def dtc_term(kern: Kernel, params: np.ndarray, Xd: np.ndarray, Z: np.ndarray, R: np.ndarray,
-             c: np.ndarray | None = None, rr: np.ndarray | None = None, want_v: bool = False):
+             c: np.ndarray | None = None, rr: np.ndarray | None = None, want_v: bool = False,
+             r2: tuple[np.ndarray, np.ndarray] | None = None):
     """One GP's DTC term (module docstring) -> (L, u, V, g_params, gXd, gZ).
 
     Xd [n, q] inputs, Z [M, q] inducing inputs, R [n, P] targets, c [P] column weights (None =
-    1), rr [P] = sum_i R_ij^2 if the caller keeps it. u [P] = r_m^T C^-1 r_m (L's data part is
+    1), rr [P] = sum_i R_ij^2 and r2 = (|xd_i - z_j|^2 [n, M], |z_i - z_j|^2 [M, M]) if the
+    caller has them. u [P] = r_m^T C^-1 r_m (L's data part is
     1/2 c.u); V = C^-1 R [n, P] if want_v (dL/dR = V * c), else None; g_params = dL/dparams
     (the noise through s2 included); gXd, gZ = dL/dXd, dL/dZ.
 
@@ -115,22 +115,21 @@ def dtc_term(kern: Kernel, params: np.ndarray, Xd: np.ndarray, Z: np.ndarray, R:
     cw = np.ones(P) if c is None else np.asarray(c, dtype=np.float64)
     rr = np.einsum("ij,ij->j", R, R) if rr is None else rr
     s2 = float(kern.noise_variance(params))
-    Knm, cache_nm = kern.cross_parts(Xd, Z, params)
-    Kmm, cache_mm = kern.cross_parts(Z, Z, params)
+    r2_nm, r2_mm = (None, None) if r2 is None else r2
+    Knm, cache_nm = kern.cross_parts(Xd, Z, params, r2_nm)
+    Kmm, cache_mm = kern.cross_parts(Z, Z, params, r2_mm)
     Kmm = 0.5 * (Kmm + Kmm.T)            # exactly symmetric (the cross route rounds each side)
-    Kmm += SPARSE.jitter * np.eye(M)
+    add_diag(Kmm, SPARSE.jitter)
     KK = matmul(Knm.T, Knm)                                   # K_mn K_nm = A - s2 K_mm
-    A = KK + s2 * Kmm
-    cm, ca = chol(Kmm.copy()), chol(A.copy())
+    cm, ca = chol(Kmm.copy()), chol(KK + s2 * Kmm)
+    logdets = logdet(ca) - logdet(cm)
+    Ainv, Kmm_inv = chol_inv(ca), chol_inv(cm)                # [M, M], M^3 (no solves by n)
     KmnR = matmul(Knm.T, R)                                   # [M, P]
-    b = cho_solve((ca, True), KmnR, check_finite=False)
+    b = matmul(Ainv, KmnR)
     Kb = np.einsum("ij,ij->j", KmnR, b)
     u = (rr - Kb) / s2
-    L = 0.5 * P * ((n - M) * np.log(s2) + logdet(ca) - logdet(cm)) + 0.5 * float(cw @ u)
+    L = 0.5 * P * ((n - M) * np.log(s2) + logdets) + 0.5 * float(cw @ u)
 
-    eye = np.eye(M)
-    Ainv = cho_solve((ca, True), eye, check_finite=False)
-    Kmm_inv = cho_solve((cm, True), eye, check_finite=False)
     bc = b * cw
     bcb = matmul(bc, b.T)                                     # b diag(c) b^T [M, M]
     H_nm = matmul(Knm, P * Ainv + bcb / s2)
@@ -178,9 +177,12 @@ class SparseGPDMObjective(GPDMObjective):
         X, alpha, beta, w = self._check(X, alpha, beta, w)
         N = self.N
         Z = X[self.rows]
+        # One set of squared distances serves all four kernel matrices: X_in and Z are rows of X.
+        r2 = sq_dists(X, Z)
+        r2_mm = r2[self.rows]
 
         # ---- L_Y: the D outputs y_m, weights w_m^2, sharing C_Y
-        L_Y, u, _, g_beta, gX, gZ = dtc_term(self.obs, beta, X, Z, self.Y, w * w, self._rr)
+        L_Y, u, _, g_beta, gX, gZ = dtc_term(self.obs, beta, X, Z, self.Y, w * w, self._rr, r2=(r2, r2_mm))
         L_Y -= N * np.log(w).sum()
         g_w = w * u - N / w
         gX[self.rows] += gZ
@@ -193,7 +195,8 @@ class SparseGPDMObjective(GPDMObjective):
         g_alpha = np.zeros(self.dyn.n_params)
         if self.out_idx.size:
             Xi, Xo = X[self.in_idx], X[self.out_idx]
-            L_d, _, Vx, g_alpha, gXi, gZx = dtc_term(self.dyn, alpha, Xi, Z, Xo, want_v=True)
+            L_d, _, Vx, g_alpha, gXi, gZx = dtc_term(self.dyn, alpha, Xi, Z, Xo, want_v=True,
+                                                    r2=(r2[self.in_idx], r2_mm))
             L_X += L_d
             gX_dyn[self.in_idx] += gXi
             gX_dyn[self.out_idx] += Vx

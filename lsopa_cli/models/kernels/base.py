@@ -270,8 +270,9 @@ class Kernel:
         raise NotImplementedError
 
     # -- the sparse objective's products (models.sparse): noise-free k on two point sets
-    def cross_parts(self, A, B, params) -> tuple[np.ndarray, dict]:
-        """(k(A [n, q], B [m, q]) noise-free [n, m], cache for cross_grads)."""
+    def cross_parts(self, A, B, params, r2=None) -> tuple[np.ndarray, dict]:
+        """(k(A [n, q], B [m, q]) noise-free [n, m], cache for cross_grads); r2 = sq_dists(A, B)
+        if the caller has it (it is not overwritten)."""
         raise NotImplementedError
 
     def cross_grads(self, H, cache: dict, params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -64,8 +64,8 @@ class RBF(Kernel):
             k = self.cross(X, x[None, :], params)
         return (-params[0] * np.ravel(k))[:, None] * (x - X)
 
-    def cross_parts(self, A, B, params):
-        E = rbf(sq_dists(A, B), params[0])
+    def cross_parts(self, A, B, params, r2=None):
+        E = rbf(sq_dists(A, B) if r2 is None else r2, params[0])
         return E, {"A": A, "B": B, "E": E}
 
     def cross_grads(self, H, cache, params):

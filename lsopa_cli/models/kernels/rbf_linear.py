@@ -74,8 +74,8 @@ class RBFLinear(Kernel):
         E = rbf(sq_dists(X, x[None, :]), params[1])[:, 0]
         return (-params[1] * params[0] * E)[:, None] * (x - X) + params[2] * X
 
-    def cross_parts(self, A, B, params):
-        E = rbf(sq_dists(A, B), params[1])
+    def cross_parts(self, A, B, params, r2=None):
+        E = rbf(sq_dists(A, B) if r2 is None else r2, params[1])
         K = matmul(A, B.T, out=params[0] * E, alpha=params[2], beta=1.0)
         return K, {"A": A, "B": B, "E": E}
 
