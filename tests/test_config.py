@@ -42,6 +42,9 @@ def test_partial_config_overrides_only_its_keys(tmp_path):
     ("init:\n  q: 0\n", "init.q"),
     ("fit:\n  bounds: {alpha: [10, 1]}\n", "fit.bounds.alpha"),
     ("solve:\n  C: [1, 0]\n", "solve.C"),
+    ("fit:\n  approximation: fitc\n", "fit.approximation"),
+    ("fit:\n  inducing: 3\n", "fit.inducing"),
+    ("fit:\n  inducing: 40.5\n", "fit.inducing"),
 ])
 def test_bad_config_names_the_key(tmp_path, text, key):
     with pytest.raises(InputError) as err:

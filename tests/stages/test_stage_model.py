@@ -46,3 +46,29 @@ def test_fit_on_init_data(chain):
     assert 0 < model.n_iter <= 15 and len(model.objective_trace) == model.n_iter + 1
     assert model.objective < model.objective_trace[0]
     assert model.to_group().keys() == chain["model"].to_group().keys()
+
+
+def test_a_sparse_fit_records_its_inducing_count_and_the_refit_follows(chain):
+    """fit.approximation sparse: the model says how many inducing latents it was fitted on (an
+    exact fit's group names none), the group round-trips, and the refit on [A; T; B] is sparse
+    on as many. auto with N = 40 frames (<= 120) stays exact."""
+    from lsopa_cli.artifact_layout import check_group
+    from lsopa_cli.stages.refit import refit
+
+    data = chain["init"]
+    config = small_config()
+    config["fit"].update(approximation="sparse", inducing=8)
+    model = fit(data, config)
+    assert model.inducing == 8 and "inducing" not in chain["model"].to_group()
+    group = model.to_group()
+    check_group("model", group)
+    assert Model.from_group(group).inducing == 8
+    # a different fit from the exact one (same start, same cap)
+    assert not np.array_equal(model.X, chain["model"].X)
+    again = refit(model, chain["latents"]["transition"], config)
+    assert again.model.inducing == 8
+    check_group("refit", again.to_group())
+    config["fit"]["approximation"] = "auto"
+    exact = fit(data, config)
+    assert exact.inducing is None
+    np.testing.assert_array_equal(exact.X, chain["model"].X)
