@@ -90,41 +90,52 @@ def inducing_rows(n: int, starts: Sequence[int], m: int) -> np.ndarray:
     return np.concatenate(rows)
 
 
-def dtc_term(kern: Kernel, params: np.ndarray, Xd: np.ndarray, Z: np.ndarray, R: np.ndarray,
-             c: np.ndarray | None = None, rr: np.ndarray | None = None, want_v: bool = False,
-             r2: tuple[np.ndarray, np.ndarray] | None = None):
-    """One GP's DTC term (module docstring) -> (L, u, V, g_params, gXd, gZ).
+def dtc_term(kern: Kernel, params: np.ndarray, X: np.ndarray, rows: np.ndarray, R: np.ndarray,
+             skip: np.ndarray | None = None, c: np.ndarray | None = None, rr: np.ndarray | None = None,
+             r2: np.ndarray | None = None, work: dict | None = None, want_cr: bool = False):
+    """One GP's DTC term (module docstring) -> (L, u, CR, g_params, gX).
 
-    Xd [n, q] inputs, Z [M, q] inducing inputs, R [n, P] targets, c [P] column weights (None =
-    1), rr [P] = sum_i R_ij^2 and r2 = (|xd_i - z_j|^2 [n, M], |z_i - z_j|^2 [M, M]) if the
-    caller has them. u [P] = r_m^T C^-1 r_m (L's data part is
-    1/2 c.u); V = C^-1 R [n, P] if want_v (dL/dR = V * c), else None; g_params = dL/dparams
-    (the noise through s2 included); gXd, gZ = dL/dXd, dL/dZ.
+    The GP's inputs are the rows of X [N, q] not in `skip` (n of them), its inducing inputs
+    Z = X[rows] [M, q]. R [N, P] holds the targets on the input rows and zeros on the skipped
+    ones; c [P] column weights (None = 1); rr [P] = sum_i R_ij^2, r2 = sq_dists(X, Z) [N, M]
+    and `work` (C-ordered [N, M] arrays "E", "K", "H", "HE", overwritten) if the caller has
+    them. u [P] = r_m^T C^-1 r_m (L's data part is 1/2 c.u); CR = C^-1 R [N, P] on the input
+    rows if want_cr, else None (dL/dR = CR * c; the skipped rows are meaningless); g_params = dL/dparams (the noise
+    through s2 included); gX [N, q] = dL/dX through both the inputs and the inducing inputs.
 
-    Everything follows from b = A^-1 K_mn R [M, P]: C^-1 R = (R - K_nm b) / s2, and
-    C^-1 K_nm = K_nm A^-1 K_mm, so K_mn C^-1 R = K_mm b and u = (rr - sum (K_mn R) * b) / s2.
-    With G = dL/dC = 1/2 (P C^-1 - C^-1 R diag(c) R^T C^-1), never formed:
+    Both kernel matrices are rows of one cross-kernel K_xz = k(X, Z) [N, M]: K_nm is K_xz
+    without the skipped rows (so K_mn K_nm = K_xz^T K_xz less their outer products, and
+    K_mn R = K_xz^T R), K_mm = K_xz[rows] (+ jitter), and their gradients add into one
+    dL/dK_xz and one Kernel.cross_grads call. Everything follows from b = A^-1 K_mn R [M, P]:
+    C^-1 R = (R - K_nm b) / s2, and C^-1 K_nm = K_nm A^-1 K_mm, so K_mn C^-1 R = K_mm b and
+    u = (rr - sum (K_mn R) * b) / s2. With G = dL/dC = 1/2 (P C^-1 - C^-1 R diag(c) R^T C^-1),
+    never formed:
         dL/dK_nm = 2 G K_nm K_mm^-1 = K_nm (P A^-1 + b c b^T / s2) - R (c b^T) / s2
         dL/dK_mm = -K_mm^-1 K_mn G K_nm K_mm^-1 = -1/2 (P (K_mm^-1 - s2 A^-1) - b c b^T)
         dL/ds2   = tr G = 1/2 (P ((n - M)/s2 + tr(A^-1 K_mm)) - sum_m c_m |C^-1 r_m|^2)
     with |C^-1 r_m|^2 = (rr_m - 2 (K_mn r_m).b_m + b_m^T (A - s2 K_mm) b_m) / s2^2. The only
-    O(n M P) products are K_mn R and R (c b^T); the rest is O(n M^2) or smaller.
+    O(N M P) products are K_mn R and R (c b^T); the rest is O(N M^2) or smaller.
     """
-    n, P = R.shape
-    M = len(Z)
+    N, P = R.shape
+    M = len(rows)
+    skip = np.zeros(0, dtype=np.intp) if skip is None else skip
+    n = N - len(skip)
+    work = work or {}
     cw = np.ones(P) if c is None else np.asarray(c, dtype=np.float64)
     rr = np.einsum("ij,ij->j", R, R) if rr is None else rr
     s2 = float(kern.noise_variance(params))
-    r2_nm, r2_mm = (None, None) if r2 is None else r2
-    Knm, cache_nm = kern.cross_parts(Xd, Z, params, r2_nm)
-    Kmm, cache_mm = kern.cross_parts(Z, Z, params, r2_mm)
+    Kxz, cache = kern.cross_parts(X, X[rows], params, r2, out=work)
+    Kmm = Kxz[rows]
     Kmm = 0.5 * (Kmm + Kmm.T)            # exactly symmetric (the cross route rounds each side)
     add_diag(Kmm, SPARSE.jitter)
-    KK = matmul(Knm.T, Knm)                                   # K_mn K_nm = A - s2 K_mm
+    KK = matmul(Kxz.T, Kxz)                                   # K_mn K_nm = A - s2 K_mm
+    if len(skip):
+        Ks = Kxz[skip]
+        KK = matmul(Ks.T, Ks, out=KK, alpha=-1.0, beta=1.0)
     cm, ca = chol(Kmm.copy()), chol(KK + s2 * Kmm)
     logdets = logdet(ca) - logdet(cm)
     Ainv, Kmm_inv = chol_inv(ca), chol_inv(cm)                # [M, M], M^3 (no solves by n)
-    KmnR = matmul(Knm.T, R)                                   # [M, P]
+    KmnR = matmul(Kxz.T, R)                                   # [M, P] (R is 0 on skipped rows)
     b = matmul(Ainv, KmnR)
     Kb = np.einsum("ij,ij->j", KmnR, b)
     u = (rr - Kb) / s2
@@ -132,17 +143,18 @@ def dtc_term(kern: Kernel, params: np.ndarray, Xd: np.ndarray, Z: np.ndarray, R:
 
     bc = b * cw
     bcb = matmul(bc, b.T)                                     # b diag(c) b^T [M, M]
-    H_nm = matmul(Knm, P * Ainv + bcb / s2)
-    H_nm = matmul(R, bc.T, out=H_nm, alpha=-1.0 / s2, beta=1.0)   # dL/dK_nm [n, M]
-    H_mm = -0.5 * (P * (Kmm_inv - s2 * Ainv) - bcb)           # dL/dK_mm [M, M]
+    H = matmul(Kxz, P * Ainv + bcb / s2, out=work.get("H"))
+    H = matmul(R, bc.T, out=H, alpha=-1.0 / s2, beta=1.0)     # dL/dK_nm on the input rows
+    H[skip] = 0.0
+    H[rows] += -0.5 * (P * (Kmm_inv - s2 * Ainv) - bcb)      # + dL/dK_mm (rows hold no repeats)
     v2 = (rr - 2.0 * Kb + np.einsum("ij,ij->j", b, matmul(KK, b))) / s2**2
     g_s2 = 0.5 * (P * ((n - M) / s2 + float(np.sum(Ainv * Kmm))) - float(cw @ v2))
 
-    gp_nm, gXd, gZ = kern.cross_grads(H_nm, cache_nm, params)
-    gp_mm, gZa, gZb = kern.cross_grads(H_mm, cache_mm, params)
-    g_params = gp_nm + gp_mm + g_s2 * kern.noise_variance_grad(params)
-    V = (R - matmul(Knm, b)) / s2 if want_v else None
-    return L, u, V, g_params, gXd, gZ + gZa + gZb
+    CR = (R - matmul(Kxz, b)) / s2 if want_cr else None
+    g_params, gX, gZ = kern.cross_grads(H, cache, params)
+    gX[rows] += gZ
+    g_params += g_s2 * kern.noise_variance_grad(params)
+    return L, u, CR, g_params, gX
 
 
 class SparseGPDMObjective(GPDMObjective):
@@ -168,6 +180,11 @@ class SparseGPDMObjective(GPDMObjective):
         self.inducing = int(inducing)
         self.rows = inducing_rows(self.N, self.starts, self.inducing)
         self._rr = np.einsum("ij,ij->j", self.Y, self.Y)       # |y_m|^2, fixed
+        # each sequence's last row: not a dynamics input (no successor in its sequence)
+        self.last = np.setdiff1d(np.arange(self.N), self.in_idx)
+        # [N, M] work arrays, reused by every evaluation (see Kernel.cross_parts)
+        M = len(self.rows)
+        self._work = {k: np.empty((self.N, M)) for k in ("r2", "E", "K", "H", "HE")}
 
     def value(self, X, alpha, beta, w) -> float:
         return self.value_and_grad(X, alpha, beta, w)[0]
@@ -176,31 +193,29 @@ class SparseGPDMObjective(GPDMObjective):
         """(L, dL/dX [N, q], dL/dalpha [A], dL/dbeta [B], dL/dw [D]) of the DTC objective."""
         X, alpha, beta, w = self._check(X, alpha, beta, w)
         N = self.N
-        Z = X[self.rows]
-        # One set of squared distances serves all four kernel matrices: X_in and Z are rows of X.
-        r2 = sq_dists(X, Z)
-        r2_mm = r2[self.rows]
+        r2 = sq_dists(X, X[self.rows], out=self._work["r2"])   # one [N, M] set for both GPs
+        work = self._work
 
         # ---- L_Y: the D outputs y_m, weights w_m^2, sharing C_Y
-        L_Y, u, _, g_beta, gX, gZ = dtc_term(self.obs, beta, X, Z, self.Y, w * w, self._rr, r2=(r2, r2_mm))
+        L_Y, u, _, g_beta, gX = dtc_term(self.obs, beta, X, self.rows, self.Y, None, w * w, self._rr, r2, work)
         L_Y -= N * np.log(w).sum()
         g_w = w * u - N / w
-        gX[self.rows] += gZ
 
-        # ---- L_X: dynamics x_t -> x_t+1 within sequences, plus start priors
+        # ---- L_X: dynamics x_t -> x_t+1 within sequences, plus start priors. The inputs are
+        # X_in = X[in_idx], i.e. every row but each sequence's last; R holds X_out on them.
         Xs = X[self.starts]
         L_X = 0.5 * float(np.sum(Xs * Xs))
-        gX_dyn = np.zeros_like(X)
-        gX_dyn[self.starts] = Xs
         g_alpha = np.zeros(self.dyn.n_params)
         if self.out_idx.size:
-            Xi, Xo = X[self.in_idx], X[self.out_idx]
-            L_d, _, Vx, g_alpha, gXi, gZx = dtc_term(self.dyn, alpha, Xi, Z, Xo, want_v=True,
-                                                    r2=(r2[self.in_idx], r2_mm))
+            R = np.zeros_like(X)
+            R[self.in_idx] = X[self.out_idx]
+            L_d, _, CR, g_alpha, gX_dyn = dtc_term(self.dyn, alpha, X, self.rows, R, self.last, r2=r2, work=work,
+                                                   want_cr=True)
             L_X += L_d
-            gX_dyn[self.in_idx] += gXi
-            gX_dyn[self.out_idx] += Vx
-            gX_dyn[self.rows] += gZx
+            gX_dyn[self.out_idx] += CR[self.in_idx]
+        else:
+            gX_dyn = np.zeros_like(X)
+        gX_dyn[self.starts] += Xs
 
         L_p = np.log(alpha).sum() + np.log(beta).sum() + (w @ w) / (2.0 * self.kappa**2)
         lam = self.lam

@@ -270,9 +270,12 @@ class Kernel:
         raise NotImplementedError
 
     # -- the sparse objective's products (models.sparse): noise-free k on two point sets
-    def cross_parts(self, A, B, params, r2=None) -> tuple[np.ndarray, dict]:
+    def cross_parts(self, A, B, params, r2=None, out=None) -> tuple[np.ndarray, dict]:
         """(k(A [n, q], B [m, q]) noise-free [n, m], cache for cross_grads); r2 = sq_dists(A, B)
-        if the caller has it (it is not overwritten)."""
+        if the caller has it (it is not overwritten); out: C-ordered [n, m] work arrays by name
+        ("E", "K", "HE": whichever the kernel uses; see sparse.SparseGPDMObjective), reused
+        instead of fresh arrays (a fresh [600, 40] array costs more in page faults than the
+        arithmetic done on it)."""
         raise NotImplementedError
 
     def cross_grads(self, H, cache: dict, params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

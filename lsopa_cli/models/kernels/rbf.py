@@ -64,12 +64,14 @@ class RBF(Kernel):
             k = self.cross(X, x[None, :], params)
         return (-params[0] * np.ravel(k))[:, None] * (x - X)
 
-    def cross_parts(self, A, B, params, r2=None):
-        E = rbf(sq_dists(A, B) if r2 is None else r2, params[0])
-        return E, {"A": A, "B": B, "E": E}
+    def cross_parts(self, A, B, params, r2=None, out=None):
+        out = out or {}
+        E = rbf(sq_dists(A, B) if r2 is None else r2, params[0], out=out.get("E"))
+        return E, {"A": A, "B": B, "E": E, "HE": out.get("HE")}
 
     def cross_grads(self, H, cache, params):
-        r2_dot, dA, dB = rbf_cross_moments(H * cache["E"], cache["A"], cache["B"])
+        HE = np.multiply(H, cache["E"], out=cache.get("HE"))
+        r2_dot, dA, dB = rbf_cross_moments(HE, cache["A"], cache["B"])
         return np.array([-0.5 * r2_dot, 0.0]), -params[0] * dA, -params[0] * dB
 
     def noise_variance_grad(self, params):

@@ -74,14 +74,16 @@ class RBFLinear(Kernel):
         E = rbf(sq_dists(X, x[None, :]), params[1])[:, 0]
         return (-params[1] * params[0] * E)[:, None] * (x - X) + params[2] * X
 
-    def cross_parts(self, A, B, params, r2=None):
-        E = rbf(sq_dists(A, B) if r2 is None else r2, params[1])
-        K = matmul(A, B.T, out=params[0] * E, alpha=params[2], beta=1.0)
-        return K, {"A": A, "B": B, "E": E}
+    def cross_parts(self, A, B, params, r2=None, out=None):
+        out = out or {}
+        E = rbf(sq_dists(A, B) if r2 is None else r2, params[1], out=out.get("E"))
+        K = np.multiply(E, params[0], out=out.get("K"))
+        K = matmul(A, B.T, out=K, alpha=params[2], beta=1.0)
+        return K, {"A": A, "B": B, "E": E, "HE": out.get("HE")}
 
     def cross_grads(self, H, cache, params):
         A, B = cache["A"], cache["B"]
-        HE = H * cache["E"]
+        HE = np.multiply(H, cache["E"], out=cache.get("HE"))
         r2_dot, dA, dB = rbf_cross_moments(HE, A, B)
         HB, HA = matmul(H, B), matmul(H.T, A)
         gp = np.array([HE.sum(), -0.5 * params[0] * r2_dot, float(np.sum(A * HB)), 0.0])
