@@ -71,7 +71,7 @@ fit:
   #   exact   the full N x N kernels, O(N^3) an evaluation (about 2 s a fit at N = 120, a minute
   #           at N = 600).
   #   sparse  both GPs under the DTC approximation on `inducing` inducing latents, O(N M^2) an
-  #           evaluation (N = 600: about 6 s a fit against 63). The inducing latents are the
+  #           evaluation (N = 600: about 4 s a fit against 63-80). The inducing latents are the
   #           latents of evenly spaced frames of each clip (its first and last included), shared
   #           out in proportion to the clips' lengths; they move with the latents. The model
   #           records the count, and the refit uses the same approximation. With inducing >= N

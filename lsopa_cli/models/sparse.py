@@ -33,6 +33,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
 from .kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, Kernel, add_diag, get_kernel, matmul, sq_dists
 from .linalg import chol, chol_inv, logdet
 from .objective import GPDMObjective, dynamics_indices
@@ -58,7 +59,6 @@ class SparseParams:
 SPARSE = SparseParams()
 
 
-
 def inducing_count(approximation: str, inducing: int, n: int) -> int | None:
     """How many inducing latents a fit of n frames uses under fit.approximation (exact, sparse,
     auto) and fit.inducing, or None for the exact objective: exact always; sparse unless
@@ -74,10 +74,10 @@ def inducing_count(approximation: str, inducing: int, n: int) -> int | None:
 
 
 def inducing_rows(n: int, starts: Sequence[int], m: int) -> np.ndarray:
-    """The rows of X [n, q] that serve as inducing inputs: m of them, shared out over the
-    sequences in proportion to their lengths (at least SPARSE.min_per_sequence each, at most all
-    of a sequence's frames), evenly spaced in time within each, its first and last frame included.
-    Sorted, distinct. All n rows if m >= n."""
+    """The rows of X [n, q] that serve as inducing inputs: m of them (one more or less where the
+    shares round so), shared out over the sequences in proportion to their lengths (at least
+    SPARSE.min_per_sequence each, at most all of a sequence's frames), evenly spaced in time
+    within each, its first and last frame included. Sorted, distinct. All n rows if m >= n."""
     _, _, s = dynamics_indices(n, starts)
     if m >= n:
         return np.arange(n)
