@@ -21,7 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.linalg import blas, cho_solve
 
-from .kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNELS, Kernel, get_kernel, matmul
+from .kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNELS, Kernel, get_kernel
 from .linalg import chol, chol_inv_lower, logdet
 
 
@@ -70,19 +70,8 @@ class GPDMObjective:
         self._obs_work = self.obs.buffers(N)
         self._dyn_work = self.dyn.buffers(M)
         self._YF = np.asfortranarray(self.Y)   # the symm operand, so BLAS takes it uncopied
-        self._dyn_pair = None                  # [X_out, X_in] operand, allocated on first use
 
     # -- parameter packing: theta = [X.ravel(), ln alpha, ln beta, ln w]
-    def _dyn_operand(self, Xo: np.ndarray, Xi: np.ndarray) -> np.ndarray:
-        """[X_out, X_in] [M, 2q] in a reused Fortran-ordered buffer (the symm operand)."""
-        q = Xo.shape[1]
-        buf = self._dyn_pair
-        if buf is None or buf.shape[1] != 2 * q:
-            buf = self._dyn_pair = np.empty((Xo.shape[0], 2 * q), order="F")
-        buf[:, :q] = Xo
-        buf[:, q:] = Xi
-        return buf
-
     def pack(self, X, alpha, beta, w) -> np.ndarray:
         """Natural parameters -> theta [N q + A + B + D] (see pack_log_params)."""
         return pack_log_params(X, alpha, beta, w)
@@ -156,16 +145,10 @@ class GPDMObjective:
             cx = chol(Kx)
             logdet_x = logdet(cx)
             Kxinv = chol_inv_lower(cx)
-            # K_X^-1 [X_out, X_in] in one symm (one pass over K_X^-1): C = K_X^-1 X_out, and
-            # K_X^-1 X_in gives G_X X_in = q/2 K_X^-1 X_in - 1/2 C (C^T X_in) without a second
-            # pass over G_X (a kernel with a linear part needs it, see Kernel.grads).
-            P = blas.dsymm(1.0, Kxinv, self._dyn_operand(Xo, Xi), lower=1)
-            C, KiXi = P[:, :q], P[:, q:]
+            C = blas.dsymm(1.0, Kxinv, Xo, lower=1)           # K_X^-1 X_out [M, q]
             L_X += 0.5 * q * logdet_x + 0.5 * np.sum(Xo * C)
-            GXi = matmul(C, matmul(C.T, Xi), alpha=-0.5)
-            GXi += 0.5 * q * KiXi
             Gx = blas.dsyrk(-0.5, C, beta=0.5 * q, c=Kxinv, lower=1, overwrite_c=1)
-            g_alpha, gXi = self.dyn.grads(Gx, cache_x, alpha, Xi, GX=GXi)
+            g_alpha, gXi = self.dyn.grads(Gx, cache_x, alpha, Xi)
             # X_in enters through K_X, X_out directly through the trace. in_idx and out_idx
             # each hold no repeats, so fancy-index += is exact.
             gX_dyn[self.in_idx] += gXi

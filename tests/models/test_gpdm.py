@@ -197,36 +197,6 @@ def test_repeated_evaluation_reuses_buffers_safely():
         np.testing.assert_array_equal(u, v)
 
 
-def test_dynamics_gradient_from_fused_product_matches_the_kernels_own():
-    """The objective hands the dynamics kernel G_X X_in built from K_X^-1 [X_out, X_in] (one
-    symm); the kernel's own route forms G_X X_in from G_X. Same gradient to 1e-10."""
-    X, a, b, w, Y = problem(seed=4, n=24)
-    obj = GPDMObjective(Y, [0, 10])
-    _, gX, ga, _, _ = obj.value_and_grad(X, a, b, w)
-    # the earlier route, written out: G_X in full from an explicit inverse, no GX passed
-    Xi, Xo = X[obj.in_idx], X[obj.out_idx]
-    Kx, cache = obj.dyn.K(Xi, a)
-    Ki = np.linalg.inv(Kx)
-    C = Ki @ Xo
-    Gx = 0.5 * Q * Ki - 0.5 * C @ C.T
-    g_alpha, gXi = obj.dyn.grads(Gx.copy(), cache, a, Xi)
-    np.testing.assert_allclose(ga, obj.lam * g_alpha + 1.0 / a, rtol=1e-10, atol=1e-10)
-    # the X gradient: observation part (unchanged) + lam * (start priors, K_X via X_in, C on X_out)
-    gY = obj.obs.grads(*_obs_G(obj, X, b, w), b, X)[1]
-    dyn = np.zeros_like(X)
-    dyn[obj.starts] = X[obj.starts]
-    dyn[obj.in_idx] += gXi
-    dyn[obj.out_idx] += C
-    np.testing.assert_allclose(gX, gY + obj.lam * dyn, rtol=1e-10, atol=1e-10)
-
-
-def _obs_G(obj, X, b, w):
-    K, cache = obj.obs.K(X, b)
-    Ki = np.linalg.inv(K)
-    B = Ki @ obj.Y
-    return 0.5 * obj.D * Ki - 0.5 * (B * w**2) @ B.T, cache
-
-
 # ----------------------------------------------------------------------------- the fit
 def circle_data(n=30, noise=0.05, seed=0):
     """Poses that are smooth functions of one angle: a clear 1-D (periodic) structure."""

@@ -254,13 +254,11 @@ class Kernel:
         """sum_ij G_ij dK_ij/dX -> [n, q], for G = dL/dK symmetric [n, n]."""
         raise NotImplementedError
 
-    def grads(self, G, cache: dict, params, X, GX=None) -> tuple[np.ndarray, np.ndarray]:
+    def grads(self, G, cache: dict, params, X) -> tuple[np.ndarray, np.ndarray]:
         """(param_grad, x_grad) in one call, the objective's hot path: G = dL/dK symmetric, of
         which a kernel may read only one triangle (the lower one of the Fortran-ordered array,
-        see sym_matmul), so the objective never mirrors it. G may be overwritten. GX: G @ X
-        [n, q] if the caller has it (a kernel with a linear part uses it instead of its own
-        product with G; others ignore it). Kernels fuse the contractions here; this fallback
-        mirrors G and calls the two methods."""
+        see sym_matmul), so the objective never mirrors it. G may be overwritten. Kernels fuse
+        the contractions here; this fallback mirrors G and calls the two methods."""
         a = G if G.flags.f_contiguous else G.T
         full = np.tril(a) + np.tril(a, -1).T
         return self.param_grad(full, cache, params), self.x_grad(full, cache, params, X)

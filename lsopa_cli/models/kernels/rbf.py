@@ -53,7 +53,7 @@ class RBF(Kernel):
     def x_grad(self, G, cache, params, X):
         return self.grads(G, cache, params, X)[1]
 
-    def grads(self, G, cache, params, X, GX=None):
+    def grads(self, G, cache, params, X):
         # one G * E and one symm give both (rbf_moments); only G's lower triangle is read
         s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, cache["GE"]), cache["Xa"])
         return np.array([-0.5 * r2_dot, -np.trace(G) / params[1] ** 2]), 2.0 * params[0] * d

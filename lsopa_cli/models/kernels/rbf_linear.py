@@ -58,13 +58,11 @@ class RBFLinear(Kernel):
     def x_grad(self, G, cache, params, X):
         return self.grads(G, cache, params, X)[1]
 
-    def grads(self, G, cache, params, X, GX=None):
+    def grads(self, G, cache, params, X):
         # sum G * E = sum of GE's row sums and sum G * X X^T = sum X * (G X): the contractions
-        # come from two symm products, not from [n, n] passes (only G's lower triangle is read);
-        # the second is skipped when the caller passes G X.
+        # come from two symm products, not from [n, n] passes (only G's lower triangle is read).
         s, d, r2_dot = rbf_moments(hadamard(cache["E"], G, cache["GE"]), cache["Xa"])
-        if GX is None:
-            GX = sym_matmul(G, X)
+        GX = sym_matmul(G, X)
         gp = np.array([s.sum(), -0.5 * params[0] * r2_dot, float(np.sum(X * GX)),
                        -np.trace(G) / params[3] ** 2])
         return gp, 2.0 * params[0] * params[1] * d + 2.0 * params[2] * GX
