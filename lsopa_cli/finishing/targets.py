@@ -88,14 +88,15 @@ def _turn(r0: np.ndarray, r1: np.ndarray, w: np.ndarray) -> np.ndarray:
     return Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([r0, r1])))(np.clip(w, 0.0, 1.0)).as_matrix()
 
 
-def _coast(before: np.ndarray, edge: np.ndarray, n: int, tau: float) -> np.ndarray:
+def _coast(before: np.ndarray, edge: np.ndarray, tau: float, undo: np.ndarray) -> np.ndarray:
     """[n, 3, 3] world rotations that carry on the turn from `before` to `edge` (one frame
-    apart) for n frames after `edge`, its rate decaying with time constant tau frames: the
-    turn comes to rest after tau x the last frame's turn, smoothly."""
+    apart) for n = len(undo) frames after `edge`, its rate decaying with time constant tau
+    frames: the turn comes to rest after tau x the last frame's turn, smoothly; less `undo`
+    [n] (0..1) of the whole of it."""
     from scipy.spatial.transform import Rotation
     step = (Rotation.from_matrix(edge) * Rotation.from_matrix(before).inv()).as_rotvec()
-    k = np.arange(1, n + 1)
-    angle = tau * (1.0 - np.exp(-k / tau))
+    k = np.arange(1, len(undo) + 1)
+    angle = tau * (1.0 - np.exp(-k / tau)) - undo * tau * (1.0 - np.exp(-len(undo) / tau))
     return Rotation.from_rotvec(angle[:, None] * step[None]).as_matrix()
 
 
@@ -118,11 +119,16 @@ def foot_orientations(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: in
                 r[ph.start:ph.end] = c.foot_rot[anchor, li]
             # A foot still turning at a seam (a heel rising at push-off) comes to rest over the
             # shortest fade instead of stopping dead: the clip's turn rate, decaying.
+            # A plant from seam to seam takes each coast back over its length (smoothly), so
+            # that it still meets the other seam exactly.
+            n, tau = ph.end - ph.start, params.blend_min_s * fps
+            both = ph.start == t0 and ph.end == t1
+            undo = smoothstep(np.arange(1, n + 1) / (n + 1)) if both else np.zeros(n)
             if ph.start == t0:
-                r[ph.start:ph.end] = _coast(c.foot_rot[t0 - 2, li], c.foot_rot[t0 - 1, li], ph.end - ph.start,
-                                            params.blend_min_s * fps) @ r[ph.start:ph.end]
+                r[ph.start:ph.end] = _coast(c.foot_rot[t0 - 2, li], c.foot_rot[t0 - 1, li], tau, undo) \
+                    @ r[ph.start:ph.end]
             if ph.end == t1:
-                back = _coast(c.foot_rot[t1 + 1, li], c.foot_rot[t1, li], ph.end - ph.start, params.blend_min_s * fps)
+                back = _coast(c.foot_rot[t1 + 1, li], c.foot_rot[t1, li], tau, undo)
                 r[ph.start:ph.end] = back[::-1] @ r[ph.start:ph.end]
         for ph in phases:
             if ph.kind == "swing":

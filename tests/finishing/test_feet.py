@@ -148,9 +148,12 @@ def test_a_foot_does_not_land_where_the_other_stands():
 
 def test_a_foot_turning_at_the_seam_comes_to_rest_smoothly():
     # A's left foot pitches 0.5 degrees a frame over its last frames (a heel rising at
-    # push-off) and is planted at A's seam: over the plant the foot keeps turning at that rate
-    # at first, decaying to rest within a few fades, instead of stopping dead at the seam.
+    # push-off) and is planted at A's seam only (B has it up in a kick): over the plant the foot
+    # keeps turning at that rate at first, slowing down, instead of stopping dead at the seam.
     sk, rot, root, t0, t1 = glide_scene(distance=0.0)
+    lift = np.zeros(len(rot))
+    lift[t1 - 10:] = 40.0
+    rot = pose(len(rot), lift)
     c = span_contacts(sk, rot, root, FPS, t0, t1)
     rate = np.radians(0.5)
     for k in range(t0):
@@ -161,9 +164,34 @@ def test_a_foot_turning_at_the_seam_comes_to_rest_smoothly():
     turn = Rotation.from_matrix(feet[1:, 0]) * Rotation.from_matrix(feet[:-1, 0]).inv()
     step = np.linalg.norm(turn.as_rotvec(), axis=1)              # step[k]: frame k -> k + 1
     assert step[t0 - 1] == pytest.approx(rate, rel=0.15)          # the seam: no stop
-    assert np.all(np.diff(step[t0 - 1:plans[0][0].end - 1]) <= 1e-12)   # slowing down, never faster
+    end = plans[0][0].end
     tau = DEFAULT.blend_min_s * FPS
-    assert step[t0 - 1 + int(5 * tau)] < 0.01 * rate              # at rest after five fades
+    assert end - t0 >= tau
+    assert np.all(np.diff(step[t0 - 1:end - 1]) <= 1e-12)         # slowing down, never faster
+    assert step[end - 2] < 0.5 * rate                             # ... to near rest within the plant
+
+
+def test_a_foot_planted_from_seam_to_seam_turns_on_from_a_and_into_b_without_a_jump():
+    # Both seams turning (A's foot at 0.5 degrees a frame, B's at 0.3 about another axis): the
+    # foot held over the whole transition leaves A at A's rate, meets B at B's, and never turns
+    # faster than the faster of the two in between.
+    sk, rot, root, t0, t1 = glide_scene(distance=0.0)
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    ra, rb = np.radians(0.5), np.radians(0.3)
+    n = len(c.foot_rot)
+    for k in range(n):
+        if k < t0:
+            c.foot_rot[k, 0] = Rotation.from_rotvec([ra * (k - t0 + 1), 0, 0]).as_matrix() @ c.foot_rot[k, 0]
+        if k >= t1:
+            c.foot_rot[k, 0] = Rotation.from_rotvec([0, 0, rb * (k - t1)]).as_matrix() @ c.foot_rot[k, 0]
+    plans = plan_feet(c, root, t0, t1, FPS)
+    assert [(ph.kind, ph.start, ph.end) for ph in plans[0]] == [("plant", t0, t1)]
+    feet = foot_orientations(c, plans, t0, t1, FPS)
+    step = np.linalg.norm((Rotation.from_matrix(feet[1:, 0]) * Rotation.from_matrix(feet[:-1, 0]).inv())
+                          .as_rotvec(), axis=1)
+    assert step[t0 - 1] == pytest.approx(ra, rel=0.15)
+    assert step[t1 - 1] == pytest.approx(rb, rel=0.15)
+    assert step[t0 - 1:t1].max() <= 1.2 * ra
 
 
 def test_swing_curves_start_and_end_still():
