@@ -45,7 +45,7 @@ class Phase:
     point: int = 0            # plant: the held point (0 ankle, 1 toe point)
     positions: np.ndarray | None = None   # plant: [end - start, 3] cm where the point is held
     length_cm: float = 0.0    # swing: the step's horizontal length
-    info: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)   # {"slide": True}: a plant sliding between two others
 
 
 def fade_frames(offset_cm: float, fps: float, params: FinishingParams = DEFAULT) -> int:
@@ -126,7 +126,7 @@ def _join(plants: list[Plant], c: SpanContacts, li: int, t0: int, t1: int, param
                     # rather than being let go and caught again in a handful of frames.
                     u = smoothstep((np.arange(cursor, s) - (cursor - 1)) / (s - cursor + 1))[:, None]
                     spot = previous.position + u * (plant.position - previous.position)
-                    phases.append(Phase("plant", cursor, s, previous.point, spot))
+                    phases.append(Phase("plant", cursor, s, previous.point, spot, info={"slide": True}))
         phases.append(_held(plant, s, e))
         cursor, previous = e, plant
     if cursor < t1:

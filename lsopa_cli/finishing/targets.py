@@ -109,7 +109,7 @@ def foot_orientations(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: in
     for li, phases in enumerate(plans):
         r = rot[:, li]
         for ph in phases:
-            if ph.kind != "plant":
+            if ph.kind != "plant" or ph.info.get("slide"):
                 continue
             if ph.start == t0 and ph.end == t1 and c.a_plant[li] is not None and c.b_plant[li] is not None:
                 u = smoothstep((np.arange(t0, t1) - (t0 - 1)) / (t1 - t0 + 1))
@@ -131,9 +131,11 @@ def foot_orientations(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: in
                 back = _coast(c.foot_rot[t1 + 1, li], c.foot_rot[t1, li], tau, undo)
                 r[ph.start:ph.end] = back[::-1] @ r[ph.start:ph.end]
         for ph in phases:
-            if ph.kind == "swing":
+            if ph.kind == "swing" or ph.info.get("slide"):
+                # A swing, or a slide from one plant to the next, turns the foot from the
+                # plant's orientation before to the one after.
                 u = (np.arange(ph.start, ph.end) - (ph.start - 1)) / (ph.end - ph.start + 1)
-                r[ph.start:ph.end] = _turn(r[ph.start - 1], r[ph.end], quintic(u))
+                r[ph.start:ph.end] = _turn(r[ph.start - 1], r[ph.end], quintic(u) if ph.kind == "swing" else smoothstep(u))
         for ph in phases:
             if ph.kind == "free":
                 s, e = ph.start, ph.end
@@ -192,6 +194,12 @@ def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, f
     return targets
 
 
+def _skim_rise(n_free: int, fps: float, params) -> float:
+    """Frames a free stretch of n_free frames lifts (and lowers) a foot over: skim_rise_s, or a
+    third of a stretch too short for two of those."""
+    return float(np.clip(n_free / 3.0, 1.0, max(1.0, params.skim_rise_s * fps)))
+
+
 def _skim_lift(target, rel, planted, fixed, fps: float, params) -> np.ndarray:
     """[F] clearance (cm) for a free foot gliding over the floor (a point within skim_cm of its
     planted height `planted` [2]): full on its gliding frames, fading with the distance to them
@@ -208,7 +216,7 @@ def _skim_lift(target, rel, planted, fixed, fps: float, params) -> np.ndarray:
     # foot gliding between A's seam and a plant a quarter second later still clears the floor).
     rise = np.full(len(target), max(1.0, params.skim_rise_s * fps))
     for s, e in _runs(~fixed):
-        rise[s:e] = np.clip((e - s) / 3.0, 1.0, rise[s:e])
+        rise[s:e] = _skim_rise(e - s, fps, params)
     near = 1.0 - distance_transform_edt(~skim) / rise
     away = distance_transform_edt(~fixed) / rise
     return params.skim_cm * smoothstep(np.clip(np.minimum(near, away), 0.0, 1.0))

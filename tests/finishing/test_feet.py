@@ -194,6 +194,27 @@ def test_a_foot_planted_from_seam_to_seam_turns_on_from_a_and_into_b_without_a_j
     assert step[t0 - 1:t1].max() <= 1.2 * ra
 
 
+def test_a_foot_sliding_between_two_plants_turns_from_one_to_the_other():
+    # Three plants of the toe: A's, a slide, B's; the decoded foot yaws 0 -> 20 degrees over the
+    # transition. Each held plant keeps its own orientation; the slide turns the foot from the
+    # first's to the last's, so no frame turns the foot by more than a slow slide's step (each
+    # plant anchored on its own frame would turn it 10 degrees in one frame at both ends).
+    from lsopa_cli.finishing.plan import Phase
+    sk, rot, root, t0, t1 = glide_scene(distance=0.0)
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    yaw = np.radians(20.0) * np.clip((np.arange(len(rot)) - t0 + 1) / (t1 - t0 + 1), 0, 1)
+    for k in range(len(rot)):
+        c.foot_rot[k, 0] = Rotation.from_rotvec([0, yaw[k], 0]).as_matrix() @ c.foot_rot[k, 0]
+    spot = c.points_cm[t0 - 1, 0, 1]
+    held = lambda s, e, **kw: Phase("plant", s, e, 1, np.repeat(spot[None], e - s, 0), **kw)  # noqa: E731
+    plans = [[held(t0, 40), held(40, 60, info={"slide": True}), held(60, t1)],
+             [held(t0, t1)]]
+    feet = foot_orientations(c, plans, t0, t1, FPS)
+    step = np.degrees(np.linalg.norm((Rotation.from_matrix(feet[1:, 0]) * Rotation.from_matrix(feet[:-1, 0]).inv())
+                                     .as_rotvec(), axis=1))
+    assert step[t0 - 1:t1].max() < 2.0
+
+
 def test_swing_curves_start_and_end_still():
     u = np.linspace(0, 1, 1001)
     for f, end in ((quintic, 1.0), (bump, 0.0)):
