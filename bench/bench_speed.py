@@ -1,7 +1,7 @@
 """Benchmark (not a test): start-up, I/O, the GPDM objective and blend times, BEFORE and AFTER
 the speed work, in one run.
 
-    python bench/bench_speed.py [--before REV] [--repeats R]
+    python bench/bench_speed.py [--before REV] [--repeats R] [--parts io,startup,objective,blends]
 
 BEFORE is the commit before this work (BEFORE_REV), checked out for the run in a temporary
 `git worktree` and run with its own python path (PYTHONPATH and the working directory set to
@@ -26,12 +26,15 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CMU = ROOT.parent / "shared" / "data" / "cmu"
-BEFORE_REV = "d36f193"   # the last commit before the start-up, I/O and objective work
+# The commit issue 17's work (a one-second blend, start-up, I/O, objective, tests) starts from;
+# d36f193 was the previous round's.
+BEFORE_REV = "a8d04e0"
 BLENDS = [
     ("02_01.amc -> 02_05.amc", CMU / "02/02_01.amc", CMU / "02/02_05.amc"),
     ("samples walk.bvh -> swing.bvh", ROOT / "data_samples/walk.bvh", ROOT / "data_samples/swing.bvh"),
     ("11_01.bvh -> 10_01.bvh", CMU / "11/11_01.bvh", CMU / "10/10_01.bvh"),
 ]
+PARTS = ("io", "startup", "objective", "blends")
 THREADS = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
@@ -67,7 +70,7 @@ def startup(trees: dict, repeats: int) -> None:
         w, c = timed(cmd, ROOT, env_for(ROOT), repeats)
         print(f"{name:34s} {w:6.3f} / {c:6.3f}")
     print(f"{'':34s} {'before':>15s} {'after':>15s}")
-    for name, args in (("lsopa --version", ["--version"]), ("lsopa config", ["config"])):
+    for name, args in (("lsopa --version", ["--version"]), ("lsopa --help", ["--help"]), ("lsopa config", ["config"])):
         row = []
         for tree in trees.values():
             w, c = timed([py, "-m", "lsopa_cli", *args], tree, env_for(tree), repeats)
@@ -99,7 +102,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", default=BEFORE_REV, help=f"the commit to compare with (default {BEFORE_REV})")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--parts", default=",".join(PARTS), help=f"which figures, of {','.join(PARTS)} (default all)")
     args = ap.parse_args()
+    parts = args.parts.split(",")
+    if not set(parts) <= set(PARTS):
+        ap.error(f"--parts: one or more of {','.join(PARTS)}")
     tmp = Path(tempfile.mkdtemp(prefix="lsopa-before-"))
     before = tmp / "tree"
     subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(before), args.before],
@@ -107,20 +114,24 @@ def main() -> None:
     try:
         trees = {"before": before, "after": ROOT}
         print(f"before = {args.before} (temporary worktree {before}); after = {ROOT}")
-        print("\n== I/O, after")
-        sys.stdout.flush()
-        subprocess.run([sys.executable, str(ROOT / "bench/bench_io.py"), "--repeats", str(args.repeats)],
-                       env=env_for(ROOT), check=True)
-        print("\n== I/O, before")
-        sys.stdout.flush()
-        subprocess.run([sys.executable, str(ROOT / "bench/bench_io.py"), "--repeats", str(args.repeats),
-                        "--root", str(before)], env=env_for(before), check=True)
-        startup(trees, max(5, 2 * args.repeats))
-        print("\n== objective")
-        sys.stdout.flush()
-        subprocess.run([sys.executable, str(ROOT / "bench/bench_gpdm.py"), "--before", str(before)],
-                       env=env_for(ROOT), check=True)
-        blends(trees, args.repeats)
+        if "io" in parts:
+            print("\n== I/O, after")
+            sys.stdout.flush()
+            subprocess.run([sys.executable, str(ROOT / "bench/bench_io.py"), "--repeats", str(args.repeats)],
+                           env=env_for(ROOT), check=True)
+            print("\n== I/O, before")
+            sys.stdout.flush()
+            subprocess.run([sys.executable, str(ROOT / "bench/bench_io.py"), "--repeats", str(args.repeats),
+                            "--root", str(before)], env=env_for(before), check=True)
+        if "startup" in parts:
+            startup(trees, max(5, 2 * args.repeats))
+        if "objective" in parts:
+            print("\n== objective")
+            sys.stdout.flush()
+            subprocess.run([sys.executable, str(ROOT / "bench/bench_gpdm.py"), "--before", str(before)],
+                           env=env_for(ROOT), check=True)
+        if "blends" in parts:
+            blends(trees, args.repeats)
     finally:
         subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(before)],
                        capture_output=True)

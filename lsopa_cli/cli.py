@@ -29,7 +29,6 @@ from .errors import InputError, Terminated, printable
 from .fileio import atomic_write, check_output
 from . import guard
 from . import formats
-from .transition.methods import NAMES as METHOD_NAMES
 
 EXIT_BAD_INPUT = 2
 
@@ -106,6 +105,39 @@ class _Frames(click.ParamType):
 
 
 FRAMES = _Frames()
+
+
+def _method_names() -> tuple[str, ...]:
+    from .transition.methods import NAMES   # the methods' registry, loaded only when asked
+
+    return NAMES
+
+
+class _MethodChoice(click.Choice):
+    """One of the transition methods. The choices are read from the methods' registry when a
+    command parses or shows --method, so start-up (--version, config) imports no method."""
+
+    def __init__(self):
+        self.case_sensitive = True
+
+    @property
+    def choices(self) -> tuple[str, ...]:
+        return _method_names()
+
+
+class _MethodsOption(click.Option):
+    """An option whose help names the transition methods ("{methods}" in its help), filled in
+    from the methods' registry when the help is shown."""
+
+    def get_help_record(self, ctx):
+        template = self.help
+        self.help = template.replace("{methods}", ",".join(_method_names()))
+        try:
+            return super().get_help_record(ctx)
+        finally:
+            self.help = template
+
+
 search_option = click.option(
     "--search", type=float, is_flag=False, flag_value=1.0, default=None, metavar="[SECONDS]",
     help="Choose A's exit within its last SECONDS and B's entry within B's first SECONDS by the "
@@ -174,7 +206,7 @@ def fit_cmd(init_file, output, config_path, quiet):
 @main.command("solve")
 @click.argument("model_file", type=click.Path())
 @output_option
-@click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
+@click.option("--method", type=_MethodChoice(), default=None,
               help="Transition method (see README, 'Methods'). Default: solve.method.")
 @click.option("--frames", type=FRAMES, default=None, help="N': transition frames at the model rate, or auto. Default: solve.frames.")
 @search_option
@@ -244,7 +276,7 @@ def chain_cmd(clip_a, clip_b, folder, output, config_path, time_files):
               help="N': transition frames at the model rate, or auto: from what the transition must cover. "
                    "Default: solve.frames.")
 @search_option
-@click.option("--method", type=click.Choice(METHOD_NAMES), default=None,
+@click.option("--method", type=_MethodChoice(), default=None,
               help="Transition method (see README, 'Methods'). Default: solve.method.")
 @click.option("--keep-artifacts", type=click.Path(), default=None,
               help="Keep the stage artifacts (a.h5, b.h5, init.h5, model.h5, transition.h5, refit.h5) here.")
@@ -363,7 +395,7 @@ def table_cmd(pairs, build, out, output):
               help="Frames to cut, at the model rate (e.g. 300:15) or in seconds (10s:0.5s).")
 @click.option("--context", type=float, default=None,
               help="Seconds of context each side (default: init.context_a frames at model_fps).")
-@click.option("--methods", default=None, help=f"Comma-separated, of {','.join(METHOD_NAMES)} (default all).")
+@click.option("--methods", cls=_MethodsOption, default=None, help="Comma-separated, of {methods} (default all).")
 @click.option("--suite", type=click.Path(), default=None, help="Run every case of a suite YAML.")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures of a single case.")
 @click.option("-o", "--output", required=True, type=click.Path(), help="Output folder.")
@@ -432,8 +464,8 @@ def _progress_bar(done: int, total: int, name: str) -> None:
 @click.option("--fps-a", type=float, default=None, help="Source frame rate of clip A.")
 @click.option("--fps-b", type=float, default=None, help="Source frame rate of clip B.")
 @click.option("--frames", type=int, default=None, help="N': transition frames at the model rate. Default: solve.frames.")
-@click.option("--methods", default="lsopa,linear,random", show_default=True,
-              help=f"Comma-separated, of {','.join(METHOD_NAMES)}.")
+@click.option("--methods", cls=_MethodsOption, default="lsopa,linear,random", show_default=True,
+              help="Comma-separated, of {methods}.")
 @config_option
 @_clean_errors
 def plot_cmd(clip_a, clip_b, output, asf_a, asf_b, fps_a, fps_b, frames, methods, config_path):

@@ -21,7 +21,6 @@ from .fileio import read_bounded
 from .limits import LIMITS
 from .models.kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, KERNEL_KEYS, KERNELS
 from .stage_table import BY_NAME, STAGES
-from .transition.methods import NAMES as METHODS
 
 DEFAULTS: dict = {
     "ingest": {
@@ -339,6 +338,8 @@ def _check_solve(config: dict, path: str | None) -> None:
                 f"the {MAX_TRANSITION_S:g} s limit ({limit} frames): a transition that long is no longer a move from "
                 f"A into B, and the lsopa method would take at least {_lsopa_estimate_s(n_frames) / 60:.0f} min "
                 f"(the pose methods a few seconds); blend in steps through an intermediate clip instead", path)
+    from .transition.methods import NAMES as METHODS   # the registry: loaded when a config is checked
+
     if solve["method"] not in METHODS:
         raise InputError(f"config key 'solve.method' must be one of {', '.join(METHODS)}", path)
     _number(config, "solve.seed", path, integer=True, positive=False, minimum=0)

@@ -4,6 +4,11 @@ a stage's stamp covers), the artifacts (schemas and required groups), the runner
 (:mod:`lsopa_cli.pipeline`, the only caller of the functions), the batch rules and the docs all
 read this table; nothing else lists the stages.
 
+A stage's function is the function of its name in its module, ``lsopa_cli.stages.<name>``; the
+table imports it when a stage first runs (``Stage.function``), so reading the table (the config,
+the artifacts, ``lsopa --version`` and ``lsopa config``) loads none of the stages' numerics
+(scipy's optimisers and interpolators, h5py, the models).
+
 A stage function takes its inputs' stage data, then the part of the config it reads
 (``Stage.config``: its own sections and nothing else), then options that are not config (a
 progress callback, a warning sink, the clip's file options).
@@ -11,15 +16,9 @@ progress callback, a warning sink, the clip's file options).
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from typing import NamedTuple
-
-from .stages.export import export
-from .stages.fit import fit, model_used
-from .stages.ingest import ingest
-from .stages.init import init
-from .stages.refit import refit
-from .stages.solve import solve
 
 
 class Stage(NamedTuple):
@@ -27,12 +26,16 @@ class Stage(NamedTuple):
     schema: str | None           # the artifact it writes (export writes a BVH)
     sections: tuple[str, ...]    # the config sections it reads
     groups: tuple[str, ...]      # the groups its artifact must hold
-    function: Callable           # its pure step
     inputs: tuple[str, ...]      # the stage data it takes, by group name (ingest takes a file)
     output: str                  # the group it adds ("frames": export's, which no artifact holds)
     # The config the stage is given and records, when it is not simply its sections: the fit of
     # a method that uses no model reads only the method's name (and makes no model).
     view: Callable[[dict], dict] | None = None
+
+    @property
+    def function(self) -> Callable:
+        """Its pure step: lsopa_cli.stages.<name>.<name>, imported on first use."""
+        return getattr(importlib.import_module(f"{__package__}.stages.{self.name}"), self.name)
 
     def config(self, config: dict) -> dict:
         """The part of `config` this stage reads: {section: {...}}."""
@@ -44,20 +47,22 @@ class Stage(NamedTuple):
 def _fit_view(config: dict) -> dict:
     """fit reads its section when the method uses the model; otherwise only solve.method, so
     editing fit with a pose method reruns nothing, and switching to a latent method reruns it."""
+    from .stages.fit import model_used
+
     if model_used(config["solve"]["method"]):
         return {"fit": config["fit"]}
     return {"solve": {"method": config["solve"]["method"]}}
 
 
 STAGES = (
-    Stage("ingest", "lsopa.clip", ("ingest",), ("clip",), ingest, (), "clip"),
-    Stage("init", "lsopa.init", ("init",), ("clip_a", "clip_b", "init"), init, ("clip_a", "clip_b"), "init"),
-    Stage("fit", "lsopa.model", ("fit",), ("clip_a", "clip_b", "init", "model"), fit, ("init",), "model",
+    Stage("ingest", "lsopa.clip", ("ingest",), ("clip",), (), "clip"),
+    Stage("init", "lsopa.init", ("init",), ("clip_a", "clip_b", "init"), ("clip_a", "clip_b"), "init"),
+    Stage("fit", "lsopa.model", ("fit",), ("clip_a", "clip_b", "init", "model"), ("init",), "model",
           _fit_view),
-    Stage("solve", "lsopa.transition", ("solve",), ("clip_a", "clip_b", "init", "model", "transition"), solve,
+    Stage("solve", "lsopa.transition", ("solve",), ("clip_a", "clip_b", "init", "model", "transition"),
           ("clip_a", "clip_b", "init", "model"), "transition"),
     Stage("refit", "lsopa.refit", ("fit", "refit"), ("clip_a", "clip_b", "init", "model", "transition", "refit"),
-          refit, ("model", "transition"), "refit"),
-    Stage("export", None, ("export",), (), export, ("clip_a", "clip_b", "init", "transition", "refit"), "frames"),
+          ("model", "transition"), "refit"),
+    Stage("export", None, ("export",), (), ("clip_a", "clip_b", "init", "transition", "refit"), "frames"),
 )
 BY_NAME = {s.name: s for s in STAGES}

@@ -49,7 +49,9 @@ def test_the_stage_table_names_every_stage_module_and_its_function():
     assert {s.name for s in STAGES} == modules == STAGES_SET
     import importlib
     for stage in STAGES:
-        assert stage.function is getattr(importlib.import_module(f"lsopa_cli.stages.{stage.name}"), stage.name)
+        module = importlib.import_module(f"lsopa_cli.stages.{stage.name}")
+        assert stage.function is getattr(module, stage.name)
+        assert callable(stage.function) and stage.function.__module__ == module.__name__   # its own, not a re-export
     # every artifact-writing stage's groups include the previous stage's (artifacts accumulate)
     written = [s for s in STAGES if s.schema]
     for before, after in zip(written, written[1:]):
