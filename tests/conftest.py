@@ -1,4 +1,5 @@
-"""Shared fixtures: the real CMU data folder and a temp-file maker."""
+"""Shared fixtures: the real CMU data folder, a temp-file maker, and the capped-fit config and
+blend of the tests about plumbing (commands, artifacts, engines, files), not about the fit."""
 
 from __future__ import annotations
 
@@ -41,3 +42,43 @@ def make_file(tmp_path):
         path.write_bytes(content)
         return path
     return make
+
+
+# The fits of the plumbing tests: a few iterations each. What those tests check (files, layouts,
+# checksums, reruns, tables, errors) is the same for any fit; the full fit's quality is the
+# regression suite's and the model tests' business.
+CAPPED_FIT = "fit:\n  max_iter: 15\nrefit:\n  max_iter: 15\n"
+SAMPLES = REPO / "data_samples"
+
+
+@pytest.fixture(scope="session")
+def capped_config(tmp_path_factory):
+    """capped_config(text="") -> a config file of `text` (YAML sections other than fit and refit)
+    with the fits capped (CAPPED_FIT); every other key is the default."""
+    folder = tmp_path_factory.mktemp("capped-config")
+    made = []
+
+    def make(text: str = "") -> Path:
+        assert "fit:" not in text, "the capped config sets fit and refit itself"
+        path = folder / f"capped-{len(made)}.yaml"
+        path.write_text(text + CAPPED_FIT)
+        made.append(path)
+        return path
+    return make
+
+
+@pytest.fixture(scope="session")
+def capped_blend(tmp_path_factory, capped_config):
+    """The folder of one latent-method blend of the samples (walk -> swing, --method linear, the
+    fits capped), read-only: o.bvh and every stage artifact (a.h5, b.h5, init.h5, model.h5,
+    transition.h5, refit.h5). Tests that damage an artifact copy it first."""
+    from click.testing import CliRunner
+
+    from lsopa_cli.cli import main
+
+    d = tmp_path_factory.mktemp("capped-blend")
+    r = CliRunner().invoke(main, ["blend", str(SAMPLES / "walk.bvh"), str(SAMPLES / "swing.bvh"), "-o",
+                                  str(d / "o.bvh"), "--method", "linear", "--keep-artifacts", str(d), "--quiet",
+                                  "--config", str(capped_config())])
+    assert r.exit_code == 0, r.output
+    return d

@@ -16,12 +16,9 @@ SAMPLES = Path(__file__).resolve().parents[1] / "data_samples"
 
 
 @pytest.fixture(scope="module")
-def refit_file(tmp_path_factory):
-    d = tmp_path_factory.mktemp("art")
-    r = CliRunner().invoke(main, ["blend", str(SAMPLES / "walk.bvh"), str(SAMPLES / "swing.bvh"), "-o",
-                                  str(d / "o.bvh"), "--method", "linear", "--keep-artifacts", str(d)])
-    assert r.exit_code == 0, r.output
-    return d / "refit.h5"
+def refit_file(capped_blend):
+    """A latent method's refit artifact of the samples (the shared capped-fit blend, conftest)."""
+    return capped_blend / "refit.h5"
 
 
 def _export_fails(tmp_path, art, *why):

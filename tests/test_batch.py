@@ -41,10 +41,11 @@ def _stamps(tmp_path) -> dict:
 
 
 @pytest.mark.skipif(shutil.which("make") is None, reason="needs make")
-def test_batch_runs_in_parallel_then_has_nothing_to_do(tmp_path):
+def test_batch_runs_in_parallel_then_has_nothing_to_do(tmp_path, capped_config):
     lsopa_here(tmp_path)
     config = tmp_path / "config.yaml"
-    config.write_text("solve:\n  method: linear\nfit:\n  max_iter: 60\nrefit:\n  max_iter: 20\n")
+    capped = capped_config().read_text()     # the fits capped: make's plumbing is under test
+    config.write_text("solve:\n  method: linear\n" + capped)
     first = _make(tmp_path, config)
     pairs = read_pairs(REPO / "data_samples" / "pairs.txt")
     assert first.count("chain") == len(pairs)              # a pair's stages in one call
@@ -56,7 +57,7 @@ def test_batch_runs_in_parallel_then_has_nothing_to_do(tmp_path):
     assert _make(tmp_path, config) == []                     # second run: nothing to do
     # An edit to the solve section reruns solve and what follows it, nothing before.
     before = _stamps(tmp_path)
-    config.write_text("solve:\n  method: linear\n  frames: 10\nfit:\n  max_iter: 60\nrefit:\n  max_iter: 20\n")
+    config.write_text("solve:\n  method: linear\n  frames: 10\n" + capped)
     third = _make(tmp_path, config)
     assert sorted(set(third)) == ["chain", "table"] and third.count("chain") == len(pairs)
     after = _stamps(tmp_path)

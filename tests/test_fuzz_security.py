@@ -265,14 +265,10 @@ def _bombs(cases: list[list[str]]) -> list:
 
 
 @pytest.fixture(scope="module")
-def refit_file(tmp_path_factory):
-    d = tmp_path_factory.mktemp("art")
-    (d / "short.yaml").write_text("fit:\n  max_iter: 20\n")     # the artifacts, not the fit, are under test
-    r = CliRunner().invoke(main, ["blend", str(SAMPLES / "walk.bvh"), str(SAMPLES / "swing.bvh"), "-o",
-                                  str(d / "o.bvh"), "--method", "linear", "--keep-artifacts", str(d), "--quiet",
-                                  "--config", str(d / "short.yaml")])
-    assert r.exit_code == 0, r.output
-    return d / "refit.h5"
+def refit_file(capped_blend):
+    """A latent method's refit artifact, its blend's BVH and other artifacts next to it (the shared
+    capped-fit blend, conftest): the artifacts, not the fit, are under test."""
+    return capped_blend / "refit.h5"
 
 
 def _copy(src, tmp_path, name):

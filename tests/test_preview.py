@@ -159,15 +159,16 @@ def test_preview_command_on_a_blend_of_the_samples(tmp_path):
     assert bad.exit_code == 2 and "--transition" in bad.output
 
 
-def test_plot_writes_its_figures_and_passes_the_frame_rates(tmp_path):
+def test_plot_writes_its_figures_and_passes_the_frame_rates(tmp_path, capped_config):
     pytest.importorskip("matplotlib")
     from click.testing import CliRunner
 
     from lsopa_cli.cli import main
 
     walk, swing = WALK, WALK.parent / "swing.bvh"
+    # the fit capped: the figures and options are under test, not the fit
     r = CliRunner().invoke(main, ["plot", str(walk), str(swing), "-o", str(tmp_path / "p"),
-                                  "--methods", "linear,hermite", "--fps-b", "120"])
+                                  "--methods", "linear,hermite", "--fps-b", "120", "--config", str(capped_config())])
     assert r.exit_code == 0, r.output
     for name in ("filmstrip.png", "latent.png"):
         assert Image.open(tmp_path / "p" / name).size[0] > 200

@@ -11,6 +11,9 @@ import time
 from pathlib import Path
 
 import pytest
+from click.testing import CliRunner
+
+from lsopa_cli.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = shutil.which("snakemake", path=str(Path(sys.executable).parent)) or shutil.which("snakemake")
@@ -56,8 +59,9 @@ def test_the_workflow_blends_every_pair_like_blend_and_a_rerun_has_nothing_to_do
     key = clip_keys(sorted({c for p in pairs for c in p}))
     for a, b in pairs:
         ref = tmp_path / "ref.bvh"
-        subprocess.run([LSOPA, "blend", str(ROOT / a), str(ROOT / b), "-o", str(ref), "--quiet"], check=True,
-                       capture_output=True)
+        # blend in this process: the same code as the command (tests/test_one_chain.py), no start-up
+        done = CliRunner().invoke(main, ["blend", str(ROOT / a), str(ROOT / b), "-o", str(ref), "--quiet"])
+        assert done.exit_code == 0, done.output
         assert (workdir / "out" / f"{key[a]}--{key[b]}.bvh").read_bytes() == ref.read_bytes()
     r = _run(workdir, dry=True)
     assert "Nothing to be done" in r.stdout + r.stderr
@@ -72,11 +76,11 @@ def test_editing_only_solve_reruns_only_solve_refit_and_export(workdir, tmp_path
     assert set(_jobs(r.stdout)) == {"solve", "refit", "export", "table", "all"}
 
 
-def test_the_table_matches_the_artifacts(tmp_path):
+def test_the_table_matches_the_artifacts(tmp_path, capped_config):
     from lsopa_cli.artifacts import read_artifact
 
-    cfg = tmp_path / "c.yaml"
-    cfg.write_text("solve:\n  method: lsopa\n")
+    # a latent method (the table's fit and variance columns), its fits capped: the table is under test
+    cfg = capped_config("solve:\n  method: lsopa\n")
     pairs = tmp_path / "pairs.txt"
     pairs.write_text("data_samples/walk.bvh data_samples/swing.bvh\ndata_samples/swing.bvh data_samples/walk.bvh\n")
     _run(tmp_path, config=cfg, pairs=pairs)

@@ -26,9 +26,16 @@ TOLERANCE_CM = 0.05   # ... plus this much, so near-zero errors do not fail on r
 SKATE_TOLERANCE_CM = 0.02   # foot skating (cm/frame) may rise 10% plus this much
 
 
-def run_ci_suite() -> dict:
+def run_ci_suite(only: list[str] | None = None) -> dict:
+    """The CI subset with the default config: {"summary": ..., "details": {case: metrics}}; `only`
+    names the cases to run (default every one)."""
     config = load_config(None)
     suite = load_suite(str(SUITE), float(config["init"]["model_fps"]))
+    if only is not None:
+        unknown = set(only) - {c.name for c in suite["cases"]}
+        if unknown:
+            raise KeyError(f"no such CI case: {', '.join(sorted(unknown))}")
+        suite = {**suite, "cases": [c for c in suite["cases"] if c.name in only]}
     with tempfile.TemporaryDirectory() as tmp:
         summary = run_suite(suite, config, tmp)
         details = {c.name: json.loads((Path(tmp) / "cases" / c.name / "metrics.json").read_text())

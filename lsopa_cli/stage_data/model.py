@@ -6,15 +6,17 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ..artifact_layout import check_group
-from ..models.gpdm import GPDM
 from ..models.kernels import KERNEL_KEYS
 from .common import present
+
+if TYPE_CHECKING:
+    from ..models.gpdm import GPDM
 
 # The kernel names a model group records, and the kernels meant when it records none. They are
 # written only when they differ from these defaults, so a default fit's group holds exactly what
@@ -59,6 +61,8 @@ class Model:
 
     def gpdm(self) -> GPDM:
         """The fitted estimator, rebuilt from the stored arrays (no refit)."""
+        from ..models.gpdm import GPDM    # the estimator (scipy's optimiser): loaded when a stage needs it
+
         return GPDM.from_fitted(self.X, self.alpha, self.beta, self.w, self.Y, self.mean,
                                 **self.kernels())
 
@@ -111,6 +115,8 @@ def run_fit(Y: np.ndarray, X0: np.ndarray, starts: Sequence[int], alpha0: ArrayL
             w0: ArrayLike, options: dict, max_iter: int,
             progress: Callable[[int, float], None] | None = None) -> Model:
     """Fit and return the model (the GPDM centres Y itself and keeps the mean for the map)."""
+    from ..models.gpdm import GPDM
+
     gp = GPDM(max_iter=max_iter, **options).fit(Y, X0, starts, alpha0, beta0, w0, progress=progress)
     return Model(
         X=gp.X_, alpha=gp.alpha_, beta=gp.beta_, w=gp.w_, Y=np.asarray(Y, dtype=float), mean=gp.mean_,

@@ -9,9 +9,15 @@ from lsopa_cli.evaluation.regression import (REFERENCE, SKATE_TOLERANCE_CM, TOLE
                                              reference_figures, run_ci_suite)
 
 
+# The case rerun to check reproducibility: one 15-frame gap every method fills (the whole
+# suite once more would check the same thing four times over).
+REPRO_CASE = "05_02-mid-15"
+
+
 @pytest.fixture(scope="module")
 def runs(cmu):
-    return run_ci_suite(), run_ci_suite()
+    """The whole subset, then the reproducibility case alone, in this one process."""
+    return run_ci_suite(), run_ci_suite(only=[REPRO_CASE])
 
 
 def _without_times(details):
@@ -58,4 +64,7 @@ def test_constraints_hold_at_every_lsopa_solution(runs):
 
 
 def test_runs_are_reproducible(runs):
-    assert _without_times(runs[0]["details"]) == _without_times(runs[1]["details"])
+    assert set(runs[1]["details"]) == {REPRO_CASE}
+    again = _without_times(runs[1]["details"])[REPRO_CASE]
+    assert set(again) == set(runs[0]["details"][REPRO_CASE]["methods"])    # every method, again
+    assert _without_times(runs[0]["details"])[REPRO_CASE] == again

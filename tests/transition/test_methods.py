@@ -44,9 +44,10 @@ def assert_b_is_a_rigid_copy(out, b, start):
 
 
 @pytest.mark.parametrize("method", methods.NAMES)
-def test_every_method_blends_with_a_untouched_and_b_rigid(method, tmp_path):
+def test_every_method_blends_with_a_untouched_and_b_rigid(method, tmp_path, capped_config):
+    # the fits capped (a latent method's): how each method's frames join A and B is under test
     result = run("blend", WALK, SWING, "-o", tmp_path / "out.bvh", "--method", method,
-                 "--keep-artifacts", tmp_path / "art")
+                 "--keep-artifacts", tmp_path / "art", "--config", capped_config())
     assert result.exit_code == 0, result.output
     # The progress lines name the refit's outcome, skipped for a pose method.
     assert ("refit: skipped" in result.output) != methods.get(method).uses_model
@@ -78,9 +79,11 @@ def test_config_accepts_every_registered_method_and_shows_the_default(tmp_path):
 
 
 @pytest.mark.parametrize("method", [None, "lsopa"])
-def test_same_bytes_whatever_the_blas_threads(method, tmp_path):
+def test_same_bytes_whatever_the_blas_threads(method, tmp_path, capped_config):
     """The default method and the paper's (which uses the fit and the refit): OPENBLAS_NUM_THREADS
-    unset, 1 and 2 give the same file."""
+    unset, 1 and 2 give the same file. The fits are capped: every BLAS call of the fit, the
+    solve and the refit still runs, a few iterations each instead of thousands."""
+    config = capped_config()
     outputs = []
     for threads in (None, "1", "2"):
         env = {k: v for k, v in os.environ.items()
@@ -88,7 +91,8 @@ def test_same_bytes_whatever_the_blas_threads(method, tmp_path):
         if threads is not None:
             env["OPENBLAS_NUM_THREADS"] = env["OMP_NUM_THREADS"] = threads
         out = tmp_path / f"out-{threads}.bvh"
-        cmd = [sys.executable, "-m", "lsopa_cli", "blend", str(WALK), str(SWING), "-o", str(out), "--quiet"]
+        cmd = [sys.executable, "-m", "lsopa_cli", "blend", str(WALK), str(SWING), "-o", str(out), "--quiet",
+               "--config", str(config)]
         if method:
             cmd += ["--method", method]
         done = subprocess.run(cmd, env=env, capture_output=True, text=True)
