@@ -8,9 +8,12 @@ the registry, never the file name themselves.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
+
+import numpy as np
 
 from ..errors import InputError
 
@@ -30,6 +33,25 @@ def is_plain_number(token: str) -> bool:
     """ASCII and no '_': float() also reads '1_000' and other scripts' digits, which no
     motion file writes and bvhio would not read the same way."""
     return token.isascii() and "_" not in token
+
+
+def parse_numbers(text: str | bytes, count: int) -> np.ndarray | None:
+    """`text`'s whitespace-separated numbers as float64, in one numpy pass (the readers' bulk
+    path), when it holds exactly `count` of them, each plain (ASCII digits, sign, point and
+    exponent: no '_', hex, nan or inf), finite and at most MAX_VALUE in magnitude; otherwise
+    None, and the reader takes its line-by-line path, which says what is wrong where. Each
+    number is rounded to the nearest float64, as float() rounds it."""
+    if not text.isascii() or ("_" if isinstance(text, str) else b"_") in text:
+        return None
+    try:
+        with warnings.catch_warnings():       # older numpy warns where newer raises: stop either way
+            warnings.simplefilter("error", DeprecationWarning)
+            values = np.fromstring(text, dtype=np.float64, sep=" ")
+    except (ValueError, DeprecationWarning):
+        return None
+    if values.size != count or not np.all(np.abs(values) <= MAX_VALUE):   # also false for nan and inf
+        return None
+    return values
 
 
 class Companion(NamedTuple):

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..fileio import read_text
-from . import MAX_VALUE, is_count, is_plain_number
+from . import MAX_VALUE, is_count, is_plain_number, parse_numbers
 from .cmu_rates import amc_rate
 from ..skeleton import Motion, Skeleton
 
@@ -265,57 +265,75 @@ def _parse_amc(path: Path, asf: Asf) -> tuple[dict[str, np.ndarray], bool]:
 
 def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
     """The common case in bulk: frames numbered 1, 2, .. (or from any n), each with the same
-    bone lines in the same order as the first, nothing else between them. Returns what
-    _parse_amc returns, or None for any other file (and for any bad value), which
-    _parse_amc_lines then reads line by line, with its errors.
+    bone lines in the same order as the first, nothing else between them, values one space
+    apart. Returns what _parse_amc returns, or None for any other file (and for any bad value),
+    which _parse_amc_lines then reads line by line, with its errors (and the same values).
 
-    Every check is on whole strings or lists (C loops): line i of every frame must start with
-    its bone's name, the bone's lines together must hold exactly one name every 1 + n_dofs
-    tokens (so every line holds exactly its n_dofs values), and the frame lines must count up
-    by one.
+    After the header, every check is on whole arrays of the text's bytes (C loops, no Python
+    loop over lines or numbers): only digits, signs, points, letters, single spaces and line
+    breaks; every line's spaces those of its place in the frame (none on the frame line,
+    n_dofs on a bone's, so it holds exactly its values); line i of every frame starting with
+    its bone's name; the frame lines counting up by one. The names are then blanked out and
+    every number read by one numpy parse (formats.parse_numbers).
     """
-    lines = text.splitlines()
-    first = 0
-    for first, raw in enumerate(lines):  # noqa: B007  (first is read after the loop) the header: comments, :KEYWORDS, blank lines
-        s = raw.strip()
+    pos = 0
+    while True:  # the header: comments, :KEYWORDS, blank lines, up to the first frame number
+        end = text.find("\n", pos)
+        end = len(text) if end < 0 else end
+        s = text[pos:end].strip()
         if is_count(s):
             break
         if s and s[0] == ":":
             deg = {":DEGREES": True, ":RADIANS": False}.get(s.upper(), deg)
         elif s and s[0] != "#":
             return None
-    else:
+        if end == len(text):
+            return None
+        pos = end + 1
+    body = text[pos:].rstrip()
+    if not body.isascii():
         return None
-    end = len(lines)
-    while end > first and not lines[end - 1].strip():
-        end -= 1
-    body = lines[first:end]
-    k = next((i for i, raw in enumerate(body[1:], 1) if is_count(raw.strip())), len(body))
-    layout = [raw.split(None, 1)[0] if raw.strip() else "" for raw in body[1:k]]
-    if sorted(layout) != sorted(ndof) or len(body) % k:
+    b = np.frombuffer(body.encode("ascii"), dtype=np.uint8)
+    ends = np.flatnonzero(b == 10)                          # the line breaks
+    crlf = ends.size > 0 and b[ends[0] - 1] == 13           # CR LF (as CMU writes them) or LF alone
+    n_cr = ends.size if crlf else 0
+    if crlf and not np.all(b[ends - 1] == 13):
+        return None                                         # mixed line ends
+    # Below '!' only spaces, the breaks and their CRs, and no two in a row but CR LF: no tab or
+    # other control character, no doubled, leading or trailing space, no blank line.
+    gaps = b <= 32
+    if (b[0] == 32 or np.count_nonzero(b < 32) != ends.size + n_cr
+            or np.count_nonzero(gaps[1:] & gaps[:-1]) != n_cr):
         return None
-    n_frames = len(body) // k
-    start = int(body[0].strip())
-    if [m.strip() for m in body[0::k]] != [str(f) for f in range(start, start + n_frames)]:
+    starts = np.r_[0, ends + 1]                             # each line's first byte
+    stops = np.r_[ends - crlf, b.size]                      # and its end (before CR LF)
+    k = next((i for i in range(1, starts.size) if is_count(body[starts[i]:stops[i]])), starts.size)
+    layout = [body[starts[i]:stops[i]].split(" ", 1)[0] for i in range(1, k)]
+    if sorted(layout) != sorted(ndof) or starts.size % k:
         return None
-    values = {}
-    for p, name in enumerate(layout, 1):
-        text = "\n" + "\n".join(body[p::k])
-        if text.count("\n" + name) != n_frames:      # F newlines: every line starts with the name
-            return None
-        tokens = text.split()
-        n = ndof[name]
-        if len(tokens) != n_frames * (n + 1) or tokens[0::n + 1] != [name] * n_frames:
-            return None
-        del tokens[0::n + 1]
-        try:
-            flat = np.array(tokens, dtype=np.float64)
-        except ValueError:
-            return None
-        if not np.all(np.abs(flat) <= MAX_VALUE):    # also false for nan and inf
-            return None
-        values[name] = flat.reshape(n_frames, n)
-    return values, deg
+    n_frames = starts.size // k
+    width = [ndof[name] for name in layout]
+    spaces = np.diff(np.searchsorted(np.flatnonzero(b == 32), np.r_[starts, b.size]))     # a line each
+    if not np.array_equal(spaces, np.tile([0] + width, n_frames)):
+        return None
+    first = int(body[:stops[0]])
+    frames = zip(starts[0::k].tolist(), stops[0::k].tolist())
+    if [body[i:j] for i, j in frames] != [str(f) for f in range(first, first + n_frames)]:
+        return None
+    # Line p of every frame starts with bone p's name and a space: one gather of those bytes,
+    # compared with the names; the names are then dropped and the numbers read in one pass.
+    at = np.concatenate([(starts[p::k, None] + np.arange(len(name) + 1)).ravel() for p, name in enumerate(layout, 1)])
+    names = np.concatenate([np.tile(np.frombuffer(f"{name} ".encode(), np.uint8), n_frames) for name in layout])
+    if not np.array_equal(b[at], names):
+        return None
+    keep = np.ones(b.size, dtype=bool)
+    keep[at] = False
+    flat = parse_numbers(b[keep].tobytes(), n_frames * (1 + sum(width)))
+    if flat is None:
+        return None
+    table = flat.reshape(n_frames, 1 + sum(width))
+    edges = np.cumsum([1] + width)
+    return {name: table[:, end - n:end] for name, n, end in zip(layout, width, edges[1:])}, deg
 
 
 def _parse_amc_lines(path: Path, asf: Asf, ndof: dict[str, int], text: str):

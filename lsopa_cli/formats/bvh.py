@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..fileio import atomic_write, check_clip_frames, read_text
-from . import MAX_FPS, MAX_VALUE, MIN_FPS, is_count, is_plain_number
+from . import MAX_FPS, MAX_VALUE, MIN_FPS, is_count, is_plain_number, parse_numbers
 from .cmu_rates import FPS_OPTION, amc_rate, cmu_trial
 from ..skeleton import POSITION_CHANNELS, ROTATION_CHANNELS, Motion, Skeleton, global_transforms
 
@@ -184,6 +184,9 @@ def _validate(lines: list[str], path: str) -> _Header:
 def _motion_values(lines: list[str], h: _Header, path: str) -> np.ndarray:
     """The MOTION block as float64 [F, C]: exactly F non-empty lines of C finite numbers."""
     n_channels = sum(len(c) for c in h.channels)
+    values = _bulk_motion_values(lines[h.motion_start:], h.n_frames, n_channels)
+    if values is not None:
+        return values
     rows, numbers = [], []
     for i in range(h.motion_start, len(lines)):
         tokens = lines[i].split()
@@ -217,6 +220,31 @@ def _motion_values(lines: list[str], h: _Header, path: str) -> np.ndarray:
         raise InputError(f"channel value {numbers[f][c]} (column {c + 1}) is beyond any sane size "
                          f"(at most {MAX_VALUE:g} in magnitude)", path, rows[f])
     return values
+
+
+def _bulk_motion_values(body: list[str], n_frames: int, n_channels: int) -> np.ndarray | None:
+    """The common MOTION block in bulk: F lines of C numbers one space apart (as every writer
+    we know writes them), read by one numpy parse of the whole block. None for any other block
+    and for any bad value: _motion_values then reads it line by line, with its errors, and gives
+    the same values (both parse each number to the nearest float64, as float() does).
+
+    The layout is checked on whole strings (C loops) and one str.count a line: no tabs, doubled,
+    leading or trailing spaces, and no blank lines between the rows, so a line holds exactly one
+    more number than spaces."""
+    end = len(body)
+    while end and not body[end - 1].strip():
+        end -= 1
+    if end != n_frames:
+        return None
+    block = "\n".join(body[:end])
+    if ("\t" in block or "  " in block or "\n " in block or " \n" in block or "\n\n" in block
+            or block[:1] in (" ", "\n") or block[-1:] == " "):
+        return None
+    spaces = n_channels - 1
+    if any(line.count(" ") != spaces for line in body[:end]):
+        return None
+    values = parse_numbers(block, n_frames * n_channels)
+    return None if values is None else values.reshape(n_frames, n_channels)
 
 
 def _bvhio_layout(path: Path, lines: list[str], h: _Header, copy: bool = False):
