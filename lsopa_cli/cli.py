@@ -67,9 +67,13 @@ def _clean_errors(fn):
 def _timed(fn):
     """A stage command's `--time-file PATH`: its wall time in seconds, written there when the
     stage succeeds (the batch runners' transition table reads it; artifacts hold no times, so
-    the same inputs give the same bytes)."""
+    the same inputs give the same bytes). The clock starts once the stage's modules are loaded:
+    the time is the stage's work, not the imports (the command's name is the stage's)."""
     @functools.wraps(fn)
     def wrapper(*args, time_file=None, **kwargs):
+        if time_file:
+            from . import pipeline
+            pipeline.load_stage(click.get_current_context().info_name)
         t0 = time.perf_counter()
         result = fn(*args, **kwargs)
         if time_file:

@@ -48,6 +48,12 @@ def _warn(message: str) -> None:
     _say(f"warning: {message}")
 
 
+def load_stage(name: str) -> None:
+    """Import stage `name`'s module (and all it imports) now, so a caller that times the stage
+    times its work, not the imports (the stage table imports a stage's function on first use)."""
+    STAGE[name].function  # noqa: B018  (reading it is the import)
+
+
 def run_stage(name: str, *inputs, config: dict, **options):
     """Stage `name` on its inputs' stage data, given only the part of `config` it reads."""
     stage = STAGE[name]

@@ -45,10 +45,19 @@ def _jobs(dry_run_output: str) -> dict:
     return out
 
 
+# The shared run's config: a latent method (so the table has its fit and variance columns) with
+# the fits capped, since the workflow's plumbing is under test. The default method goes through
+# the workflow in the killed-run test, and through its rules' commands in tests/test_one_chain.py.
+SOLVE = "solve:\n  method: lsopa\n"
+
+
 @pytest.fixture(scope="module")
-def workdir(tmp_path_factory):
+def workdir(tmp_path_factory, capped_config):
+    """A finished run of every sample pair (its config: workdir / "config.yaml")."""
     d = tmp_path_factory.mktemp("wf")
-    _run(d)
+    config = d / "config.yaml"
+    config.write_text(capped_config(SOLVE).read_text())
+    _run(d, config=config)
     return d
 
 
@@ -57,38 +66,37 @@ def test_the_workflow_blends_every_pair_like_blend_and_a_rerun_has_nothing_to_do
 
     pairs = read_pairs(str(ROOT / "data_samples" / "pairs.txt"))
     key = clip_keys(sorted({c for p in pairs for c in p}))
+    config = workdir / "config.yaml"
     for a, b in pairs:
         ref = tmp_path / "ref.bvh"
         # blend in this process: the same code as the command (tests/test_one_chain.py), no start-up
-        done = CliRunner().invoke(main, ["blend", str(ROOT / a), str(ROOT / b), "-o", str(ref), "--quiet"])
+        done = CliRunner().invoke(main, ["blend", str(ROOT / a), str(ROOT / b), "-o", str(ref), "--quiet",
+                                         "--config", str(config)])
         assert done.exit_code == 0, done.output
         assert (workdir / "out" / f"{key[a]}--{key[b]}.bvh").read_bytes() == ref.read_bytes()
-    r = _run(workdir, dry=True)
+    r = _run(workdir, config=config, dry=True)
     assert "Nothing to be done" in r.stdout + r.stderr
 
 
 def test_editing_only_solve_reruns_only_solve_refit_and_export(workdir, tmp_path):
-    text = (ROOT / "configs" / "default.yaml").read_text()
-    assert "  frames: 15\n" in text
+    text = (workdir / "config.yaml").read_text()
+    assert SOLVE in text
     edited = tmp_path / "c.yaml"
-    edited.write_text(text.replace("  frames: 15\n", "  frames: 16\n"))
+    edited.write_text(text.replace(SOLVE, SOLVE + "  frames: 16\n"))
     r = _run(workdir, config=edited, dry=True)
     assert set(_jobs(r.stdout)) == {"solve", "refit", "export", "table", "all"}
 
 
-def test_the_table_matches_the_artifacts(tmp_path, capped_config):
+def test_the_table_matches_the_artifacts(workdir):
     from lsopa_cli.artifacts import read_artifact
+    from lsopa_cli.batch import read_pairs
 
-    # a latent method (the table's fit and variance columns), its fits capped: the table is under test
-    cfg = capped_config("solve:\n  method: lsopa\n")
-    pairs = tmp_path / "pairs.txt"
-    pairs.write_text("data_samples/walk.bvh data_samples/swing.bvh\ndata_samples/swing.bvh data_samples/walk.bvh\n")
-    _run(tmp_path, config=cfg, pairs=pairs)
-    rows = json.loads((tmp_path / "out" / "transitions.json").read_text())["rows"]
-    assert len(rows) == 2 and (tmp_path / "out" / "transitions.csv").read_text().count("\n") == 3
+    n_pairs = len(read_pairs(str(ROOT / "data_samples" / "pairs.txt")))
+    rows = json.loads((workdir / "out" / "transitions.json").read_text())["rows"]
+    assert len(rows) == n_pairs and (workdir / "out" / "transitions.csv").read_text().count("\n") == n_pairs + 1
     for row in rows:
         name = Path(row["bvh"]).stem
-        d = tmp_path / "build" / "pairs" / name
+        d = workdir / "build" / "pairs" / name
         model = read_artifact(d / "model.h5", "fit", "test")["model"]
         trans = read_artifact(d / "transition.h5", "solve", "test")["transition"]
         assert row["method"] == "lsopa" and row["frames"] == 15
@@ -99,8 +107,11 @@ def test_the_table_matches_the_artifacts(tmp_path, capped_config):
 
 
 def test_a_killed_run_finishes_without_redoing_completed_pairs(tmp_path):
+    """Two pairs, the default config: stopped once one pair's BVH is written, then finished."""
+    pairs = tmp_path / "pairs.txt"
+    pairs.write_text("data_samples/walk.bvh data_samples/swing.bvh\ndata_samples/swing.bvh data_samples/walk.bvh\n")
     args = [SNAKEMAKE, "-s", str(ROOT / "workflow" / "Snakefile"), "--cores", "1", "--directory", str(ROOT),
-            "--config", f"pairs={ROOT / 'data_samples' / 'pairs.txt'}", f"build={tmp_path}/build",
+            "--config", f"pairs={pairs}", f"build={tmp_path}/build",
             f"out={tmp_path}/out", f"lsopa={LSOPA}"]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     out = tmp_path / "out"
@@ -110,11 +121,11 @@ def test_a_killed_run_finishes_without_redoing_completed_pairs(tmp_path):
     proc.send_signal(signal.SIGTERM)
     proc.wait(timeout=60)
     done = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in out.glob("*.bvh")}
-    assert done and len(done) < 3
-    _run(tmp_path, "--rerun-incomplete")
+    assert done and len(done) < 2
+    _run(tmp_path, "--rerun-incomplete", pairs=pairs)
     for name, (mtime, data) in done.items():
         assert (out / name).stat().st_mtime_ns == mtime and (out / name).read_bytes() == data
-    assert len(list(out.glob("*.bvh"))) == 3 and (out / "transitions.csv").is_file()
+    assert len(list(out.glob("*.bvh"))) == 2 and (out / "transitions.csv").is_file()
 
 
 def test_pairs_of_a_folder(tmp_path):
