@@ -294,40 +294,38 @@ def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
     if not body.isascii():
         return None
     b = np.frombuffer(body.encode("ascii"), dtype=np.uint8)
-    ends = np.flatnonzero(b == 10)                          # the line breaks
+    ends = np.flatnonzero(b == 10).astype(np.int32)         # the line breaks (int32: half the index traffic)
     crlf = ends.size > 0 and b[ends[0] - 1] == 13           # CR LF (as CMU writes them) or LF alone
-    n_cr = ends.size if crlf else 0
-    if crlf and not np.all(b[ends - 1] == 13):
-        return None                                         # mixed line ends
-    # Below '!' only spaces, the breaks and their CRs, and no two in a row but CR LF: no tab or
-    # other control character, no doubled, leading or trailing space, no blank line.
-    gaps = b <= 32
-    if (b[0] == 32 or np.count_nonzero(b < 32) != ends.size + n_cr
-            or np.count_nonzero(gaps[1:] & gaps[:-1]) != n_cr):
-        return None
-    starts = np.r_[0, ends + 1]                             # each line's first byte
-    stops = np.r_[ends - crlf, b.size]                      # and its end (before CR LF)
+    starts = np.r_[np.int32(0), ends + 1]                   # each line's first byte
+    stops = np.r_[ends - crlf, np.int32(b.size)]            # and its end (before CR LF)
     k = next((i for i in range(1, starts.size) if is_count(body[starts[i]:stops[i]])), starts.size)
     layout = [body[starts[i]:stops[i]].split(" ", 1)[0] for i in range(1, k)]
     if sorted(layout) != sorted(ndof) or starts.size % k:
         return None
     n_frames = starts.size // k
     width = [ndof[name] for name in layout]
-    spaces = np.diff(np.searchsorted(np.flatnonzero(b == 32), np.r_[starts, b.size]))     # a line each
-    if not np.array_equal(spaces, np.tile([0] + width, n_frames)):
+    # Every byte below '!' in order: a frame is its line end, then per bone line n_dofs spaces
+    # and a line end, CR LF or LF as the first. So no tab or other control character, no
+    # doubled, leading or trailing space, no blank line, and each line holds its place's count.
+    eol = [13, 10] if crlf else [10]
+    frame = eol + [c for n in width for c in [32] * n + eol]
+    if not np.array_equal(b[b <= 32], np.tile(np.array(frame, np.uint8), n_frames)[:-len(eol)]):
         return None
     first = int(body[:stops[0]])
     frames = zip(starts[0::k].tolist(), stops[0::k].tolist())
     if [body[i:j] for i, j in frames] != [str(f) for f in range(first, first + n_frames)]:
         return None
-    # Line p of every frame starts with bone p's name and a space: one gather of those bytes,
-    # compared with the names; the names are then dropped and the numbers read in one pass.
-    at = np.concatenate([(starts[p::k, None] + np.arange(len(name) + 1)).ravel() for p, name in enumerate(layout, 1)])
-    names = np.concatenate([np.tile(np.frombuffer(f"{name} ".encode(), np.uint8), n_frames) for name in layout])
-    if not np.array_equal(b[at], names):
-        return None
+    # Line p of every frame starts with bone p's name and then a space (the only spaces are the
+    # n_dofs of the line, so its first token is the name): one gather of those bytes a bone; the
+    # names are then dropped and the numbers read in one pass.
     keep = np.ones(b.size, dtype=bool)
-    keep[at] = False
+    for p, name in enumerate(layout, 1):
+        at = starts[p::k, None] + np.arange(len(name) + 1, dtype=np.int32)
+        if not (b[at] == np.frombuffer(f"{name} ".encode(), np.uint8)).all():
+            return None
+        keep[at] = False
+    if crlf:
+        keep[ends - 1] = False                              # the CRs: whitespace the parse need not skip
     flat = parse_numbers(b[keep].tobytes(), n_frames * (1 + sum(width)))
     if flat is None:
         return None
