@@ -35,7 +35,7 @@ demo: $(VENV)/.installed
 	@echo "demo output: $(OUT)/walk_to_swing.bvh (walk, transition, swing; open it in any BVH player)"
 
 test: $(VENV)/.installed
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n 2
 
 # bench_speed: start-up, I/O, the objective and blends, before (BEFORE_REV) and after, in one run.
 lint: $(VENV)/.installed

@@ -40,9 +40,12 @@ def quote(value, limit: int | None = None) -> str:
 
 
 def shorten_tokens(message: str) -> str:
-    """`message` with every run of non-space characters longer than MAX_TOKEN cut to its start
-    and '...': a 5 MB token in a damaged file must not become a 5 MB error line."""
-    return re.sub(rf"\S{{{MAX_TOKEN + 1},}}", lambda m: m.group(0)[:MAX_TOKEN - 3] + "...", message)
+    """`message` with every run of non-space characters longer than MAX_TOKEN cut to its start,
+    '...' and its end: a 5 MB token in a damaged file must not become a 5 MB error line, and a
+    long path keeps its file name."""
+    head = (MAX_TOKEN - 3) // 2
+    tail = MAX_TOKEN - 3 - head
+    return re.sub(rf"\S{{{MAX_TOKEN + 1},}}", lambda m: m.group(0)[:head] + "..." + m.group(0)[-tail:], message)
 
 
 class InputError(Exception):
