@@ -189,7 +189,37 @@ def plan_feet(c: SpanContacts, root_cm: np.ndarray, t0: int, t1: int, fps: float
         _schedule(c, plans, steps, root_cm, t0, t1, fps, params)
     if n_legs == 2:
         _make_room(c, plans, t0, t1, params)
+    _give_steps_time(plans, fps, params)
     return plans
+
+
+def _give_steps_time(plans: list[list[Phase]], fps: float, params) -> None:
+    """A swing between two plants squeezed into fewer frames than a step of its length takes
+    (the method's foot stood until late, then planted far off) starts earlier, taking frames
+    from the plant before it, but only frames where every other foot is planted: the legs still
+    take turns."""
+    planted = []
+    for phases in plans:
+        mask = {}
+        for ph in phases:
+            for k in range(ph.start, ph.end):
+                mask[k] = ph.kind == "plant"
+        planted.append(mask)
+    for li, phases in enumerate(plans):
+        for j in range(1, len(phases)):
+            swing, held = phases[j], phases[j - 1]
+            if swing.kind != "swing" or held.kind != "plant" or held.info.get("slide"):
+                continue
+            short = params.swing_frames(swing.length_cm, fps) - (swing.end - swing.start)
+            start = swing.start
+            while short > 0 and start - 1 > held.start and all(
+                    planted[lj].get(start - 1, True) for lj in range(len(plans)) if lj != li):
+                start -= 1
+                short -= 1
+            if start < swing.start:
+                held.end = start
+                held.positions = held.positions[:start - held.start]
+                swing.start = start
 
 
 def _make_room(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, params) -> None:

@@ -121,6 +121,24 @@ def test_a_foot_let_go_has_room_to_fade_before_b():
     assert t1 - phases[0].end >= fade_frames(offset, FPS)
 
 
+def test_a_squeezed_step_starts_earlier_while_the_other_foot_stands():
+    # The left foot stands until frame 50, then reaches a plant 35 cm off at 53: three frames
+    # for a step that takes swing_frames(35). It starts earlier, out of its own plant, over
+    # frames where the right foot stands; where the right foot swings, it does not.
+    from lsopa_cli.finishing.plan import Phase, _give_steps_time
+    need = DEFAULT.swing_frames(35.0, FPS)
+    spot = np.zeros((200, 3))
+    plant = lambda s, e: Phase("plant", s, e, 1, spot[:e - s].copy())   # noqa: E731
+    left = [plant(0, 50), Phase("swing", 50, 53, length_cm=35.0), plant(53, 100)]
+    _give_steps_time([left, [plant(0, 100)]], FPS, DEFAULT)
+    assert left[1].start == 53 - need and left[0].end == left[1].start
+    assert len(left[0].positions) == left[0].end - left[0].start
+    left = [plant(0, 50), Phase("swing", 50, 53, length_cm=35.0), plant(53, 100)]
+    right = [plant(0, 40), Phase("swing", 40, 48, length_cm=10.0), plant(48, 100)]
+    _give_steps_time([left, right], FPS, DEFAULT)
+    assert left[1].start == 48                                  # not while the right foot swings
+
+
 def test_a_foot_does_not_land_where_the_other_stands():
     # A: both feet planted, 20 cm apart. B: the left foot planted 18 cm across, 2 cm from where
     # the right stands in A, and the right lifted further out (planted at A only). The right must let go by
