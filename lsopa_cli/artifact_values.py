@@ -169,11 +169,11 @@ def check_meta(meta: dict, stage: str, groups: dict, path) -> None:
     model = groups.get(stage_group(stage)) if stage == "fit" else None
     if model is not None and model.get("skipped"):
         # A skipped fit records only the pose method that made it skip (stage_table's fit view).
-        from .transition.methods import REGISTRY as METHODS
+        from .transition.methods import TABLE, uses_model
         cfg = json_field(meta.get("stage_config"), "stage_config", path,
                          lambda v: isinstance(v, dict) and list(v) == ["solve"] and isinstance(v["solve"], dict)
-                         and list(v["solve"]) == ["method"] and v["solve"]["method"] in METHODS
-                         and not METHODS[v["solve"]["method"]].uses_model)
+                         and list(v["solve"]) == ["method"] and v["solve"]["method"] in TABLE
+                         and not uses_model(v["solve"]["method"]))
         if meta.get("config_sha256") != config_sha256(cfg):
             _fail("stage_config does not match its config_sha256", path)
         return

@@ -406,9 +406,9 @@ def check_sections(sections: dict, context: dict | None = None, path: str | None
 
 
 def _uses_model(method: str) -> bool:
-    from .transition.methods import get
+    from .transition.methods import uses_model
 
-    return get(method).uses_model
+    return uses_model(method)
 
 
 def with_frames(config: dict, frames: int | str | None) -> dict:
