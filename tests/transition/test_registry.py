@@ -18,7 +18,7 @@ def test_the_table_agrees_with_every_method():
 def test_checking_a_method_name_imports_no_method(tmp_path):
     cfg = tmp_path / "c.yaml"
     cfg.write_text("solve:\n  method: hermite\n")
-    code = ("import sys; from lsopa_cli.config import load_config; load_config(%r); "
-            "print(sorted(m for m in sys.modules if m.startswith('lsopa_cli.transition.methods.')))" % str(cfg))
+    code = (f"import sys; from lsopa_cli.config import load_config; load_config({str(cfg)!r}); "
+            "print(sorted(m for m in sys.modules if m.startswith('lsopa_cli.transition.methods.')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "['lsopa_cli.transition.methods.base']"
