@@ -56,6 +56,16 @@ class GPDMObjective:
     def __init__(self, Y: np.ndarray, starts: Sequence[int], lam: float = 1.0, kappa: float = 1e3,
                  dynamics_kernel: str | Kernel = DEFAULT_DYNAMICS,
                  observation_kernel: str | Kernel = DEFAULT_OBSERVATION):
+        self._set_data(Y, starts, lam, kappa, dynamics_kernel, observation_kernel)
+        # Work arrays reused by every value_and_grad call (see kernels.base).
+        N, M = self.N, self.out_idx.size
+        self._obs_work = self.obs.buffers(N)
+        self._dyn_work = self.dyn.buffers(M)
+        self._YF = np.asfortranarray(self.Y)   # the symm operand, so BLAS takes it uncopied
+
+    def _set_data(self, Y, starts, lam, kappa, dynamics_kernel, observation_kernel) -> None:
+        """Y, its dynamics indices, the priors' weights and the kernels (shared by the sparse
+        objective)."""
         self.Y = np.ascontiguousarray(Y, dtype=np.float64)
         if self.Y.ndim != 2:
             raise ValueError(f"Y must be [N, D], got shape {self.Y.shape}")
@@ -65,11 +75,6 @@ class GPDMObjective:
         self.kappa = float(kappa)
         self.dyn = get_kernel(dynamics_kernel)
         self.obs = get_kernel(observation_kernel)
-        # Work arrays reused by every value_and_grad call (see kernels.base).
-        N, M = self.N, self.out_idx.size
-        self._obs_work = self.obs.buffers(N)
-        self._dyn_work = self.dyn.buffers(M)
-        self._YF = np.asfortranarray(self.Y)   # the symm operand, so BLAS takes it uncopied
 
     # -- parameter packing: theta = [X.ravel(), ln alpha, ln beta, ln w]
     def pack(self, X, alpha, beta, w) -> np.ndarray:

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, Kernel, add_diag, get_kernel, matmul, sq_dists
+from .kernels import DEFAULT_DYNAMICS, DEFAULT_OBSERVATION, Kernel, add_diag, matmul, sq_dists
 from .linalg import chol, chol_inv, logdet
 from .objective import GPDMObjective, dynamics_indices
 
@@ -166,15 +166,7 @@ class SparseGPDMObjective(GPDMObjective):
                  kappa: float = 1e3, dynamics_kernel: str | Kernel = DEFAULT_DYNAMICS,
                  observation_kernel: str | Kernel = DEFAULT_OBSERVATION):
         # No [N, N] work arrays: nothing of that size is formed here.
-        self.Y = np.ascontiguousarray(Y, dtype=np.float64)
-        if self.Y.ndim != 2:
-            raise ValueError(f"Y must be [N, D], got shape {self.Y.shape}")
-        self.N, self.D = self.Y.shape
-        self.in_idx, self.out_idx, self.starts = dynamics_indices(self.N, starts)
-        self.lam = float(lam)
-        self.kappa = float(kappa)
-        self.dyn = get_kernel(dynamics_kernel)
-        self.obs = get_kernel(observation_kernel)
+        self._set_data(Y, starts, lam, kappa, dynamics_kernel, observation_kernel)
         if int(inducing) < 1:
             raise ValueError(f"inducing must be a positive count, got {inducing}")
         self.inducing = int(inducing)

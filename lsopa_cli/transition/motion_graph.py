@@ -497,6 +497,18 @@ def _spread(rot, pos, hole, miss_xz, dpsi, upto: int, floor: float):
     return r, q
 
 
+def _hole_and_run(hole: np.ndarray, i: int) -> tuple[int, int]:
+    """(j, e) for the hole starting at node i: its last node j, and e, the end of the run of real
+    nodes after it (the next hole's first node, or the last node)."""
+    j = i
+    while hole[j + 1]:
+        j += 1
+    e = j + 1
+    while e < len(hole) - 1 and not hole[e]:
+        e += 1
+    return j, e
+
+
 def fill(gap, short_fill, library: GraphClips | None = None, params: GraphParams = PARAMS):
     """Rotations [K, J, 3, 3] and root positions [K, 3] of the gap's frames made of the clips'
     own motion, or None where the graph finds no path. `short_fill(gap)` is the short-gap method
@@ -577,22 +589,12 @@ def fill(gap, short_fill, library: GraphClips | None = None, params: GraphParams
         if not hole[i]:
             i += 1
             continue
-        j = i
-        while hole[j + 1]:
-            j += 1
-        e = j + 1
-        while e < n - 1 and not hole[e]:
-            e += 1
+        j, e = _hole_and_run(hole, i)
         # A run of real frames too short to give the short-gap method B's side (its end
         # velocities need 3 frames) between two holes is bridged with them.
         while e < n - 1 and e - (j + 1) < 3:
             hole[j + 1:e] = True
-            j = e
-            while hole[j + 1]:
-                j += 1
-            e = j + 1
-            while e < n - 1 and not hole[e]:
-                e += 1
+            j, e = _hole_and_run(hole, e)
         hist_r = np.concatenate([g.rot[:g.a_last], rot[:i]])
         hist_p = np.concatenate([g.root[:g.a_last], pos[:i]])
         fut_r, fut_p = rot[j + 1:e], pos[j + 1:e]
