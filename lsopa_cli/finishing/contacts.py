@@ -112,3 +112,11 @@ def span_contacts(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.
         inner.append(runs)
     return SpanContacts(leg_list, pts, foot_rot, toe_cm, hips, leg_cm, ground, floor,
                         ground.level_cm + clearance, low, a_plant, b_plant, inner)
+
+
+def ankles_apart_cm(c: SpanContacts, t0: int, t1: int, params: FinishingParams = DEFAULT) -> float:
+    """How far apart (horizontally, cm) two ankles keep in the transition: legs_apart x the
+    closest the clips' own ankles come in the span's frames of A and B."""
+    real = np.r_[np.arange(t0), np.arange(t1, len(c.points_cm))]
+    gap = np.linalg.norm((c.points_cm[real, 1, 0] - c.points_cm[real, 0, 0])[:, [0, 2]], axis=1)
+    return params.legs_apart * float(gap.min())

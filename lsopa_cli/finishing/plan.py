@@ -33,7 +33,7 @@ import numpy as np
 
 from ..motion_ops import smoothstep
 from ..body import _runs
-from .contacts import Plant, SpanContacts
+from .contacts import Plant, SpanContacts, ankles_apart_cm
 from .params import DEFAULT, FinishingParams
 
 
@@ -198,13 +198,10 @@ def _give_steps_time(plans: list[list[Phase]], fps: float, params) -> None:
     (the method's foot stood until late, then planted far off) starts earlier, taking frames
     from the plant before it, but only frames where every other foot is planted: the legs still
     take turns."""
-    planted = []
-    for phases in plans:
-        mask = {}
+    planted = np.ones((len(plans), max(ph.end for phases in plans for ph in phases)), dtype=bool)
+    for li, phases in enumerate(plans):
         for ph in phases:
-            for k in range(ph.start, ph.end):
-                mask[k] = ph.kind == "plant"
-        planted.append(mask)
+            planted[li, ph.start:ph.end] = ph.kind == "plant"
     for li, phases in enumerate(plans):
         for j in range(1, len(phases)):
             swing, held = phases[j], phases[j - 1]
@@ -212,8 +209,8 @@ def _give_steps_time(plans: list[list[Phase]], fps: float, params) -> None:
                 continue
             short = params.swing_frames(swing.length_cm, fps) - (swing.end - swing.start)
             start = swing.start
-            while short > 0 and start - 1 > held.start and all(
-                    planted[lj].get(start - 1, True) for lj in range(len(plans)) if lj != li):
+            others = np.delete(planted, li, axis=0)
+            while short > 0 and start - 1 > held.start and others[:, start - 1].all():
                 start -= 1
                 short -= 1
             if start < swing.start:
@@ -227,9 +224,7 @@ def _make_room(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, para
     goes free) until the other foot sets down within legs_apart x the clips' closest ankle
     approach of it, the standing foot lets go as the other starts the move that lands it, and
     makes way (the targets' keep-apart) while it comes."""
-    real = np.r_[np.arange(t0), np.arange(t1, len(c.points_cm))]
-    least = params.legs_apart * float(np.linalg.norm(
-        (c.points_cm[real, 1, 0] - c.points_cm[real, 0, 0])[:, [0, 2]], axis=1).min())
+    least = ankles_apart_cm(c, t0, t1, params)
     for li, lj in ((0, 1), (1, 0)):
         first = plans[li][0]
         if first.kind != "plant" or first.start != t0 or len(plans[li]) < 2 or plans[li][1].kind != "free":

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..body import _runs
 from ..motion_ops import smoothstep
-from .contacts import SpanContacts
+from .contacts import SpanContacts, ankles_apart_cm
 from .params import DEFAULT, FinishingParams
 from .plan import Phase, fade_frames
 
@@ -229,13 +229,11 @@ def _keep_apart(targets, c: SpanContacts, held, t0: int, t1: int, fps: float, pa
     Per run of such frames, the free foot is moved along one direction for the whole run, their
     offset where they come closest (a foot passing by the other bows out around it; one that
     would move into it keeps off on its side), by the least distance that keeps every frame of
-    the run apart. The bow fades in before the run and
-    out after it like any correction (:func:`.plan.fade_frames`), within the foot's free frames.
+    the run apart. The bow fades in before the run and out after it like any correction
+    (:func:`.plan.fade_frames`), within the foot's free frames.
     A push frame by frame, away from the other ankle, turns half a circle in one frame where the
     feet cross."""
-    real = np.r_[np.arange(t0), np.arange(t1, len(targets))]
-    gap = np.linalg.norm((c.points_cm[real, 1, 0] - c.points_cm[real, 0, 0])[:, [0, 2]], axis=1)
-    least = params.legs_apart * float(gap.min())
+    least = ankles_apart_cm(c, t0, t1, params)
     if least <= 0:
         return
     share = (~held).astype(float)                                  # [F, 2] who makes way
