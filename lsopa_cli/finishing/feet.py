@@ -16,7 +16,7 @@ from .contacts import span_contacts
 from .ik import solve_leg
 from .params import DEFAULT, FinishingParams
 from .plan import plan_feet
-from .targets import ankle_targets, bow_weights, foot_orientations
+from .targets import ankle_targets, bow_weights, foot_orientations, pace_knees
 
 def shin_gap(positions_cm: np.ndarray, leg_list):
     """([F] closest distance between the two shins (knee-ankle segments) in cm, [F, 3] the
@@ -42,7 +42,7 @@ def place_feet(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.nda
     plans = plan_feet(c, np.asarray(root_positions, float) * unit, t0, t1, fps, params)
     feet_rot = foot_orientations(c, plans, t0, t1, fps, params)
     targets = ankle_targets(c, plans, t0, t1, fps, params, feet_rot)
-    solved = _solve(skeleton, out, root_positions, c, targets, feet_rot, t0, t1, params)
+    solved = _solve(skeleton, out, root_positions, c, targets, feet_rot, t0, t1, fps, params)
     if len(c.legs) == 2:
         solved, targets = _shins_apart(skeleton, out, solved, root_positions, c, plans, targets, feet_rot,
                                        t0, t1, fps, params)
@@ -92,14 +92,19 @@ def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets,
                 size = np.linalg.norm(bow[s:e, li], axis=1, keepdims=True)
                 bow[s:e, li] *= np.minimum(1.0, 2 * least / np.maximum(size, 1e-9))
         moved = targets + bow
-        solved = _solve(skeleton, rotations, root_positions, c, moved, feet_rot, t0, t1, params)
+        solved = _solve(skeleton, rotations, root_positions, c, moved, feet_rot, t0, t1, fps, params)
     return solved, moved
 
 
-def _solve(skeleton, rotations, root_positions, c, targets, feet_rot, t0: int, t1: int, params) -> np.ndarray:
+def _solve(skeleton, rotations, root_positions, c, targets, feet_rot, t0: int, t1: int, fps: float,
+           params) -> np.ndarray:
     """The legs solved onto the ankle targets [F, L, 3] (cm) on the transition frames, each foot
-    turned to its orientation [F, L, 3, 3]."""
+    turned to its orientation [F, L, 3, 3], the knees paced (:func:`.targets.pace_knees`)."""
     out = rotations
+    unit = skeleton.unit_cm
+    thigh = np.array([np.linalg.norm(skeleton.offsets[leg.knee]) * unit for leg in c.legs])
+    shin = np.array([np.linalg.norm(skeleton.offsets[leg.ankle]) * unit for leg in c.legs])
+    targets = pace_knees(targets, c, thigh, shin, t0, t1, fps, params)
     for li, leg in enumerate(c.legs):
         change = np.linalg.norm(targets[:, li] - c.points_cm[:, li, 0], axis=1) > 1e-9
         change |= np.abs(feet_rot[:, li] - c.foot_rot[:, li]).max(axis=(1, 2)) > 1e-12

@@ -53,11 +53,16 @@ class FinishingParams:
     #                                 solves the legs again; the gap closes within 2-3)
 
     # --- IK
+    knee_speed_deg_s: float = 600.0  # a correction may bend a knee this fast however still the clips'
+    #                                  knees are: above a walk's swing (up to 420 deg/s in 02_01),
+    #                                  below a snap (the 1 cm a floor catches a straight leg by asks
+    #                                  16 degrees at once, 1,900 deg/s at 120 fps)
     soft_reach: float = 0.02        # the last 2% of a leg's reach is approached softly (no knee snap)
 
     def __post_init__(self):
         positive = ("context_s", "root_ramp_s", "root_smooth_s", "step_min_cm", "max_step_legs",
-                    "swing_min_s", "step_speed_cm_s", "blend_min_s", "blend_speed_cm_s", "skim_rise_s")
+                    "swing_min_s", "step_speed_cm_s", "blend_min_s", "blend_speed_cm_s", "skim_rise_s",
+                    "knee_speed_deg_s")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finishing parameter {name} must be > 0")

@@ -19,6 +19,12 @@ Then for every frame: no foot point under the floor; a free foot moving over the
 than a planted one may is lifted to ``skim_cm`` (a shuffle becomes a small step); and the two
 ankles keep at least ``legs_apart`` of the clips' closest horizontal approach (a free foot makes
 way for a planted one), so the legs never pass through each other.
+
+Last, :func:`pace_knees`: a knee bends and straightens no faster than the clips' knees do (or
+``knee_speed_deg_s``, a walk's, when theirs are slower). Near full extension a leg's length
+hardly changes with its knee angle, so a target 1 cm nearer the hip than a straight leg's ankle
+asks for a 16 degree bend at once: the knee would snap (a foot stepping down at a seam caught by
+the floor, a plant held beyond reach). Paced, the foot reaches such a target a few frames late.
 """
 
 from __future__ import annotations
@@ -297,3 +303,41 @@ def bow_weights(free: np.ndarray, s: int, e: int, size_cm: float, fps: float, pa
     fall = smoothstep((b - k) / (n + 1))
     w[lo:hi] = np.minimum(rise, fall)
     return w
+
+
+def knee_bend(distance, thigh: float, shin: float) -> np.ndarray:
+    """The knee's bend (radians, 0 = straight) that puts the ankle `distance` from the hip."""
+    cos = (np.square(distance) - thigh * thigh - shin * shin) / (2.0 * thigh * shin)
+    return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
+def pace_knees(targets: np.ndarray, c: SpanContacts, thigh_cm: np.ndarray, shin_cm: np.ndarray, t0: int, t1: int,
+               fps: float, params: FinishingParams = DEFAULT) -> np.ndarray:
+    """[F, L, 3] ankle targets (cm) whose knee bends change no faster than allowed: per frame the
+    fastest of the clips' knees over the span's frames of A and B, ``knee_speed_deg_s``, and the
+    method's own knee on that frame. Forward from A's last frame, then backward from B's first;
+    a paced target moves along its line to the hip to the distance of the paced bend. Frames
+    that need no pacing keep their targets exactly."""
+    out = np.array(targets, dtype=float)
+    floor = np.radians(params.knee_speed_deg_s) / fps
+    for li in range(len(c.legs)):
+        hip = c.hips_cm[:, li]
+        own = knee_bend(np.linalg.norm(c.points_cm[:, li, 0] - hip, axis=1), thigh_cm[li], shin_cm[li])
+        step = np.abs(np.diff(own))                                   # [F - 1] the method's own
+        clips = max(step[:t0 - 1].max(initial=0.0), step[t1:].max(initial=0.0))
+        allowed = np.maximum(step, max(clips, floor))
+        line = out[:, li] - hip
+        dist = np.linalg.norm(line, axis=1)
+        want = knee_bend(dist, thigh_cm[li], shin_cm[li])
+        bend = want.copy()
+        for k in range(t0, t1):
+            bend[k] = np.clip(bend[k], bend[k - 1] - allowed[k - 1], bend[k - 1] + allowed[k - 1])
+        for k in range(t1 - 1, t0 - 1, -1):
+            bend[k] = np.clip(bend[k], bend[k + 1] - allowed[k], bend[k + 1] + allowed[k])
+        paced = np.flatnonzero(np.abs(bend - want) > 1e-12)
+        paced = paced[(paced >= t0) & (paced < t1)]
+        if len(paced) == 0:
+            continue
+        reach = np.sqrt(thigh_cm[li] ** 2 + shin_cm[li] ** 2 + 2 * thigh_cm[li] * shin_cm[li] * np.cos(bend[paced]))
+        out[paced, li] = hip[paced] + line[paced] * (reach / np.maximum(dist[paced], 1e-9))[:, None]
+    return out

@@ -380,3 +380,55 @@ def test_a_short_glide_between_held_frames_is_lifted_clear_of_the_floor():
     assert lift[29] == pytest.approx(DEFAULT.skim_cm)
     assert np.all(lift[fixed] == 0.0)
     assert np.abs(np.diff(lift)).max() < DEFAULT.skim_cm / 3     # rises over several frames
+
+
+# --- knee pacing ----------------------------------------------------------------------------------
+
+def _straight_leg_scene(a_bend_deg_per_frame=0.0):
+    """One leg (thigh = shin = 42 cm) hanging straight under a still hip; on A's frames the knee
+    may flex back and forth by the given angle per frame. Targets: the ankle 1 cm up over the
+    whole transition (a floor catching a straight leg), the decoded ankle elsewhere."""
+    from types import SimpleNamespace
+    n, t0, t1, thigh = 40, 10, 30, 42.0
+    hip = np.tile([0.0, 84.0, 0.0], (n, 1))
+    bend = np.zeros(n)
+    bend[:t0:2] = np.radians(a_bend_deg_per_frame)
+    reach = np.sqrt(2 * thigh ** 2 * (1 + np.cos(bend)))
+    ankle = hip - reach[:, None] * np.array([0.0, 1.0, 0.0])
+    pts = np.zeros((n, 1, 2, 3))
+    pts[:, 0, 0] = ankle
+    c = SimpleNamespace(legs=[None], hips_cm=hip[:, None], points_cm=pts)
+    targets = ankle[:, None].copy()
+    targets[t0:t1, 0, 1] += 1.0
+    return c, targets, np.array([thigh]), np.array([thigh]), t0, t1
+
+
+def _bends(c, targets, thigh):
+    from lsopa_cli.finishing.targets import knee_bend
+    return knee_bend(np.linalg.norm(targets[:, 0] - c.hips_cm[:, 0], axis=1), thigh[0], thigh[0])
+
+
+def test_a_straight_knee_bends_no_faster_than_allowed_and_then_reaches_its_target():
+    from lsopa_cli.finishing.targets import pace_knees
+    c, targets, thigh, shin, t0, t1 = _straight_leg_scene()
+    paced = pace_knees(targets, c, thigh, shin, t0, t1, FPS)
+    want, got = _bends(c, targets, thigh), _bends(c, paced, thigh)
+    # 1 cm off a straight 84 cm leg is a 17.7 degree bend: at once without pacing.
+    assert np.degrees(want[t0]) == pytest.approx(17.7, abs=0.1)
+    step = np.degrees(np.abs(np.diff(got)))
+    assert step.max() <= DEFAULT.knee_speed_deg_s / FPS + 1e-9
+    # ... over 4 frames at 5 degrees a frame, then the target as it was, to the bit.
+    np.testing.assert_array_equal(paced[t0 + 4:t1 - 4], targets[t0 + 4:t1 - 4])
+    np.testing.assert_array_equal(paced[:t0], targets[:t0])
+    np.testing.assert_array_equal(paced[t1:], targets[t1:])
+    # A paced target stays on its line to the hip.
+    line = targets[t0:t1, 0] - c.hips_cm[t0:t1, 0]
+    moved = paced[t0:t1, 0] - c.hips_cm[t0:t1, 0]
+    np.testing.assert_allclose(np.cross(line, moved), 0.0, atol=1e-9)
+
+
+def test_knees_as_fast_as_the_clips_own_are_not_slowed():
+    from lsopa_cli.finishing.targets import pace_knees
+    c, targets, thigh, shin, t0, t1 = _straight_leg_scene(a_bend_deg_per_frame=20.0)
+    paced = pace_knees(targets, c, thigh, shin, t0, t1, FPS)
+    np.testing.assert_array_equal(paced, targets)      # A's knee moves 20 degrees a frame: 17.7 is allowed
