@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..body import segment_gap
+from ..body import _runs, segment_gap
 from ..skeleton import Skeleton, global_transforms
 from .contacts import span_contacts
-from .ik import solve_leg
+from .ik import solve_leg, swivel_leg
 from .params import DEFAULT, FinishingParams
 from .plan import plan_feet
 from .targets import ankle_targets, bow_weights, foot_orientations, pace_knees
@@ -93,7 +93,55 @@ def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets,
                 bow[s:e, li] *= np.minimum(1.0, 2 * least / np.maximum(size, 1e-9))
         moved = targets + bow
         solved = _solve(skeleton, rotations, root_positions, c, moved, feet_rot, t0, t1, fps, params)
+    if least is not None and least > 0:
+        solved = _knees_apart(skeleton, solved, root_positions, c, least, t0, t1, fps, params)
     return solved, moved
+
+
+def _knees_apart(skeleton, solved, root_positions, c, least: float, t0: int, t1: int, fps: float, params):
+    """Where the shins still come closer than `least` after the bows (which cannot fade in next
+    to a plant: a foot leaving or landing beside the other leg), both knees turn out about their
+    hip-ankle lines, each by half the shortfall, away from the other shin on the side it is on
+    just outside those frames; the turn fades in and out like any correction within the
+    transition, and the feet stay exactly where they are. For legs_rounds rounds at most, each
+    knee's turn capped at knee_turn_deg."""
+    unit = skeleton.unit_cm
+    inside = np.zeros(len(solved), dtype=bool)
+    inside[t0:t1] = True
+    cap = np.radians(params.knee_turn_deg)
+    angles = np.zeros((len(solved), 2))
+    out = solved
+    for _ in range(params.legs_rounds):
+        pos = global_transforms(skeleton, out, root_positions)[1] * unit
+        gap, way = shin_gap(pos, c.legs)
+        short = np.zeros(len(gap))
+        short[t0:t1] = np.maximum(0.0, least - gap[t0:t1])
+        if short.max() < 0.05 * least:
+            break
+        for s, e in _runs(short > 0):
+            s, e = int(s), int(e)
+            worst = s + int(np.argmax(short[s:e]))
+            side = max((s - 1, e), key=lambda k: gap[k] if 0 <= k < len(gap) else -1)
+            for li, leg in enumerate(c.legs):
+                away = way[side] * (1.0 if li == 1 else -1.0)
+                away = away / max(float(np.linalg.norm(away)), 1e-9)
+                hip, knee, ankle = pos[worst, leg.hip], pos[worst, leg.knee], pos[worst, leg.ankle]
+                axis = (ankle - hip) / max(float(np.linalg.norm(ankle - hip)), 1e-9)
+                # The knee's motion per radian of turn; a shin's point half way down moves half
+                # as much (the ankle stays), and the rounds make up for the guess.
+                move = np.cross(axis, knee - hip)
+                along = float(move @ away) / 2
+                if abs(along) < 1e-6:
+                    continue
+                turn = float(np.clip((short[worst] / 2) / along, -cap, cap))
+                # Faded over what the knee's own displacement takes.
+                w = bow_weights(inside, s, e, abs(turn) * float(np.linalg.norm(move)), fps, params)
+                angles[:, li] += w * turn
+        angles = np.clip(angles, -cap, cap)
+        out = solved
+        for li, leg in enumerate(c.legs):
+            out = swivel_leg(skeleton, out, root_positions, leg, angles[:, li])
+    return out
 
 
 def _solve(skeleton, rotations, root_positions, c, targets, feet_rot, t0: int, t1: int, fps: float,

@@ -289,3 +289,24 @@ def solve_leg(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndar
         out[mask, leg.ankle] = np.swapaxes(g_knee, -1, -2) @ foot
     reached_all[mask] = res.reached
     return (out, reached_all) if return_reached else out
+
+
+def swivel_leg(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, leg: Leg,
+               angles: np.ndarray) -> np.ndarray:
+    """Local rotations [F, J, 3, 3] with `leg`'s knee turned by `angles` [F] (radians, right-handed
+    about the hip-to-ankle direction) about the line from its hip to its ankle: the ankle stays
+    where it is and the foot keeps its global rotation; only the hip's and the ankle's local
+    rotations change (bone lengths exact). Frames with a zero angle come back bit for bit."""
+    out = np.array(rotations, dtype=float, copy=True)
+    mask = np.asarray(angles, dtype=float) != 0.0
+    if not mask.any():
+        return out
+    g_rot, g_pos = global_transforms(skeleton, out[mask], np.asarray(root_positions, float)[mask])
+    axis = _unit(g_pos[:, leg.ankle] - g_pos[:, leg.hip], np.array([0.0, -1.0, 0.0]))
+    turn = _axis_angle(axis, np.asarray(angles, dtype=float)[mask])
+    parent = int(skeleton.parents[leg.hip])
+    g_parent = g_rot[:, parent] if parent >= 0 else np.broadcast_to(np.eye(3), g_rot[:, 0].shape)
+    g_hip = turn @ g_rot[:, leg.hip]
+    out[mask, leg.hip] = np.swapaxes(g_parent, -1, -2) @ g_hip
+    out[mask, leg.ankle] = np.swapaxes(turn @ g_rot[:, leg.knee], -1, -2) @ g_rot[:, leg.ankle]
+    return out

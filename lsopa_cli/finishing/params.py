@@ -49,6 +49,9 @@ class FinishingParams:
     legs_apart: float = 0.5         # the ankles keep at least this fraction of the clips' closest
     #                                 horizontal approach, and the shins of their closest
     #                                 (legs never pass through each other)
+    knee_turn_deg: float = 30.0     # ... and where a foot cannot move (next to a plant), the knees turn
+    #                                 out about their hip-ankle lines by at most this (a hip turns a
+    #                                 bent leg out 35-45 degrees)
     legs_rounds: int = 4            # rounds of moving a free foot away from a standing shin (each
     #                                 solves the legs again; the gap closes within 2-3)
 
@@ -62,7 +65,7 @@ class FinishingParams:
     def __post_init__(self):
         positive = ("context_s", "root_ramp_s", "root_smooth_s", "step_min_cm", "max_step_legs",
                     "swing_min_s", "step_speed_cm_s", "blend_min_s", "blend_speed_cm_s", "skim_rise_s",
-                    "knee_speed_deg_s")
+                    "knee_speed_deg_s", "knee_turn_deg")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finishing parameter {name} must be > 0")

@@ -240,3 +240,35 @@ def test_solve_leg_knee_keeps_its_side_when_the_input_knee_flips():
     # per frame, from the knee's own plane alone, the same targets swing the knee sideways
     alone = two_bone_ik(g_pos[mask, 1], g_pos[mask, 2], g_pos[mask, 3], targets[mask])
     assert np.abs(np.diff(alone.knee[:, 0])).max() * sk.unit_cm > 10
+
+
+def test_a_swivel_moves_the_knee_about_the_hip_ankle_line_and_nothing_else():
+    from lsopa_cli.finishing.ik import swivel_leg
+    names = ["Hips", "UpLeg", "Leg", "Foot", "Toe"]
+    parents = np.array([-1, 0, 1, 2, 3])
+    offsets = np.array([[0, 0, 0], [10, -5, 0], [0, -42, 0], [0, -40, 0], [0, -6, 12]], float)
+    sk = Skeleton(names, parents, offsets, [("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation",
+                                             "Yrotation")] + [("Zrotation", "Xrotation", "Yrotation")] * 4,
+                  {4: np.array([0, 0, 5.0])}, 1.0)
+    leg = Leg(hip=1, knee=2, ankle=3, toe=4, side="left")
+    n = 3
+    rot = np.broadcast_to(np.eye(3), (n, 5, 3, 3)).copy()
+    rot[:, 1] = Rotation.from_rotvec([-0.5, 0.1, 0.0]).as_matrix()
+    rot[:, 2] = Rotation.from_rotvec([1.0, 0.0, 0.0]).as_matrix()
+    root = np.zeros((n, 3))
+    angles = np.array([0.0, 0.3, -0.6])
+    out = swivel_leg(sk, rot, root, leg, angles)
+    g0, p0 = global_transforms(sk, rot, root)
+    g1, p1 = global_transforms(sk, out, root)
+    np.testing.assert_array_equal(out[0], rot[0])                       # no angle: bit for bit
+    np.testing.assert_allclose(p1[:, 3], p0[:, 3], atol=1e-9)           # the ankle stays
+    np.testing.assert_allclose(g1[:, 3], g0[:, 3], atol=1e-12)          # the foot keeps its rotation
+    np.testing.assert_allclose(p1[:, 4], p0[:, 4], atol=1e-9)           # and so the toe
+    for f in (1, 2):
+        axis = (p0[f, 3] - p0[f, 1]) / np.linalg.norm(p0[f, 3] - p0[f, 1])
+        a, b = p0[f, 2] - p0[f, 1], p1[f, 2] - p0[f, 1]
+        np.testing.assert_allclose(np.linalg.norm(b), 42.0, atol=1e-9)  # the thigh keeps its length
+        ra, rb = a - (a @ axis) * axis, b - (b @ axis) * axis           # the knee's offset from the line
+        angle = np.arctan2(np.cross(ra, rb) @ axis, ra @ rb)
+        assert angle == pytest.approx(angles[f], abs=1e-9)
+        assert a @ axis == pytest.approx(b @ axis, abs=1e-9)
