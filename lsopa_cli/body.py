@@ -34,6 +34,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import filters
 from .skeleton import Skeleton, global_transforms
 
 @dataclass(frozen=True)
@@ -309,14 +310,13 @@ def vertical_speed(points_cm: np.ndarray, fps: float, smooth_s: float = CONTACT.
 
 
 def _smoothed_speed(points_cm: np.ndarray, fps: float, smooth_s: float, axes: list) -> np.ndarray:
-    from scipy.ndimage import uniform_filter1d
     if points_cm.shape[0] < 2:
         return np.zeros(points_cm.shape[:-1])
     v = np.gradient(points_cm[..., axes], axis=0) * fps
     speed = np.linalg.norm(v, axis=-1)
     window = max(1, int(round(smooth_s * fps)))
     if window > 1:
-        speed = uniform_filter1d(speed, size=window, axis=0, mode="nearest")
+        speed = filters.uniform_filter1d(speed, window, axis=0, mode="nearest")
     return speed
 
 

@@ -23,8 +23,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
+from . import rotation
 from .motion_ops import split_heading, yaw_matrix
 
 ROOT_COLUMNS = 4
@@ -51,7 +51,7 @@ def reference_rotations(windows: list[np.ndarray]) -> np.ndarray:
     """Per-joint mean rotation [J, 3, 3] over the frames of all windows ([F_k, J, 3, 3] each)."""
     rots = np.concatenate([_with_tilt(w) for w in windows], axis=0)
     n_joints = rots.shape[1]
-    return np.stack([Rotation.from_matrix(rots[:, j]).mean().as_matrix() for j in range(n_joints)])
+    return np.stack([rotation.mean_matrix(rots[:, j]) for j in range(n_joints)])
 
 
 def _with_tilt(rotations: np.ndarray) -> np.ndarray:
@@ -75,7 +75,7 @@ def raw_features(rotations: np.ndarray, root_positions: np.ndarray, fps: float,
     out[:, 2] = local_velocity[:, 2]
     out[:, 3] = np.gradient(psi) * fps
     rel = np.swapaxes(reference, -1, -2)[None] @ _with_tilt(rotations)
-    out[:, ROOT_COLUMNS:] = Rotation.from_matrix(rel.reshape(-1, 3, 3)).as_rotvec().reshape(n_frames, -1)
+    out[:, ROOT_COLUMNS:] = rotation.rotvec_from_matrix(rel.reshape(-1, 3, 3)).reshape(n_frames, -1)
     return out
 
 
@@ -102,7 +102,7 @@ def local_rotations(raw: np.ndarray, reference: np.ndarray, heading: np.ndarray)
     """Local rotations [F, J, 3, 3] from raw rows and the root heading [F] (radians)."""
     n_frames = raw.shape[0]
     n_joints = reference.shape[0]
-    rel = Rotation.from_rotvec(raw[:, ROOT_COLUMNS:].reshape(-1, 3)).as_matrix()
+    rel = rotation.matrix_from_rotvec(raw[:, ROOT_COLUMNS:].reshape(-1, 3))
     rots = reference[None] @ rel.reshape(n_frames, n_joints, 3, 3)
     rots[:, 0] = yaw_matrix(heading) @ rots[:, 0]
     return rots

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import rotation
+
 
 def smoothstep(s) -> np.ndarray:
     """3s^2 - 2s^3 on s clipped to [0, 1]: 0 to 1 with zero slope at both ends."""
@@ -20,7 +22,6 @@ def sample(rotations: np.ndarray, root_positions: np.ndarray, fps: float, times:
     Rotations are slerped per joint, the root position interpolated linearly. Times must lie in
     [0, (F-1)/fps]; a time on a frame returns that frame exactly.
     """
-    from scipy.spatial.transform import Rotation, Slerp
     n_frames, n_joints = rotations.shape[:2]
     src_t = np.arange(n_frames) / fps
     times = np.clip(np.asarray(times, dtype=float), 0.0, src_t[-1])
@@ -31,7 +32,7 @@ def sample(rotations: np.ndarray, root_positions: np.ndarray, fps: float, times:
         return rotations[idx].copy(), root_positions[idx].copy()
     out_rot = np.empty((len(times), n_joints, 3, 3))
     for j in range(n_joints):
-        out_rot[:, j] = Slerp(src_t, Rotation.from_matrix(rotations[:, j]))(times).as_matrix()
+        out_rot[:, j] = rotation.slerp_matrices(src_t, rotations[:, j], times)
     idx = np.round(frame[on_frame]).astype(int)
     out_rot[on_frame] = rotations[idx]
     out_pos = np.stack([np.interp(times, src_t, root_positions[:, k]) for k in range(3)], axis=1)
@@ -44,12 +45,11 @@ def smooth_sample(rotations: np.ndarray, root_positions: np.ndarray, fps: float,
     is continuous at the frames, where a slerp turns at every frame. Played at a higher rate
     than it was made, a linear interpolation accelerates only on the source frames: at 60 fps
     from 30, every other frame jolts."""
-    from scipy.spatial.transform import Rotation
     n_frames, n_joints = rotations.shape[:2]
     if n_frames < 3:
         return sample(rotations, root_positions, fps, times)
     frame = np.clip(np.asarray(times, dtype=float) * fps, 0.0, n_frames - 1.0)
-    q = Rotation.from_matrix(rotations.reshape(-1, 3, 3)).as_quat().reshape(n_frames, n_joints, 4)
+    q = rotation.from_matrix(rotations.reshape(-1, 3, 3)).reshape(n_frames, n_joints, 4)
     for f in range(1, n_frames):
         q[f] *= np.where((q[f] * q[f - 1]).sum(-1, keepdims=True) < 0, -1.0, 1.0)
     x = np.concatenate([q.reshape(n_frames, -1), root_positions], axis=1)          # [F, 4J + 3]
@@ -62,7 +62,7 @@ def smooth_sample(rotations: np.ndarray, root_positions: np.ndarray, fps: float,
     y = h00 * x[i] + h10 * tangent[i] + h01 * x[i + 1] + h11 * tangent[i + 1]
     quat = y[:, :4 * n_joints].reshape(-1, n_joints, 4)
     quat /= np.linalg.norm(quat, axis=-1, keepdims=True)
-    out_rot = Rotation.from_quat(quat.reshape(-1, 4)).as_matrix().reshape(-1, n_joints, 3, 3)
+    out_rot = rotation.as_matrix(rotation.normalise(quat.reshape(-1, 4))).reshape(-1, n_joints, 3, 3)
     on_frame = np.abs(frame - np.round(frame)) < 1e-9
     out_rot[on_frame] = rotations[np.round(frame[on_frame]).astype(int)]
     out_pos = y[:, 4 * n_joints:]

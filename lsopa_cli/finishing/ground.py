@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import filters
 from ..body import contact_ground, legs as find_legs, motion_foot_points_cm
 from ..motion_ops import smoothstep
 from ..skeleton import Skeleton
@@ -33,8 +34,7 @@ def _ramp(t0: int, t1: int, fps: float, params: FinishingParams) -> np.ndarray:
 
 
 def _smooth(x: np.ndarray, fps: float, params: FinishingParams) -> np.ndarray:
-    from scipy.ndimage import uniform_filter1d
-    return uniform_filter1d(x, max(1, int(round(params.root_smooth_s * fps))), mode="nearest")
+    return filters.uniform_filter1d(x, max(1, int(round(params.root_smooth_s * fps))), mode="nearest")
 
 
 def ground_root(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, fps: float,
@@ -64,7 +64,6 @@ def keep_root_in_range(root_positions: np.ndarray, t0: int, t1: int, fps: float,
     """Root positions [F, 3] with the transition frames [t0, t1) raised where the root goes under
     the lower of A's and B's lowest root heights in the span; the raise is widened (so the
     smoothing cannot leave part of a dip) and smoothed."""
-    from scipy.ndimage import maximum_filter1d
     out = np.array(root_positions, dtype=float)
     if t1 <= t0 or t0 < 1 or t1 >= len(out):
         return out
@@ -73,6 +72,6 @@ def keep_root_in_range(root_positions: np.ndarray, t0: int, t1: int, fps: float,
     if not raise_by.any():
         return out
     width = max(1, int(round(params.root_smooth_s * fps)))
-    raise_by = _smooth(maximum_filter1d(raise_by, width, mode="nearest"), fps, params)
+    raise_by = _smooth(filters.maximum_filter1d(raise_by, width, mode="nearest"), fps, params)
     out[t0:t1, 1] += _ramp(t0, t1, fps, params) * raise_by
     return out

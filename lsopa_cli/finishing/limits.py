@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import rotation
 from .params import DEFAULT
 
 
@@ -45,7 +46,6 @@ def clamp_to_clips(rotations: np.ndarray, t0: int, t1: int, fps: float,
     by joint (the root aside), into the range of A's frames [t0 - w, t0) and B's [t1, t1 + w)
     (w = `window_s` of frames) plus `margin_deg`. Frames outside the transition are returned
     unchanged, as are rotations already within range."""
-    from scipy.spatial.transform import Rotation
     out = np.array(rotations, dtype=float)
     if t1 <= t0:
         return out
@@ -56,11 +56,11 @@ def clamp_to_clips(rotations: np.ndarray, t0: int, t1: int, fps: float,
     margin = np.radians(margin_deg)
     for j in range(1, out.shape[1]):
         mean = mean_rotation(clips[:, j])
-        seen = Rotation.from_matrix(mean.T @ clips[:, j]).as_rotvec()
+        seen = rotation.rotvec_from_matrix(mean.T @ clips[:, j])
         lo, hi = seen.min(axis=0) - margin, seen.max(axis=0) + margin
-        made = unwrap_rotvecs(Rotation.from_matrix(mean.T @ out[t0:t1, j]).as_rotvec())
+        made = unwrap_rotvecs(rotation.rotvec_from_matrix(mean.T @ out[t0:t1, j]))
         clipped = np.clip(made, lo, hi)
         moved = np.any(clipped != made, axis=1)
         if moved.any():
-            out[t0:t1][moved, j] = mean @ Rotation.from_rotvec(clipped[moved]).as_matrix()
+            out[t0:t1][moved, j] = mean @ rotation.matrix_from_rotvec(clipped[moved])
     return out

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import filters, rotation
 from ..body import _runs
 from ..motion_ops import smoothstep
 from .contacts import SpanContacts, ankles_apart_cm
@@ -90,8 +91,7 @@ def held_frames(plans: list[list[Phase]], n_frames: int, t0: int, t1: int) -> np
 
 def _turn(r0: np.ndarray, r1: np.ndarray, w: np.ndarray) -> np.ndarray:
     """[n, 3, 3] rotations from r0 to r1 (each [3, 3]) at weights w [n] in [0, 1]."""
-    from scipy.spatial.transform import Rotation, Slerp
-    return Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([r0, r1])))(np.clip(w, 0.0, 1.0)).as_matrix()
+    return rotation.slerp_matrices([0.0, 1.0], np.stack([r0, r1]), np.clip(w, 0.0, 1.0))
 
 
 def _coast(before: np.ndarray, edge: np.ndarray, tau: float, undo: np.ndarray) -> np.ndarray:
@@ -99,18 +99,16 @@ def _coast(before: np.ndarray, edge: np.ndarray, tau: float, undo: np.ndarray) -
     apart) for n = len(undo) frames after `edge`, its rate decaying with time constant tau
     frames: the turn comes to rest after tau x the last frame's turn, smoothly; less `undo`
     [n] (0..1) of the whole of it."""
-    from scipy.spatial.transform import Rotation
-    step = (Rotation.from_matrix(edge) * Rotation.from_matrix(before).inv()).as_rotvec()
+    step = rotation.as_rotvec(rotation.multiply(rotation.from_matrix(edge), rotation.inverse(rotation.from_matrix(before))))
     k = np.arange(1, len(undo) + 1)
     angle = tau * (1.0 - np.exp(-k / tau)) - undo * tau * (1.0 - np.exp(-len(undo) / tau))
-    return Rotation.from_rotvec(angle[:, None] * step[None]).as_matrix()
+    return rotation.matrix_from_rotvec(angle[:, None] * step[None])
 
 
 def foot_orientations(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, fps: float,
                       params: FinishingParams = DEFAULT) -> np.ndarray:
     """[F, L, 3, 3] each foot's global rotation: held over plants, turned over swings, faded to
     the decoded one over free stretches (module docstring); outside [t0, t1) the decoded."""
-    from scipy.spatial.transform import Rotation
     rot = c.foot_rot.copy()
     for li, phases in enumerate(plans):
         r = rot[:, li]
@@ -146,13 +144,13 @@ def foot_orientations(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: in
             if ph.kind == "free":
                 s, e = ph.start, ph.end
                 k = np.arange(s, e)
-                dec = Rotation.from_matrix(c.foot_rot[s:e, li])
-                left = (Rotation.from_matrix(c.foot_rot[s - 1, li]).inv() * Rotation.from_matrix(r[s - 1])).as_rotvec()
-                right = (Rotation.from_matrix(c.foot_rot[e, li]).inv() * Rotation.from_matrix(r[e])).as_rotvec()
+                dec = rotation.from_matrix(c.foot_rot[s:e, li])
+                left = rotation.as_rotvec(rotation.multiply(rotation.inverse(rotation.from_matrix(c.foot_rot[s - 1, li])), rotation.from_matrix(r[s - 1])))
+                right = rotation.as_rotvec(rotation.multiply(rotation.inverse(rotation.from_matrix(c.foot_rot[e, li])), rotation.from_matrix(r[e])))
                 n = max(1, int(round(params.blend_min_s * fps)))
                 wl = 1 - smoothstep((k - (s - 1)) / (n + 1))
                 wr = 1 - smoothstep((e - k) / (n + 1))
-                r[s:e] = (dec * Rotation.from_rotvec(wl[:, None] * left + wr[:, None] * right)).as_matrix()
+                r[s:e] = rotation.as_matrix(rotation.multiply(dec, rotation.from_rotvec(wl[:, None] * left + wr[:, None] * right)))
     return rot
 
 
@@ -210,7 +208,6 @@ def _skim_lift(target, rel, planted, fixed, fps: float, params) -> np.ndarray:
     """[F] clearance (cm) for a free foot gliding over the floor (a point within skim_cm of its
     planted height `planted` [2]): full on its gliding frames, fading with the distance to them
     and to its held frames along a smoothstep over skim_rise_s."""
-    from scipy.ndimage import distance_transform_edt
     points = target[:, None, :] + rel
     speed = np.zeros(len(target))
     speed[1:] = np.linalg.norm(np.diff(points[..., [0, 2]], axis=0), axis=2).max(axis=1) * fps
@@ -223,8 +220,8 @@ def _skim_lift(target, rel, planted, fixed, fps: float, params) -> np.ndarray:
     rise = np.full(len(target), max(1.0, params.skim_rise_s * fps))
     for s, e in _runs(~fixed):
         rise[s:e] = _skim_rise(e - s, fps, params)
-    near = 1.0 - distance_transform_edt(~skim) / rise
-    away = distance_transform_edt(~fixed) / rise
+    near = 1.0 - filters.distance_to_false(~skim) / rise
+    away = filters.distance_to_false(~fixed) / rise
     return params.skim_cm * smoothstep(np.clip(np.minimum(near, away), 0.0, 1.0))
 
 

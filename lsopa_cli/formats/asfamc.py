@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import rotation
 from ..errors import InputError
 from ..fileio import read_text
 from . import MAX_VALUE, is_count, is_plain_number, parse_numbers
@@ -426,14 +427,12 @@ def _is_float(token: str) -> bool:
 
 def _conjugate(axis: np.ndarray, order: str, deg: bool, m: np.ndarray) -> np.ndarray:
     """C M C^-1 for M [F, 3, 3], C the extrinsic rotation of the axis angles [3]."""
-    from scipy.spatial.transform import Rotation
-    c = Rotation.from_euler(order.lower(), axis, degrees=deg).as_matrix()
+    c = rotation.matrix_from_euler(order.lower(), axis, degrees=deg)
     return c @ m @ c.T
 
 
 def _amc_rotations(asf: Asf, skeleton: Skeleton, values: dict[str, np.ndarray], deg: bool):
     """Local rotations [F, J, 3, 3] and root positions [F, 3] from the AMC values."""
-    from scipy.spatial.transform import Rotation
     n_frames = values["root"].shape[0]
     rotations = np.tile(np.eye(3), (n_frames, skeleton.n_joints, 1, 1))
     root = values["root"]
@@ -446,13 +445,13 @@ def _amc_rotations(asf: Asf, skeleton: Skeleton, values: dict[str, np.ndarray], 
     order = "".join(a for a in asf.root_axis if "R" + a in col)
     if order:
         angles = root[:, [col["R" + a] for a in order]]
-        m = Rotation.from_euler(order.lower(), angles, degrees=deg).as_matrix()
+        m = rotation.matrix_from_euler(order.lower(), angles, degrees=deg)
         rotations[:, 0] = _conjugate(asf.root_orientation, asf.root_axis, asf.angle_deg, m)
     for j, name in enumerate(skeleton.names[1:], 1):
         bone = asf.bones[name]
         if not bone.dofs:
             continue   # e.g. lhipjoint: no AMC line, identity rotation
         order = "".join(d[1] for d in bone.dofs)   # dof file order, extrinsic
-        m = Rotation.from_euler(order, values[name], degrees=deg).as_matrix()
+        m = rotation.matrix_from_euler(order, values[name], degrees=deg)
         rotations[:, j] = _conjugate(bone.axis, bone.axis_order, asf.angle_deg, m)
     return rotations, root_positions

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import rotation
 from ..errors import InputError
 from ..fileio import atomic_write, check_clip_frames, read_text
 from . import MAX_FPS, MAX_VALUE, MIN_FPS, is_count, is_plain_number, parse_numbers
@@ -354,7 +355,6 @@ def _columns(skeleton: Skeleton) -> list[int]:
 
 def motion_from_channels(skeleton: Skeleton, values: np.ndarray):
     """Local rotations [F, J, 3, 3] and root positions [F, 3] from channel values [F, C]."""
-    from scipy.spatial.transform import Rotation
     n_frames = values.shape[0]
     start = _columns(skeleton)
     rotations = np.tile(np.eye(3), (n_frames, skeleton.n_joints, 1, 1))
@@ -362,11 +362,11 @@ def motion_from_channels(skeleton: Skeleton, values: np.ndarray):
     for j in range(skeleton.n_joints):
         if skeleton.rotation_order(j):
             by_order.setdefault(skeleton.rotation_order(j), []).append(j)
-    for order, joints in by_order.items():   # one batched scipy call per rotation order
+    for order, joints in by_order.items():   # one batched call per rotation order
         cols = [start[j] + k for j in joints for k, c in enumerate(skeleton.channels[j])
                 if c in ROTATION_CHANNELS]
         angles = values[:, cols].reshape(n_frames * len(joints), len(order))
-        mats = Rotation.from_euler(order, angles, degrees=True).as_matrix()
+        mats = rotation.matrix_from_euler(order, angles, degrees=True)
         rotations[:, joints] = mats.reshape(n_frames, len(joints), 3, 3)
     root_positions = np.tile(skeleton.offsets[0], (n_frames, 1))
     for k, c in enumerate(skeleton.channels[0]):
@@ -383,7 +383,6 @@ def channels_from_motion(skeleton: Skeleton, rotations: np.ndarray, root_positio
     solutions (a, b, c) and (a+180, 180-b, c+180) the one nearer the previous frame is taken, and
     unwrapped by multiples of 360. ``previous`` [C] is the channel row before the first frame.
     """
-    from scipy.spatial.transform import Rotation
     n_frames = rotations.shape[0]
     start = _columns(skeleton)
     out = np.zeros((n_frames, start[-1]))
@@ -399,11 +398,9 @@ def channels_from_motion(skeleton: Skeleton, rotations: np.ndarray, root_positio
         # rotation only turns about the listed axes) and keep the listed angles.
         order = skeleton.rotation_order(j)
         by_order.setdefault(order + "".join(a for a in "XYZ" if a not in order), []).append(j)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)   # gimbal lock: any valid solution is fine
-        for order3, js in by_order.items():           # one batched scipy call per order
-            mats = rotations[:, js].reshape(-1, 3, 3)
-            angles[:, js] = Rotation.from_matrix(mats).as_euler(order3, degrees=True).reshape(n_frames, len(js), 3)
+    for order3, js in by_order.items():    # one batched call per order (at a gimbal lock: any valid solution)
+        mats = rotations[:, js].reshape(-1, 3, 3)
+        angles[:, js] = rotation.euler_from_matrix(mats, order3, degrees=True).reshape(n_frames, len(js), 3)
     cols = {j: [start[j] + k for k, c in enumerate(skeleton.channels[j]) if c in ROTATION_CHANNELS]
             for j in joints}
     prev = None

@@ -29,7 +29,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..errors import InputError
 from ..finishing import finish_transition
@@ -70,6 +69,7 @@ def decode_transition(init: InitData, refit: Refit, fps: float, start_position, 
     than along the decoded yaw rate, which nothing bounds: far from the data the GP's yaw rate
     drifts, and 4 s transitions of the lsopa method turned 130-760 degrees where the clips needed
     under 45; the decoded planar velocity is turned by them."""
+    from scipy.interpolate import CubicSpline   # only a model method decodes: a pose method's blend never loads it
     spec = init.spec
     n_a, n_t = int(refit.n_a), int(refit.n_transition)
     path = refit.model.X[n_a - 1: n_a + n_t + 1]

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models.sparse import inducing_count
 from ..stage_data import InitData, Model, SkippedModel, gpdm_options, run_fit
 from ..transition import methods
 
@@ -27,6 +26,7 @@ def fit(init: InitData, config: dict, progress=None) -> Model | SkippedModel:
     if "fit" not in config:
         method = config["solve"]["method"]
         return SkippedModel(f"method {method} makes poses from the clips, not from the model")
+    from ..models.sparse import inducing_count   # scipy.linalg: loaded only when a fit runs
     Y, X0 = init.Y, init.X0
     cfg = config["fit"]
     options = gpdm_options(config, Y.shape[1], X0.shape[1])

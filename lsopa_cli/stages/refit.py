@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from ..models.sparse import inducing_count
 from ..stage_data import Model, PoseTransition, Refit, SkippedModel, Transition, gpdm_options, run_fit
 
 
@@ -19,6 +18,7 @@ def refit(model: Model | SkippedModel, transition: Transition, config: dict, pro
     if model.skipped:
         raise InputError(f"the transition has latents but the fit was skipped ({model.reason}): "
                          "run fit and solve again with one config")
+    from ..models.sparse import inducing_count   # scipy.linalg: loaded only when a refit runs
     n_a = int(model.starts[1])
     Y, X = model.Y, model.X
     Y_new = np.concatenate([Y[:n_a], transition.features, Y[n_a:]])

@@ -1,0 +1,62 @@
+"""lsopa_cli.filters against scipy.ndimage, to the last bit: lines long and shorter than the
+window, 1-D and 2-D input, every axis; then properties that hold whatever scipy does."""
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from lsopa_cli import filters
+
+
+def _signals(seed=0):
+    rng = np.random.default_rng(seed)
+    for n in (1, 2, 3, 5, 8, 13, 40, 257):
+        yield rng.normal(size=n) * 10.0 ** rng.integers(-3, 4)
+        yield np.cumsum(rng.normal(size=(n, 3)), axis=0)
+
+
+@pytest.mark.parametrize("size", [1, 2, 3, 4, 7, 12, 25])
+def test_moving_average_and_maximum_match_scipy_exactly(size):
+    for x in _signals():
+        for axis in range(x.ndim):
+            np.testing.assert_array_equal(filters.uniform_filter1d(x, size, axis=axis, mode="nearest"),
+                                          ndimage.uniform_filter1d(x, size, axis=axis, mode="nearest"))
+            np.testing.assert_array_equal(filters.maximum_filter1d(x, size, axis=axis, mode="nearest"),
+                                          ndimage.maximum_filter1d(x, size, axis=axis, mode="nearest"))
+            np.testing.assert_array_equal(filters.uniform_filter1d(x, size, axis=axis, mode="reflect"),
+                                          ndimage.uniform_filter1d(x, size, axis=axis, mode="reflect"))
+
+
+@pytest.mark.parametrize("sigma", [0.3, 0.6, 1.0, 2.4, 3.7])
+def test_gaussian_smoothing_matches_scipy_exactly(sigma):
+    for x in _signals(1):
+        for axis in range(x.ndim):
+            np.testing.assert_array_equal(filters.gaussian_filter1d(x, sigma, axis=axis),
+                                          ndimage.gaussian_filter1d(x, sigma, axis=axis))
+        np.testing.assert_array_equal(filters.gaussian_filter1d(x, sigma, axis=0, mode="nearest"),
+                                      ndimage.gaussian_filter1d(x, sigma, axis=0, mode="nearest"))
+
+
+def test_distance_to_false_matches_scipy_exactly():
+    rng = np.random.default_rng(2)
+    masks = [rng.random(n) < p for n in (1, 2, 9, 50, 300) for p in (0.0, 0.3, 0.8, 0.97, 1.0)]
+    for m in masks:
+        np.testing.assert_array_equal(filters.distance_to_false(m), ndimage.distance_transform_edt(m))
+
+
+def test_filter_properties():
+    """Constants stay constant, a moving average of a ramp is the ramp inside, the maximum
+    bounds the signal, the Gaussian weights sum to 1 and are symmetric."""
+    c = np.full(30, 2.5)
+    np.testing.assert_allclose(filters.uniform_filter1d(c, 5), c, rtol=1e-15)
+    np.testing.assert_allclose(filters.gaussian_filter1d(c, 2.0), c, rtol=1e-15)
+    ramp = np.arange(20.0)
+    np.testing.assert_allclose(filters.uniform_filter1d(ramp, 5)[2:-2], ramp[2:-2], atol=1e-12)
+    x = np.sin(np.arange(50) / 3.0)
+    assert np.all(filters.maximum_filter1d(x, 4) >= x)
+    w = filters.gaussian_kernel(1.7)
+    assert len(w) == 2 * int(4 * 1.7 + 0.5) + 1
+    np.testing.assert_allclose(w.sum(), 1.0, rtol=1e-15)
+    np.testing.assert_array_equal(w, w[::-1])
+    np.testing.assert_array_equal(filters.distance_to_false([True, False, True, True, True, False]),
+                                  [1.0, 0.0, 1.0, 2.0, 1.0, 0.0])
