@@ -21,7 +21,6 @@ from __future__ import annotations
 import hashlib
 import json
 
-import h5py
 import numpy as np
 
 from . import __version__
@@ -32,6 +31,18 @@ from .errors import InputError, printable, quote
 from .fileio import atomic_path, check_input
 from .limits import LIMITS
 from .stage_table import STAGES
+
+
+class _H5py:
+    """h5py, imported on first use: a blend keeps its stages in memory and writes no artifact
+    unless asked (--keep-artifacts), so it does not pay h5py's start-up (about 50 ms)."""
+
+    def __getattr__(self, name):
+        import h5py
+        return getattr(h5py, name)
+
+
+h5py = _H5py()
 
 SCHEMA_VERSION = 2   # 2: a content checksum (content_sha256) over everything else
 SCHEMAS = {s.name: s.schema for s in STAGES if s.schema}

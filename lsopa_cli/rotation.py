@@ -89,32 +89,34 @@ def from_matrix(m) -> np.ndarray:
     m = np.array(m, dtype=float)
     shape = m.shape[:-2]
     m = m.reshape(-1, 3, 3)
-    det = np.linalg.det(m)
+    r = [[m[:, i, j] for j in range(3)] for i in range(3)]
+    det = (r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1]) - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
+           + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]))
     if np.any(det <= 0):
         raise ValueError(f"rotation matrix {int(np.flatnonzero(det <= 0)[0])} has a non-positive determinant")
-    off = ~np.all(np.isclose(m @ np.transpose(m, (0, 2, 1)), np.eye(3), atol=ORTHOGONAL_ATOL), axis=(1, 2))
+    # M M^T against the identity, entry by entry (the tolerance of np.isclose: atol + 1e-5 |I|)
+    off = np.zeros(len(m), bool)
+    for i in range(3):
+        for k in range(i, 3):
+            g = r[i][0] * r[k][0] + r[i][1] * r[k][1] + r[i][2] * r[k][2]
+            off |= ~(np.abs(g - float(i == k)) <= ORTHOGONAL_ATOL + 1e-5 * float(i == k))
     if off.any():
         u, _, vt = np.linalg.svd(m[off])
         m[off] = u @ vt
-    trace = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
-    choice = np.argmax(np.stack([m[:, 0, 0], m[:, 1, 1], m[:, 2, 2], trace], axis=1), axis=1)
-    q = np.empty((len(m), 4))
-    rows = choice == 3
-    q[rows, 0] = m[rows, 2, 1] - m[rows, 1, 2]
-    q[rows, 1] = m[rows, 0, 2] - m[rows, 2, 0]
-    q[rows, 2] = m[rows, 1, 0] - m[rows, 0, 1]
-    q[rows, 3] = 1 + trace[rows]
-    for i in range(3):
-        # The diagonal entry i is the largest: component i from it, the others from the sums
-        # (j, k: the next two axes cyclically) and w from the difference of the pair j, k.
-        rows = choice == i
-        j, k = (i + 1) % 3, (i + 2) % 3
-        mr = m[rows]
-        q[rows, i] = 1 - trace[rows] + 2 * mr[:, i, i]
-        q[rows, j] = mr[:, j, i] + mr[:, i, j]
-        q[rows, k] = mr[:, k, i] + mr[:, i, k]
-        q[rows, 3] = mr[:, k, j] - mr[:, j, k]
-    return _normalise(q).reshape(shape + (4,))
+        r = [[m[:, i, j] for j in range(3)] for i in range(3)]
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = r
+    trace = m00 + m11 + m22
+    choice = np.argmax(np.stack([m00, m11, m22, trace]), axis=0)
+    # One formula per choice: the largest diagonal entry i gives component i, the sums of the
+    # symmetric pairs the two others and the difference of the antisymmetric pair w; the trace
+    # gives w and the three differences.
+    candidates = np.array([
+        [1 - trace + 2 * m00, m10 + m01, m20 + m02, m21 - m12],
+        [m01 + m10, 1 - trace + 2 * m11, m21 + m12, m02 - m20],
+        [m02 + m20, m12 + m21, 1 - trace + 2 * m22, m10 - m01],
+        [m21 - m12, m02 - m20, m10 - m01, 1 + trace]])                  # [choice, component, N]
+    q = np.take_along_axis(candidates, choice[None, None], axis=0)[0].T
+    return _normalise(np.ascontiguousarray(q)).reshape(shape + (4,))
 
 
 def as_matrix(q) -> np.ndarray:
