@@ -263,16 +263,23 @@ def planted_clearance(points_cm: np.ndarray, ground_cm: float, params: ContactPa
 
 def _hysteresis(low_on, low_off, slow_on, slow_off) -> np.ndarray:
     """Per column, a contact starts where (low_on & slow_on) and lasts while (low_off & slow_off)."""
-    n_frames = low_on.shape[0]
-    out = np.zeros(low_on.shape, dtype=bool)
     start = low_on & slow_on
     keep = low_off & slow_off
-    state = start[0].copy()
-    out[0] = state
-    for f in range(1, n_frames):
-        state = np.where(state, keep[f], start[f])
-        out[f] = state
-    return out
+    shape = start.shape
+    if shape[0] == 0:
+        return np.zeros(shape, dtype=bool)
+    start, keep = start.reshape(shape[0], -1), keep.reshape(shape[0], -1)
+    # Frame f maps the state before it to keep[f] (in contact) or start[f] (not): where the two
+    # agree it sets the state outright, where only start holds it flips it, where only keep
+    # holds it leaves it. Frame 0 sets it to start[0]. So the state is the value set at the last
+    # setting frame, flipped once per flipping frame since (cumulative sums, no frame loop).
+    sets = keep == start
+    sets[0] = True
+    flips = np.cumsum(start & ~sets, axis=0)
+    frame = np.arange(shape[0])[:, None]
+    last = np.maximum.accumulate(np.where(sets, frame, 0), axis=0)
+    since = flips - np.take_along_axis(flips, last, 0)
+    return (np.take_along_axis(start, last, 0) ^ (since & 1).astype(bool)).reshape(shape)
 
 
 def _runs(mask: np.ndarray):

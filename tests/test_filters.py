@@ -60,3 +60,28 @@ def test_filter_properties():
     np.testing.assert_array_equal(w, w[::-1])
     np.testing.assert_array_equal(filters.distance_to_false([True, False, True, True, True, False]),
                                   [1.0, 0.0, 1.0, 2.0, 1.0, 0.0])
+
+
+def test_contact_hysteresis_is_the_frame_by_frame_rule():
+    """body._hysteresis (cumulative sums) against the rule run frame by frame: a contact starts
+    where low_on & slow_on and lasts while low_off & slow_off."""
+    from lsopa_cli.body import _hysteresis
+
+    def frame_by_frame(low_on, low_off, slow_on, slow_off):
+        start, keep = low_on & slow_on, low_off & slow_off
+        out = np.zeros(start.shape, bool)
+        state = start[0]
+        for f in range(len(start)):
+            state = start[0] if f == 0 else np.where(state, keep[f], start[f])
+            out[f] = state
+        return out
+
+    rng = np.random.default_rng(3)
+    for shape in [(1,), (7,), (400, 4), (150, 2, 3)]:
+        for p in (0.2, 0.5, 0.9):
+            masks = [rng.random(shape) < p for _ in range(4)]
+            np.testing.assert_array_equal(_hysteresis(*masks), frame_by_frame(*masks))
+    on = np.array([0, 1, 1, 1, 0, 0, 1, 0], bool)
+    off = np.array([0, 1, 1, 1, 1, 0, 1, 1], bool)
+    np.testing.assert_array_equal(_hysteresis(on, off, np.ones(8, bool), np.ones(8, bool)),
+                                  [0, 1, 1, 1, 1, 0, 1, 1])
