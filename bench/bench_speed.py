@@ -6,7 +6,10 @@ the speed work, in one run.
 BEFORE is the commit before this work (BEFORE_REV), checked out for the run in a temporary
 `git worktree` and run with its own python path (PYTHONPATH and the working directory set to
 it, so its lsopa_cli is the one imported); AFTER is this checkout. Both run as fresh processes
-with BLAS on one thread (OMP_NUM_THREADS=1). The machine may be shared: every figure is the
+with BLAS on one thread (OMP_NUM_THREADS=1) and their compiled bytecode cached, each tree in
+its own temporary cache (PYTHONPYCACHEPREFIX; an environment with PYTHONDONTWRITEBYTECODE set
+would otherwise compile every module from source on every run, which an installed lsopa does
+not), after one untimed run that fills it. The machine may be shared: every figure is the
 minimum of R runs, wall time and the process's own CPU time (user + system) side by side, and
 only figures from the same run are compared. "bytes" says whether the two blends' files are
 identical (a commit between BEFORE and AFTER that changes the output on purpose makes them
@@ -29,11 +32,16 @@ CMU = ROOT.parent / "shared" / "data" / "cmu"
 # The commit issue 17's work (a one-second blend, start-up, I/O, objective, tests) starts from;
 # d36f193 was the previous round's.
 BEFORE_REV = "a8d04e0"
+# (name, clip A, clip B, extra blend options)
 BLENDS = [
-    ("02_01.amc -> 02_05.amc", CMU / "02/02_01.amc", CMU / "02/02_05.amc"),
-    ("samples walk.bvh -> swing.bvh", ROOT / "data_samples/walk.bvh", ROOT / "data_samples/swing.bvh"),
-    ("11_01.bvh -> 10_01.bvh", CMU / "11/11_01.bvh", CMU / "10/10_01.bvh"),
+    ("02_01.amc -> 02_05.amc", CMU / "02/02_01.amc", CMU / "02/02_05.amc", []),
+    ("samples walk.bvh -> swing.bvh", ROOT / "data_samples/walk.bvh", ROOT / "data_samples/swing.bvh", []),
+    ("11_01.bvh -> 10_01.bvh", CMU / "11/11_01.bvh", CMU / "10/10_01.bvh", []),
+    ("02_01 -> 02_05 --method lsopa", CMU / "02/02_01.amc", CMU / "02/02_05.amc", ["--method", "lsopa"]),
 ]
+# Issue 17's targets: these default-method blends within 1 s of wall time; --method lsopa no slower.
+TARGET_S = 1.0
+TARGETS = ("02_01.amc -> 02_05.amc", "samples walk.bvh -> swing.bvh")
 PARTS = ("io", "startup", "objective", "blends")
 THREADS = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
@@ -55,9 +63,14 @@ def timed(cmd, cwd, env, repeats: int) -> tuple[float, float]:
     return min(walls), min(cpus)
 
 
+CACHE = Path(tempfile.mkdtemp(prefix="lsopa-bench-pycache-"))
+
+
 def env_for(checkout: Path) -> dict:
-    env = dict(os.environ, **THREADS, PYTHONPATH=str(checkout))
+    env = dict(os.environ, **THREADS, PYTHONPATH=str(checkout),
+               PYTHONPYCACHEPREFIX=str(CACHE / checkout.name / str(abs(hash(str(checkout))))))
     env.pop("LSOPA_BLAS_THREADS", None)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     return env
 
 
@@ -80,22 +93,29 @@ def startup(trees: dict, repeats: int) -> None:
 
 def blends(trees: dict, repeats: int) -> None:
     py = sys.executable
-    print(f"\n== lsopa blend, default method: wall / CPU seconds, min of {repeats}")
+    print(f"\n== lsopa blend (default method unless named): wall / CPU seconds, min of {repeats}")
     print(f"{'case':34s} {'before':>15s} {'after':>15s} {'after/before':>13s}")
+    walls = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for name, a, b in BLENDS:
+        for name, a, b, extra in BLENDS:
             if not (a.exists() and b.exists()):
                 print(f"{name:34s} skipped (no {a if not a.exists() else b})")
                 continue
             res = {}
             for label, tree in trees.items():
-                cmd = [py, "-m", "lsopa_cli", "blend", str(a), str(b), "-o", f"{tmp}/{label}.bvh", "--quiet"]
+                cmd = [py, "-m", "lsopa_cli", "blend", str(a), str(b), "-o", f"{tmp}/{label}.bvh", "--quiet", *extra]
+                timed(cmd, tree, env_for(tree), 1)          # untimed: fills the bytecode cache
                 res[label] = timed(cmd, tree, env_for(tree), repeats)
             same = Path(f"{tmp}/before.bvh").read_bytes() == Path(f"{tmp}/after.bvh").read_bytes()
             bw, bc = res["before"]
             aw, ac = res["after"]
+            walls[name] = (bw, aw)
             print(f"{name:34s} {bw:6.2f} / {bc:6.2f} {aw:6.2f} / {ac:6.2f} {ac / bc:12.2f}x"
                   f"  bytes {'same' if same else 'differ'}")
+    for name in TARGETS:
+        if name in walls:
+            aw = walls[name][1]
+            print(f"target: {name} within {TARGET_S:.1f} s wall -> {aw:.2f} s, {'met' if aw <= TARGET_S else 'NOT met'}")
 
 
 def main() -> None:
@@ -136,6 +156,7 @@ def main() -> None:
         subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(before)],
                        capture_output=True)
         shutil.rmtree(tmp, ignore_errors=True)
+        shutil.rmtree(CACHE, ignore_errors=True)
 
 
 if __name__ == "__main__":

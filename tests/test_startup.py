@@ -57,3 +57,15 @@ def test_a_stage_loads_its_module_when_it_runs():
              "assert f.__module__ == 'lsopa_cli.stages.export' and 'lsopa_cli.stages.export' in sys.modules\n")
     r = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+def test_a_default_blend_loads_no_scipy_or_h5py(tmp_path):
+    """The default method's blend (a pose method: no fit, stages in memory) needs numpy alone:
+    its rotations and filters are lsopa_cli.rotation and lsopa_cli.filters, and no artifact is
+    written. scipy (its array-API layer, sparse, special, the optimisers) and h5py would each
+    add a tenth of a second or more to every blend's start."""
+    loaded = _loaded(["blend", "data_samples/walk.bvh", "data_samples/swing.bvh", "-o", str(tmp_path / "out.bvh"),
+                      "--quiet"])
+    assert "lsopa_cli.pipeline" in loaded and "lsopa_cli.finishing" in loaded
+    heavy = sorted(m for m in loaded if m.split(".")[0] in ("scipy", "h5py"))
+    assert not heavy, f"a default blend loaded {len(heavy)} of them: {heavy[:6]} ..."
