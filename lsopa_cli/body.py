@@ -221,7 +221,7 @@ def motion_foot_points_cm(skeleton: Skeleton, rotations: np.ndarray, root_positi
                           leg_list: list[Leg] | None = None) -> np.ndarray:
     """[F, n_legs, 2, 3] foot points in cm by forward kinematics of local rotations."""
     leg_list = legs(skeleton) if leg_list is None else leg_list
-    g_rot, g_pos = global_transforms(skeleton, rotations, root_positions)
+    g_rot, g_pos = global_transforms(skeleton, rotations, root_positions, [leg.ankle for leg in leg_list])
     return foot_points(skeleton, g_rot, g_pos, leg_list) * skeleton.unit_cm
 
 

@@ -58,12 +58,24 @@ class Motion:
         return self.rotations.shape[0]
 
 
-def global_transforms(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray):
-    """Global rotations [F, J, 3, 3] and joint positions [F, J, 3] by forward kinematics."""
+def global_transforms(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.ndarray, joints=None):
+    """Global rotations [F, J, 3, 3] and joint positions [F, J, 3] by forward kinematics.
+
+    With `joints` (indices), only those joints and their ancestors are computed, each exactly as
+    without; the other joints' entries are NaN (a foot's chain is a third of a body's joints)."""
     n_frames, n_joints = rotations.shape[:2]
-    g_rot = np.empty_like(rotations)
-    g_pos = np.empty((n_frames, n_joints, 3))
+    need = None
+    if joints is not None:
+        need = np.zeros(n_joints, bool)
+        for j in joints:
+            while j >= 0 and not need[j]:
+                need[j] = True
+                j = skeleton.parents[j]
+    g_rot = np.empty_like(rotations) if need is None else np.full(rotations.shape, np.nan)
+    g_pos = np.empty((n_frames, n_joints, 3)) if need is None else np.full((n_frames, n_joints, 3), np.nan)
     for j in range(n_joints):
+        if need is not None and not need[j]:
+            continue
         p = skeleton.parents[j]
         if p < 0:
             g_rot[:, j] = rotations[:, j]

@@ -59,3 +59,27 @@ def test_smooth_sample_goes_through_the_frames_without_jolts_between_them():
     assert acc(linear_rot) > 3 * true_acc                            # slerp jolts on the frames
     assert acc(smooth_rot) < 1.5 * true_acc
     assert np.abs(np.diff(smooth_pos[:, 0], n=2)).max() < 1.5 * 100 * (2 * np.pi) ** 2 / 120.0 ** 2
+
+
+def test_forward_kinematics_of_some_joints_is_that_of_all():
+    """global_transforms(joints=...) computes those joints and their ancestors exactly as the
+    whole body's, and leaves the others NaN."""
+    from lsopa_cli.body import legs
+    from lsopa_cli.formats.bvh import read_bvh
+    from lsopa_cli.skeleton import global_transforms
+    m = read_bvh("data_samples/walk.bvh")
+    ankles = [leg.ankle for leg in legs(m.skeleton)]
+    g_rot, g_pos = global_transforms(m.skeleton, m.rotations, m.root_positions)
+    s_rot, s_pos = global_transforms(m.skeleton, m.rotations, m.root_positions, ankles)
+    chain = set()
+    for j in ankles:
+        while j >= 0:
+            chain.add(j)
+            j = m.skeleton.parents[j]
+    assert 0 < len(chain) < m.skeleton.n_joints
+    for j in range(m.skeleton.n_joints):
+        if j in chain:
+            np.testing.assert_array_equal(s_rot[:, j], g_rot[:, j])
+            np.testing.assert_array_equal(s_pos[:, j], g_pos[:, j])
+        else:
+            assert np.isnan(s_rot[:, j]).all() and np.isnan(s_pos[:, j]).all()

@@ -40,11 +40,12 @@ def parse_frame_range(text: str | None) -> tuple[int | None, int | None]:
 FAST_M_S = 14.0
 
 
-def joint_speed_p99(motion: Motion) -> float:
-    """99th percentile over frames and joints of the joints' speed (m/s); 0 under two frames."""
+def joint_speed_p99(motion: Motion, positions: np.ndarray | None = None) -> float:
+    """99th percentile over frames and joints of the joints' speed (m/s); 0 under two frames.
+    `positions`: the motion's joint_positions, when the caller has them already."""
     if motion.n_frames < 2:
         return 0.0
-    p = joint_positions(motion) * motion.skeleton.unit_cm
+    p = (joint_positions(motion) if positions is None else positions) * motion.skeleton.unit_cm
     return float(np.percentile(np.linalg.norm(np.diff(p, axis=0), axis=-1), 99)) * motion.fps / 100.0
 
 
@@ -107,14 +108,15 @@ def ingest(path: str, config: dict, asf: str | None = None, fps: float | None = 
     if end > motion.n_frames or start >= end:
         raise InputError(f"--frames {frames} is outside the clip's {motion.n_frames} frames", path)
     motion = slice_motion(motion, start, end)
-    speed = joint_speed_p99(motion)
+    positions = joint_positions(motion)     # once, for the speed check and the feet
+    speed = joint_speed_p99(motion, positions)
     if speed > FAST_M_S:
         warn(f"{path}: its joints move at {speed:.1f} m/s (99th percentile) at {motion.fps:g} fps, over twice "
              f"the fastest typical human motion (about {FAST_M_S / 2:g} m/s): is the frame rate right? "
              f"(give {options.fps} if not)")
     ankles = [leg.ankle for leg in legs(motion.skeleton)]
     if ankles:
-        feet = joint_positions(motion)[:, ankles] * motion.skeleton.unit_cm
+        feet = positions[:, ankles] * motion.skeleton.unit_cm
         double = double_rate_warning(feet, motion.fps, options.fps)
         if double:
             warn(f"{path}: {double}")
