@@ -446,7 +446,7 @@ def contact_ground(points_cm: np.ndarray, fps: float, params: ContactParams = CO
     if not frames.any():
         return Ground(provisional, float(low.min()))
     touching = np.where(contact[frames], heights[frames], np.inf).min(axis=1)
-    return Ground(float(np.median(touching)), float(np.percentile(touching, params.floor_percentile)))
+    return Ground(float(filters.median(touching)), float(np.percentile(touching, params.floor_percentile)))
 
 
 @dataclass

@@ -1,5 +1,5 @@
-"""One-dimensional filters on arrays: moving average, moving maximum, Gaussian smoothing and the
-distance to the nearest False of a mask.
+"""One-dimensional filters on arrays: moving average, moving maximum, Gaussian smoothing, the
+distance to the nearest False of a mask, and medians.
 
 Pure numpy, so that a blend does not import scipy.ndimage (with scipy's array-API layer, a
 quarter of a second of start-up). Each gives the values scipy.ndimage's filter of the same name
@@ -120,3 +120,15 @@ def distance_to_false(mask) -> np.ndarray:
     k = np.clip(np.searchsorted(zeros, i), 1, len(zeros)) - 1
     nearer = np.minimum(np.abs(i - zeros[k]), np.abs(zeros[np.minimum(k + 1, len(zeros) - 1)] - i))
     return nearer.astype(float)
+
+
+def median(x) -> np.ndarray:
+    """Medians along the last axis of finite x (the mean of the two middle values of an even
+    count), as np.median gives them to the last bit: one partition for all the rows, where a
+    call of np.median per row costs its overhead per row."""
+    x = np.asarray(x, dtype=np.float64)
+    w = x.shape[-1]
+    part = np.partition(x, [(w - 1) // 2, w // 2], axis=-1)
+    if w % 2:
+        return part[..., w // 2]
+    return (part[..., w // 2 - 1] + part[..., w // 2]) / 2.0

@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import filters
+
 
 @dataclass(frozen=True)
 class SetupFrameRule:
@@ -86,10 +88,10 @@ def leading_setup_frames(positions_cm: np.ndarray, root_rotations: np.ndarray,
     pose = np.einsum("fji,fkj->fki", rot, pos - pos[:, :1])[:, 1:]   # root frame, root left out
     error = _extrapolation_error(pose, rule.fit_frames)
     n = min(len(error) - rule.floor_frames, rule.max_frames)
-    floor = np.array([np.median(error[k + 1: k + 1 + rule.floor_frames]) for k in range(n)])
+    floor = filters.median(np.lib.stride_tricks.sliding_window_view(error[1:], rule.floor_frames)[:n])
     ratio = error[:n] / np.maximum(floor, 1e-9)
     move = np.linalg.norm(np.diff(pose[:rule.floor_frames + 2], axis=0), axis=2).mean(axis=1)
-    if not (ratio[0] > rule.far_ratio and move[0] > rule.jump_ratio * np.median(move[1:])):
+    if not (ratio[0] > rule.far_ratio and move[0] > rule.jump_ratio * filters.median(move[1:])):
         return 0
     if not ratio[1] > rule.far_ratio:
         return 1                                            # a T-pose, then the take at once

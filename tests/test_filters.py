@@ -85,3 +85,12 @@ def test_contact_hysteresis_is_the_frame_by_frame_rule():
     off = np.array([0, 1, 1, 1, 1, 0, 1, 1], bool)
     np.testing.assert_array_equal(_hysteresis(on, off, np.ones(8, bool), np.ones(8, bool)),
                                   [0, 1, 1, 1, 1, 0, 1, 1])
+
+
+def test_medians_match_numpy_exactly():
+    rng = np.random.default_rng(4)
+    for w in (1, 2, 3, 24, 25):
+        x = rng.normal(size=(60, w)) * 10.0 ** rng.integers(-5, 5, size=(60, 1))
+        np.testing.assert_array_equal(filters.median(x), np.median(x, axis=-1))
+        assert all(filters.median(r) == np.median(r) for r in x)
+    assert filters.median([3.0, 1.0, 2.0, 10.0]) == 2.5
