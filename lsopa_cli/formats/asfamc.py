@@ -319,15 +319,13 @@ def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
     # Line p of every frame starts with bone p's name and then a space (the only spaces are the
     # n_dofs of the line, so its first token is the name): one gather of those bytes a bone; the
     # names are then dropped and the numbers read in one pass.
-    keep = np.ones(b.size, dtype=bool)
+    numbers = b.copy()
     for p, name in enumerate(layout, 1):
         at = starts[p::k, None] + np.arange(len(name) + 1, dtype=np.int32)
         if not (b[at] == np.frombuffer(f"{name} ".encode(), np.uint8)).all():
             return None
-        keep[at] = False
-    if crlf:
-        keep[ends - 1] = False                              # the CRs: whitespace the parse need not skip
-    flat = parse_numbers(b[keep].tobytes(), n_frames * (1 + sum(width)))
+        numbers[at] = 32              # the name blanked (a copy and a scatter: faster than dropping it by a gather)
+    flat = parse_numbers(numbers.tobytes(), n_frames * (1 + sum(width)))
     if flat is None:
         return None
     table = flat.reshape(n_frames, 1 + sum(width))
