@@ -101,11 +101,16 @@ def blends(trees: dict, repeats: int) -> None:
             if not (a.exists() and b.exists()):
                 print(f"{name:34s} skipped (no {a if not a.exists() else b})")
                 continue
-            res = {}
+            cmds = {label: [py, "-m", "lsopa_cli", "blend", str(a), str(b), "-o", f"{tmp}/{label}.bvh", "--quiet",
+                            *extra] for label in trees}
             for label, tree in trees.items():
-                cmd = [py, "-m", "lsopa_cli", "blend", str(a), str(b), "-o", f"{tmp}/{label}.bvh", "--quiet", *extra]
-                timed(cmd, tree, env_for(tree), 1)          # untimed: fills the bytecode cache
-                res[label] = timed(cmd, tree, env_for(tree), repeats)
+                timed(cmds[label], tree, env_for(tree), 1)     # untimed: fills the bytecode cache
+            # before and after in turn, so that a change in the machine's load falls on both
+            runs = {label: [] for label in trees}
+            for _ in range(repeats):
+                for label, tree in trees.items():
+                    runs[label].append(timed(cmds[label], tree, env_for(tree), 1))
+            res = {label: (min(w for w, _ in r), min(c for _, c in r)) for label, r in runs.items()}
             same = Path(f"{tmp}/before.bvh").read_bytes() == Path(f"{tmp}/after.bvh").read_bytes()
             bw, bc = res["before"]
             aw, ac = res["after"]
