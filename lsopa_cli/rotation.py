@@ -20,18 +20,30 @@ the C library's; Python's math.hypot is not (its own algorithm) and is not used.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
+
+@dataclass(frozen=True)
+class Tolerances:
+    """The conversions' thresholds. Each is scipy's, so that the results are scipy's."""
+
+    # An input matrix whose M M^T is off the identity by more than orthogonal_atol +
+    # orthogonal_rtol |I| in any entry (np.isclose's test) is first replaced by the nearest
+    # rotation (U V^T of its SVD); within it, the quaternion formula's normalisation suffices.
+    orthogonal_atol: float = 1e-12
+    orthogonal_rtol: float = 1e-5
+    # Below this angle (radians) the rotation-vector scale factors take their Taylor series:
+    # sin(a/2)/a and a/sin(a/2) lose digits near 0.
+    small_angle: float = 1e-3
+    # A middle Euler angle within this of 0 or pi (radians) is a gimbal lock: the outer two
+    # are then one turn, given wholly to the first.
+    gimbal_eps: float = 1e-7
+
+
+TOL = Tolerances()
 _ATAN2 = np.frompyfunc(math.atan2, 2, 1)
-# Orthogonality tolerance of an input matrix (|M M^T - I| per entry, absolute): beyond it the
-# matrix is first replaced by the nearest rotation (U V^T of its SVD); scipy's value.
-ORTHOGONAL_ATOL = 1e-12
-# Below this angle (radians) the rotation-vector scale factors use their Taylor series
-# (sin(a/2)/a and a/sin(a/2) lose digits near 0); scipy's value.
-SMALL_ANGLE = 1e-3
-# A middle Euler angle within this of 0 or pi is a gimbal lock (radians); scipy's value.
-GIMBAL_EPS = 1e-7
 _AXIS = {"x": 0, "y": 1, "z": 2}
 
 
@@ -65,8 +77,8 @@ def _compose(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 
 def multiply(p, q) -> np.ndarray:
-    """Unit quaternions [..., 4] of the rotations p then... applied as p q: q first, then p (as
-    matrices, M(p) M(q)); p and q broadcast over their leading shapes."""
+    """Unit quaternions [..., 4] of the products p q (q applied first, then p: as matrices
+    M(p) M(q)), normalised; p and q broadcast over their leading shapes."""
     p, q = np.broadcast_arrays(np.asarray(p, dtype=float), np.asarray(q, dtype=float))
     shape = p.shape
     return _normalise(_compose(p.reshape(-1, 4), q.reshape(-1, 4))).reshape(shape)
@@ -83,7 +95,7 @@ def from_matrix(m) -> np.ndarray:
     """Unit quaternions [..., 4] of rotation matrices [..., 3, 3].
 
     A matrix with a non-positive determinant raises ValueError; one that is not orthogonal to
-    ORTHOGONAL_ATOL is first replaced by the rotation nearest it. The quaternion is built from
+    TOL.orthogonal_atol is first replaced by the rotation nearest it. The quaternion is built from
     the largest of the diagonal and the trace (the best-conditioned of the four formulas), then
     normalised."""
     m = np.array(m, dtype=float)
@@ -94,12 +106,12 @@ def from_matrix(m) -> np.ndarray:
            + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]))
     if np.any(det <= 0):
         raise ValueError(f"rotation matrix {int(np.flatnonzero(det <= 0)[0])} has a non-positive determinant")
-    # M M^T against the identity, entry by entry (the tolerance of np.isclose: atol + 1e-5 |I|)
+    # M M^T against the identity, entry by entry, as np.isclose tests it
     off = np.zeros(len(m), bool)
     for i in range(3):
         for k in range(i, 3):
             g = r[i][0] * r[k][0] + r[i][1] * r[k][1] + r[i][2] * r[k][2]
-            off |= ~(np.abs(g - float(i == k)) <= ORTHOGONAL_ATOL + 1e-5 * float(i == k))
+            off |= ~(np.abs(g - float(i == k)) <= TOL.orthogonal_atol + TOL.orthogonal_rtol * float(i == k))
     if off.any():
         u, _, vt = np.linalg.svd(m[off])
         m[off] = u @ vt
@@ -136,7 +148,7 @@ def from_rotvec(v) -> np.ndarray:
     v = np.asarray(v, dtype=float)
     x, y, z = v[..., 0], v[..., 1], v[..., 2]
     angle = np.sqrt(x * x + y * y + z * z)
-    small = angle <= SMALL_ANGLE
+    small = angle <= TOL.small_angle
     a2 = angle * angle
     with np.errstate(invalid="ignore", divide="ignore"):
         # sin(a/2)/a, by its series 1/2 - a^2/48 + a^4/3840 near 0
@@ -154,7 +166,7 @@ def as_rotvec(q) -> np.ndarray:
     q = np.where(flip[..., None], -q, q)
     x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
     angle = 2 * _atan2(np.sqrt(x * x + y * y + z * z), w)
-    small = angle <= SMALL_ANGLE
+    small = angle <= TOL.small_angle
     a2 = angle * angle
     with np.errstate(invalid="ignore", divide="ignore"):
         # a/sin(a/2), by its series 2 + a^2/12 + 7 a^4/2880 near 0
@@ -196,7 +208,7 @@ def from_euler(seq: str, angles, degrees: bool = False) -> np.ndarray:
 def as_euler(q, seq: str, degrees: bool = False) -> np.ndarray:
     """Euler angles [..., 3] about the three axes of `seq` of unit quaternions [..., 4]: the
     first and third in [-pi, pi], the middle one in [-pi/2, pi/2] (Tait-Bryan sequences) or
-    [0, pi] (the first axis repeated). At a gimbal lock (the middle angle within GIMBAL_EPS of
+    [0, pi] (the first axis repeated). At a gimbal lock (the middle angle within TOL.gimbal_eps of
     its ends) the third angle is 0 and the first takes the whole turn.
 
     The angles come straight from the quaternion: permuted so that the sequence is x-y-z-like,
@@ -224,8 +236,8 @@ def as_euler(q, seq: str, degrees: bool = False) -> np.ndarray:
     first, third = (0, 2) if extrinsic else (2, 0)
     out = np.empty((len(q), 3))
     out[:, 1] = 2 * _atan2(np.hypot(c, d), np.hypot(a, b))
-    lock0 = np.abs(out[:, 1]) <= GIMBAL_EPS
-    lock_pi = ~lock0 & (np.abs(out[:, 1] - np.pi) <= GIMBAL_EPS)
+    lock0 = np.abs(out[:, 1]) <= TOL.gimbal_eps
+    lock_pi = ~lock0 & (np.abs(out[:, 1] - np.pi) <= TOL.gimbal_eps)
     half_sum = _atan2(b, a)
     half_diff = _atan2(d, c)
     out[:, first] = half_sum - half_diff
