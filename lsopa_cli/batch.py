@@ -1,34 +1,48 @@
-"""Make rules for batch blending: every stage artifact of every clip pair is a make target.
+"""Rules for batch blending: the pairs of a pairs file split into parts, each part one target.
 
-`make batch PAIRS=pairs.txt` includes the rules this module writes (`lsopa batch-rules`):
+`make batch PAIRS=pairs.txt` includes the rules this module writes (`lsopa batch-rules`); the
+Snakemake workflow (workflow/Snakefile) plans the same files through the same functions:
 
     BUILD/cfg/<stage>.json        the config sections a stage reads; rewritten only when they
                                   change, so an edit reruns only the stages that read it
     BUILD/inputs/<clip>.sha256    the content hash of a clip (and its ASF); rewritten only when
                                   the content changes, so make reruns on content, not on mtimes
     BUILD/clips/<clip>.h5         ingest, once per clip (shared by the pairs that use it)
-    BUILD/pairs/<A>--<B>/*.h5     init, fit (model), solve (transition), refit
+    BUILD/parts/<n>.pairs         part n's pairs and the content hash of their clips (write_parts)
+    BUILD/parts/<n>.done          part n done: every pair of it blended (`lsopa part`)
+    BUILD/pairs/<A>--<B>/*.h5     init, fit (model), solve (transition), refit, and chain.json
     OUT/<A>--<B>.bvh              export
     OUT/transitions.csv, .json    the transition table (`lsopa table`), one row per pair
 
-The stages are pattern rules (their size does not grow with the pairs: a 1,000-clip library's
-999,000 pairs are one list of outputs). Ingest is one rule per clip; a pair's four artifacts and
-its BVH are one pattern rule with five targets (make runs such a rule once for all of them) run
-by one `lsopa chain` call: the stages of a pair in one process, not five. It keeps every artifact
-whose stage's config and inputs have not changed and reruns the stages from the first that has,
-so an edit to one config section still reruns only the stages that read it and those after
-them. Every stage also writes its wall time next to its output (``FILE.time``) for the table.
+A make or Snakemake target costs tens of microseconds to plan (a stat of each file it names,
+the rule search, a line printed), so 999,000 pairs as targets take minutes to plan before one
+runs. The pairs are therefore cut into at most MAX_PARTS parts, in file order; one target per
+part, run by one `lsopa part` call that takes its pairs one by one through `lsopa chain`'s
+steps in one process (pipeline.run_part). A pair whose chain.json records the config its
+stages read now and the files as they are now is kept without reading an artifact; any other
+pair keeps each artifact whose stage's config and inputs did not change and reruns the stages
+from the first that did. So:
+
+* an edit to one config section reruns every part (its cfg stamp is newer), and in each pair
+  only the stages that read the section and those after them;
+* a clip whose content changes is ingested again, and the parts that hold it rerun (their
+  .pairs file holds a hash over their clips' content, so it changes); in those parts only the
+  pairs of that clip do any work;
+* a BVH or .time file deleted from OUT: write_parts removes the done-stamp of its part, so the
+  pair is blended again (a pair folder deleted from BUILD/pairs likewise);
+* a run killed mid-way keeps every pair it finished (their chain.json is current).
 
 A pairs file has one pair a line, `A B` (paths relative to where make runs); blank lines and
 `#` comments are ignored. Every path a rule names must be a *portable path* (SAFE_PATH): make
 and a shell see these names, and a name such as `` `id`.bvh `` or ``$(shell ...)`` must never
 reach either as code, so anything else is refused with one error, in `lsopa pairs` before it
-writes a pairs file, and here before a rule is written.
+writes a pairs file, and here before a rule is written. Part files are named by their number.
 """
 
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import re
 from collections import Counter
@@ -38,7 +52,6 @@ from .errors import InputError, quote
 from .fileio import atomic_write, display_path, read_bounded, sha256_file
 from .formats import format_of
 from .limits import LIMITS
-from .pipeline import PAIR_FILES
 from .stage_table import STAGES as STAGE_TABLE
 
 STAGES = tuple(s.name for s in STAGE_TABLE)
@@ -47,8 +60,19 @@ STAGES = tuple(s.name for s in STAGE_TABLE)
 # shell expands or splits on (` $ ; & | < > * ? ' " \ space), nothing a terminal acts on. A
 # path must not start with '-' (a command would read it as an option).
 SAFE_PATH = re.compile(r"[A-Za-z0-9._/][A-Za-z0-9._/-]*")
+SAFE_CHAR = re.compile(r"[A-Za-z0-9._/-]")
 SAFE_WORDS = "letters, digits, '.', '_', '-' and '/'; not '-' first"
 PAIR_SEPARATOR = "--"      # never inside a clip key (clip_keys), so a pair's name splits one way
+# A pair's name as clip_keys and pair_name make it: no '/', no '.', nothing a shell acts on.
+PAIR_NAME = re.compile(r"[A-Za-z0-9_]+(?:-[0-9a-f]{8})?--[A-Za-z0-9_]+(?:-[0-9a-f]{8})?")
+
+# At most this many parts (targets) a batch is cut into. make and Snakemake plan 1,000 targets
+# in well under a second (each costs tens of microseconds, and Snakemake's job graph grows
+# with them), while 1,000 parts still keep 1,000 cores of a cluster busy at once; a smaller
+# batch keeps one pair a part, so its pairs run in parallel as they always did.
+MAX_PARTS = 1000
+PARTS = "parts"            # BUILD/parts/<n>.pairs and <n>.done
+PART_HEADER = "# lsopa batch part: `A B NAME` a line; `inputs` is a hash of the part's clips' content"
 
 
 def check_path(path, what: str = "clip path", where: str | None = None, line: int | None = None) -> str:
@@ -57,7 +81,7 @@ def check_path(path, what: str = "clip path", where: str | None = None, line: in
     text = path if isinstance(path, str) else os.fsdecode(path)
     if not SAFE_PATH.fullmatch(text):
         shown = display_path(text)
-        bad = sorted({c for c in text if not re.fullmatch(r"[A-Za-z0-9._/-]", c)})
+        bad = sorted({c for c in text if not SAFE_CHAR.fullmatch(c)})
         named = f"{what} {quote(text)}" if where is not None else what
         detail = ", ".join(quote(c) for c in bad) if bad else "a leading '-'"
         raise InputError(f"{named} has characters make or a shell would act on ({detail}); rename it "
@@ -67,29 +91,33 @@ def check_path(path, what: str = "clip path", where: str | None = None, line: in
 
 def read_pairs(path) -> list[tuple[str, str]]:
     """The pairs of a pairs file, in order; every path portable (check_path), no pair twice.
-    Linear in the file's size; a FIFO, a device or a file over LIMITS.pairs_bytes is refused."""
+    Linear in the file's size (each distinct path is checked once); a FIFO, a device or a file
+    over LIMITS.pairs_bytes is refused."""
     path = os.fsdecode(path)
     data = read_bounded(path, LIMITS.pairs_bytes, "pairs file")
     # Bytes that are not UTF-8 stay as escapes and fail check_path with their line.
     text = data.decode("utf-8", errors="surrogateescape")
-    pairs, seen = [], set()
+    pairs: dict[tuple[str, str], None] = {}          # in order, and a set to find a pair twice
+    checked: set[str] = set()
     for number, line in enumerate(text.split("\n"), 1):
-        line = line.split("#", 1)[0].strip()
-        if not line:
-            continue
+        if "#" in line:
+            line = line.split("#", 1)[0]
         fields = line.split()
+        if not fields:
+            continue
         if len(fields) != 2:
             raise InputError(f"expected two clip paths 'A B', got {len(fields)} fields", path, number)
         for field in fields:
-            check_path(field, "clip path", path, number)
+            if field not in checked:
+                check_path(field, "clip path", path, number)
+                checked.add(field)
         pair = (fields[0], fields[1])
-        if pair in seen:
+        if pair in pairs:
             raise InputError(f"pair '{fields[0]} {fields[1]}' is listed twice", path, number)
-        seen.add(pair)
-        pairs.append(pair)
+        pairs[pair] = None
     if not pairs:
         raise InputError("no pairs in the file", path)
-    return pairs
+    return list(pairs)
 
 
 def clip_keys(clips) -> dict[str, str]:
@@ -114,7 +142,7 @@ def clip_files(clip: str) -> list[str]:
 
 
 def input_digest(clip: str) -> str:
-    """The content hash of what ingest reads for `clip` (its file and companion), one line."""
+    """The content hash of what ingest reads for `clip` (its file and companion), one line each."""
     parts = []
     for f in clip_files(clip):
         try:
@@ -124,61 +152,140 @@ def input_digest(clip: str) -> str:
     return "\n".join(parts) + "\n"
 
 
-def write_input_stamps(clips, keys: dict, build: str) -> None:
+def _write_if_changed(path: Path, text: str) -> bool:
+    """Write `text` to `path` (atomically) unless it holds it already; whether it wrote."""
+    try:
+        if path.read_text() == text:
+            return False
+    except (OSError, UnicodeDecodeError):
+        pass
+    with atomic_write(path) as fh:
+        fh.write(text)
+    return True
+
+
+def write_input_stamps(clips, keys: dict, build: str) -> dict[str, str]:
     """BUILD/inputs/<key>.sha256 per clip, rewritten only when its content hash changed: the
     ingest rules depend on the stamp, so a clip replaced by another with an older mtime
-    (`cp -p`) reruns, and a clip only touched does not."""
+    (`cp -p`) reruns, and a clip only touched does not. Returns each clip's input_digest."""
     folder = Path(build) / "inputs"
     folder.mkdir(parents=True, exist_ok=True)
+    digests = {}
     for clip in clips:
-        stamp = folder / f"{keys[clip]}.sha256"
-        digest = input_digest(clip)
-        try:
-            if stamp.read_text() == digest:
-                continue
-        except (OSError, UnicodeDecodeError):
-            pass
-        with atomic_write(stamp) as fh:
-            fh.write(digest)
+        digests[clip] = input_digest(clip)
+        _write_if_changed(folder / f"{keys[clip]}.sha256", digests[clip])
+    return digests
+
+
+def part_size(n_pairs: int) -> int:
+    """Pairs a part holds: one for up to MAX_PARTS pairs, then as few as keep MAX_PARTS parts."""
+    return max(1, math.ceil(n_pairs / MAX_PARTS))
+
+
+def write_parts(pairs, keys: dict, digests: dict, build: str, out: str) -> int:
+    """BUILD/parts/<n>.pairs for n = 0, 1, ... (the pairs in file order, part_size(len(pairs))
+    a part), each rewritten only when its content changes; returns the number of parts.
+
+    A part file is `inputs <hash>` (over the input_digest of every clip its pairs use) and a
+    line `A B NAME` per pair (NAME = pair_name of the clips' keys), so a clip whose content
+    changes changes exactly the part files that use it. The done-stamp (<n>.done) of a part
+    one of whose outputs is gone (OUT/NAME.bvh, its .time, or the pair's folder in
+    BUILD/pairs) is removed, so the engine runs that part again. Each folder is listed once."""
+    folder = Path(build) / PARTS
+    folder.mkdir(parents=True, exist_ok=True)
+    done = {e.name for e in os.scandir(folder) if e.name.endswith(".done")}
+    present = set()
+    if done:
+        for where, prefix in ((Path(out), ""), (Path(build) / "pairs", "dir:")):
+            if where.is_dir():
+                present.update(prefix + e.name for e in os.scandir(where))
+    # Each clip's content hash once, as bytes in the order of the sorted clips.
+    order = sorted(digests)
+    index = {c: i for i, c in enumerate(order)}
+    clip_hash = [hashlib.sha256(digests[c].encode("utf-8", "surrogateescape")).digest() for c in order]
+    size = part_size(len(pairs))
+    n_parts = math.ceil(len(pairs) / size)
+    for n in range(n_parts):
+        chunk = pairs[n * size:(n + 1) * size]
+        names = [pair_name(keys[a], keys[b]) for a, b in chunk]
+        used = sorted({index[c] for pair in chunk for c in pair})
+        inputs = hashlib.sha256(b"".join(clip_hash[i] for i in used)).hexdigest()
+        text = (f"{PART_HEADER}\ninputs {inputs}\n"
+                + "".join(f"{a} {b} {name}\n" for (a, b), name in zip(chunk, names)))
+        _write_if_changed(folder / f"{n}.pairs", text)
+        if f"{n}.done" in done and not all(f"{name}.bvh" in present and f"{name}.bvh.time" in present
+                                           and f"dir:{name}" in present for name in names):
+            (folder / f"{n}.done").unlink(missing_ok=True)
+    return n_parts
+
+
+def read_part(path) -> list[tuple[str, str, str]]:
+    """The (A, B, NAME) of a part file, in order; a line that is not what write_parts writes is
+    one InputError (NAME becomes file names under BUILD and OUT: it must be a pair's name)."""
+    path = os.fsdecode(path)
+    text = read_bounded(path, LIMITS.pairs_bytes, "part file").decode("utf-8", errors="surrogateescape")
+    pairs = []
+    for number, line in enumerate(text.split("\n"), 1):
+        fields = line.split()
+        if not fields or fields[0].startswith("#") or (len(fields) == 2 and fields[0] == "inputs"):
+            continue
+        if len(fields) != 3 or not PAIR_NAME.fullmatch(fields[2]):
+            raise InputError("not a line of a part file (A B NAME; `lsopa batch-rules` writes them)", path, number)
+        pairs.append((check_path(fields[0], "clip path", path, number),
+                      check_path(fields[1], "clip path", path, number), fields[2]))
+    if not pairs:
+        raise InputError("no pairs in the part file", path)
+    return pairs
+
+
+def plan(pairs_path: str, build: str, out: str) -> tuple[list[tuple[str, str]], dict, int]:
+    """What both engines plan from a pairs file: its pairs, each clip's key, and the number of
+    parts, with the input stamps and the part files written (write_input_stamps, write_parts)."""
+    pairs = read_pairs(pairs_path)
+    clips = sorted({c for pair in pairs for c in pair})
+    keys = clip_keys(clips)
+    digests = write_input_stamps(clips, keys, build)
+    return pairs, keys, write_parts(pairs, keys, digests, build, out)
 
 
 def make_rules(pairs_path: str, config: str, build: str = "build", out: str = "out/batch",
                lsopa: str = "lsopa", stamps: bool = True) -> str:
-    """The make rules of a pairs file (and, with `stamps`, the input stamps they depend on)."""
-    pairs = read_pairs(pairs_path)
+    """The make rules of a pairs file (and, with `stamps`, the input stamps and part files they
+    depend on). Their size grows with the clips and the parts, not with the pairs."""
     for value, what in ((pairs_path, "pairs file path"), (config, "--config path"), (build, "--build folder"), (out, "--out folder")):
         check_path(value, what)
-    clips = sorted({c for pair in pairs for c in pair})
-    key = clip_keys(clips)
     if stamps:
-        write_input_stamps(clips, key, build)
+        pairs, key, n_parts = plan(pairs_path, build, out)
+    else:
+        pairs = read_pairs(pairs_path)
+        key = clip_keys(sorted({c for pair in pairs for c in pair}))
+        n_parts = math.ceil(len(pairs) / part_size(len(pairs)))
+    clips = sorted(key)
     cfg, q = f"{build}/cfg", f"'{config}'"
     # Each temp name holds the shell's PID ($$$$ in make is $$ in the shell): two make runs in
     # one build folder never write the same temp file.
     lines = [f"# generated by `lsopa batch-rules {pairs_path}`: do not edit", "",
-             # No built-in implicit rules: make would try each on every one of the 5 targets a
-             # pair has (3.4x the planning time at 20,000 pairs).
-             "MAKEFLAGS += --no-builtin-rules", ".SUFFIXES:", ".SECONDARY:", ".SECONDEXPANSION:", ""]
+             # No built-in implicit rules: make would try each on every target.
+             "MAKEFLAGS += --no-builtin-rules", ".SUFFIXES:", ""]
     for stage in STAGES:
         lines += [f"{cfg}/{stage}.json: {config} FORCE", "\t@mkdir -p $(@D)",
                   f"\t@{lsopa} config --stage {stage} --config {q} > $@.$$$$.tmp || "
                   "{ rm -f $@.$$$$.tmp; exit 1; }; "
                   "if cmp -s $@.$$$$.tmp $@; then rm $@.$$$$.tmp; else mv $@.$$$$.tmp $@; fi", ""]
     lines += [f"CLIP_{key[c]} := {c}" for c in clips] + [""]
-    first, second = (f"{build}/clips/$$({w} $$(subst {PAIR_SEPARATOR}, ,$$*)).h5" for w in ("firstword", "lastword"))
-    d = f"{build}/pairs/%"
+    parts = f"{build}/{PARTS}"
     lines += [
         f"{build}/clips/%.h5: {build}/inputs/%.sha256 {cfg}/ingest.json", "\t@mkdir -p $(@D)",
         f"\t{lsopa} ingest '$(CLIP_$*)' -o '$@' --config {q} --time-file '$@.time'", "",
-        f"{' '.join(f'{d}/{name}' for _, name in PAIR_FILES)} {out}/%.bvh: {first} {second} "
-        + " ".join(f"{cfg}/{stage}.json" for stage in STAGES if stage != "ingest"),
-        f"\t@mkdir -p '{build}/pairs/$*' '{out}'",
-        f"\t{lsopa} chain '$(word 1,$^)' '$(word 2,$^)' --dir '{build}/pairs/$*' -o '{out}/$*.bvh' "
-        f"--config {q} --time-files", "",
-    ]
+        "BATCH_CLIPS := \\"] + [f" {build}/clips/{key[c]}.h5 \\" for c in clips] + ["", "batch-ingest: $(BATCH_CLIPS)", ""]
+    # A part waits for every ingest (order-only: a clip ingested again reruns only the parts
+    # whose .pairs file its new content changed).
+    lines += [
+        f"{parts}/%.done: {parts}/%.pairs " + " ".join(f"{cfg}/{stage}.json" for stage in STAGES) + " | batch-ingest",
+        f"\t{lsopa} part '$<' --build '{build}' --out '{out}' --config {q} --time-files -o '$@'", ""]
     table = f"{out}/transitions.csv"
-    lines += ["BATCH_BVHS := \\"] + [f" {out}/{pair_name(key[a], key[b])}.bvh \\" for a, b in pairs] + [""]
-    lines += [f"{table}: $(BATCH_BVHS)",
+    lines += ["BATCH_PARTS := \\"] + [f" {parts}/{n}.done \\" for n in range(n_parts)] + [""]
+    lines += [f"{table}: $(BATCH_PARTS)",
               f"\t{lsopa} table '{pairs_path}' --build '{build}' --out '{out}' -o '$@'", "",
-              f"batch: {table}", "", ".PHONY: batch FORCE", "FORCE:", ""]
+              f"batch: {table}", "", ".PHONY: batch batch-ingest FORCE", "FORCE:", ""]
     return "\n".join(lines)

@@ -271,6 +271,28 @@ def chain_cmd(clip_a, clip_b, folder, output, config_path, time_files):
     _report(output, counts)
 
 
+@main.command("part")
+@click.argument("part_file", type=click.Path())
+@click.option("--build", required=True, type=click.Path(),
+              help="Directory of the batch's stage artifacts (BUILD/clips/<clip>.h5 read, BUILD/pairs/<A>--<B>/ written).")
+@click.option("--out", required=True, type=click.Path(), help="Directory of the batch's BVHs.")
+@click.option("-o", "--output", required=True, type=click.Path(),
+              help="The part's done-stamp, written once every pair is blended.")
+@config_option
+@click.option("--time-files", is_flag=True, help="Write each stage's wall time next to its file (FILE.time).")
+@_clean_errors
+def part_cmd(part_file, build, out, output, config_path, time_files):
+    """Every pair of a part file (`lsopa batch-rules` writes them) through `lsopa chain`'s steps,
+    in one process; a pair whose files are as its last chain left them is kept."""
+    from . import pipeline
+    check_output(output)
+    config = _config(config_path)
+    done = pipeline.run_part(part_file, build, out, config, time_files=time_files)
+    with atomic_write(output) as fh:
+        fh.write(f"{done['pairs']} pairs done\n")
+    click.echo(f"wrote {output}: {done['pairs']} pairs, {done['ran']} blended, {done['kept']} kept", err=True)
+
+
 @main.command("blend")
 @click.argument("clip_a", type=click.Path())
 @click.argument("clip_b", type=click.Path())

@@ -3,11 +3,11 @@ stage data and only the part of the config it reads (Stage.config).
 
 Two ways through the same chain, ingest -> init -> fit -> solve -> refit -> export:
 
-* file to file (``run_ingest`` ... ``run_export``, what each subcommand runs, and ``run_pair``,
-  what `make batch` runs for a pair): each step reads its input artifact(s), makes the groups
-  its stage needs into stage data (stage_data's from_group), runs the stage and writes its
-  artifact atomically: the input's groups as read, the stage's own output (to_group), the
-  config it read and its inputs' hashes;
+* file to file (``run_ingest`` ... ``run_export``, what each subcommand runs; ``run_pair``,
+  what `lsopa chain` runs for a pair; ``run_part``, a batch part's pairs one after another):
+  each step reads its input artifact(s), makes the groups its stage needs into stage data
+  (stage_data's from_group), runs the stage and writes its artifact atomically: the input's
+  groups as read, the stage's own output (to_group), the config it read and its inputs' hashes;
 * in memory (``Chain``: `blend`, `evaluate` and `plot`): each stage's output is handed on as it
   would be read back from its artifact (``_as_read``), so the frames are the ones the file
   steps make, to the bit. A Chain runs each stage once per config it reads, so the variants of
@@ -31,12 +31,13 @@ from pathlib import Path
 import numpy as np
 
 from .artifacts import read_artifact, write_artifact
-from .config import canonical_json
+from .config import canonical_json, config_sha256
 from .errors import ClipOptions, InputError, printable
 from .stage_data import GROUP_TYPES, Clip, LatentTransition, from_artifact
 from .transition.report import report_lines
 from .stage_table import BY_NAME as STAGE
-from .fileio import atomic_write, check_input, check_output, display_path, same_file, sha256_file
+from .fileio import (atomic_write, check_input, check_output, display_path, read_bounded, same_file, sha256_file,
+                     write_json)
 from .formats.bvh import write_bvh
 
 
@@ -203,13 +204,15 @@ def write_frames(out, frames, config, transition_only=False) -> dict:
 PAIR_FILES = (("init", "init.h5"), ("fit", "model.h5"), ("solve", "transition.h5"), ("refit", "refit.h5"))
 
 
-def run_pair(clip_a, clip_b, folder, out, config, time_files=False) -> dict:
+def run_pair(clip_a, clip_b, folder, out, config, time_files=False, record=False) -> dict:
     """init -> export of two clip artifacts in one process, as the stage commands run them one
     by one: init.h5, model.h5, transition.h5 and refit.h5 in `folder`, then the BVH `out`. An
     artifact already there that records the config its stage reads now and the hashes of its
     inputs as they are now is kept (its modification time renewed, so make sees it current) and
     not remade, so a stage runs only if its config or something before it changed. With
-    `time_files`, each stage that ran writes its wall time to <file>.time (as --time-file)."""
+    `time_files`, each stage that ran writes its wall time to <file>.time (as --time-file).
+    With `record`, the pair's record (RECORD, what pair_current reads) is written before the
+    BVH takes its name, so the pair counts as done exactly when its BVH is in place."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     previous = (clip_a, clip_b)
@@ -228,10 +231,103 @@ def run_pair(clip_a, clip_b, folder, out, config, time_files=False) -> dict:
                 _time_file(target, t0)
         previous = (target,)
     t0 = time.perf_counter()
-    counts = run_export(previous[0], out, config)
-    if time_files:
-        _time_file(out, t0)
+    if not record:
+        counts = run_export(previous[0], out, config)
+        if time_files:
+            _time_file(out, t0)
+        return counts
+    out = Path(out)
+    staged = out.with_name(f".{out.name}.staged")      # same folder: the rename is atomic
+    try:
+        counts = run_export(previous[0], staged, config)
+        if time_files:
+            _time_file(out, t0)
+        files = _pair_files(clip_a, clip_b, folder, out, time_files)
+        stats = _stats(files, {str(out): staged})       # a rename keeps inode, size and mtime
+        write_json(folder / RECORD, {"config": _pair_config(config), "files": stats})
+        os.replace(staged, out)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            staged.unlink()
     return counts
+
+
+# A pair's record in its folder: the hash of the config its stages read and, of every file its
+# chain read or wrote (_pair_files, in that order), the inode, size and modification time when
+# it finished.
+RECORD = "chain.json"
+RECORD_BYTES = 1 << 20     # a record is under a kilobyte; anything this big is not one
+
+
+def _pair_config(config: dict) -> str:
+    stages = (*(s for s, _ in PAIR_FILES), "export")
+    return config_sha256({stage: canonical_json(STAGE[stage].config(config)) for stage in stages})
+
+
+def _pair_files(clip_a, clip_b, folder: Path, out, time_files: bool) -> list[str]:
+    made = [folder / name for _, name in PAIR_FILES] + [Path(out)]
+    return [str(p) for p in (Path(clip_a), Path(clip_b), *made)] + ([f"{p}.time" for p in made] if time_files else [])
+
+
+def _stats(files, instead: dict | None = None) -> list | None:
+    """[inode, size, mtime_ns] of each file (a file of `instead` stat'ed at the path it maps
+    to), or None if one is missing."""
+    stats = []
+    for f in files:
+        try:
+            st = os.stat((instead or {}).get(f, f))
+        except OSError:
+            return None
+        stats.append([st.st_ino, st.st_size, st.st_mtime_ns])
+    return stats
+
+
+def pair_current(clip_a, clip_b, folder, out, config: dict, time_files: bool = False) -> bool:
+    """Whether a pair is what run_pair would leave now, judged from its record alone (no
+    artifact read, no hash): the config its stages read is the one recorded, and every file it
+    read or wrote has the inode, size and modification time recorded (as make judges a file by
+    its time; a clip artifact made again, a stage file replaced or deleted all change them).
+    False sends the pair through run_pair, which checks each stage by content."""
+    folder = Path(folder)
+    try:
+        record = json.loads(read_bounded(folder / RECORD, RECORD_BYTES, "pair record"))
+    except (InputError, ValueError):
+        return False
+    return (isinstance(record, dict) and record.get("config") == _pair_config(config)
+            and record.get("files") == _stats(_pair_files(clip_a, clip_b, folder, out, time_files)))
+
+
+def run_part(part_file, build, out, config: dict, time_files: bool = False) -> dict:
+    """Every pair of a part file (batch.write_parts) through run_pair, one after the other in
+    this process: the clip artifacts BUILD/clips/<key>.h5, the pair's folder BUILD/pairs/<NAME>,
+    its BVH OUT/<NAME>.bvh. A pair that is current (pair_current) is kept without a look at
+    its artifacts. A pair that fails with an InputError is named and the others still run;
+    then one InputError says how many failed. Returns {"pairs", "ran", "kept"}."""
+    from .batch import PAIR_SEPARATOR, read_part
+
+    build, out = Path(build), Path(out)
+    pairs = read_part(part_file)
+    out.mkdir(parents=True, exist_ok=True)
+    ran = kept = 0
+    failed = []
+    for a, b, name in pairs:
+        clips = [build / "clips" / f"{key}.h5" for key in name.split(PAIR_SEPARATOR)]
+        folder, bvh = build / "pairs" / name, out / f"{name}.bvh"
+        if pair_current(*clips, folder, bvh, config, time_files):
+            kept += 1
+            continue
+        _say(f"pair {a} {b}:")
+        try:
+            run_pair(*clips, folder, bvh, config, time_files=time_files, record=True)
+        except InputError as err:
+            _say(f"error: pair {a} {b}: {err}")
+            failed.append(name)
+            continue
+        ran += 1
+    if failed:
+        raise InputError(f"{len(failed)} of the part's {len(pairs)} pairs failed (named above); the others "
+                         "are done and kept by the next run", display_path(part_file))
+    return {"pairs": len(pairs), "ran": ran, "kept": kept}
 
 
 def _current(target: Path, stage: str, config: dict, inputs) -> bool:
