@@ -41,15 +41,18 @@ writes a pairs file, and here before a rule is written. Part files are named by 
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
 import os
 import re
+import time
 from collections import Counter
+from itertools import chain
 from pathlib import Path
 
 from .errors import InputError, quote
-from .fileio import atomic_write, display_path, read_bounded, sha256_file
+from .fileio import STALE_S, display_path, read_bounded, sha256_file
 from .formats import format_of
 from .limits import LIMITS
 from .stage_table import STAGES as STAGE_TABLE
@@ -97,6 +100,30 @@ def read_pairs(path) -> list[tuple[str, str]]:
     data = read_bounded(path, LIMITS.pairs_bytes, "pairs file")
     # Bytes that are not UTF-8 stay as escapes and fail check_path with their line.
     text = data.decode("utf-8", errors="surrogateescape")
+    pairs, clips = _pairs_as_written(text)
+    if pairs and all(SAFE_PATH.fullmatch(c) for c in clips) and len(set(pairs)) == len(pairs):
+        return pairs
+    return _read_pairs_by_line(text, path)
+
+
+def _pairs_as_written(text: str) -> tuple[list[tuple[str, str]], set[str]]:
+    """The pairs and clips of a pairs file laid out as `lsopa pairs` writes it (comment lines
+    first, then `A B` lines of one space and a newline each), found without a Python loop over
+    its lines; no pairs for any other layout (then each line is read in turn, and an error names
+    its line)."""
+    body = text
+    while body.startswith("#"):
+        body = body.partition("\n")[2]
+    if "#" in body:
+        return [], set()
+    tokens = body.split()
+    pairs = list(zip(tokens[0::2], tokens[1::2]))
+    if "\n".join(map(" ".join, pairs)) + "\n" != body:
+        return [], set()
+    return pairs, set(tokens)
+
+
+def _read_pairs_by_line(text: str, path: str) -> list[tuple[str, str]]:
     pairs: dict[tuple[str, str], None] = {}          # in order, and a set to find a pair twice
     checked: set[str] = set()
     for number, line in enumerate(text.split("\n"), 1):
@@ -153,15 +180,34 @@ def input_digest(clip: str) -> str:
 
 
 def _write_if_changed(path: Path, text: str) -> bool:
-    """Write `text` to `path` (atomically) unless it holds it already; whether it wrote."""
+    """Write `text` to `path` unless it holds it already; whether it wrote. The text goes to a
+    temp file of this process's (two planners in one build folder never share one), renamed
+    over `path`. Not synced to disk: a planning file a crash lost or cut short differs from
+    what the next plan writes, so that plan writes it again (at worst a part runs again and
+    keeps every pair it has), and 2,000 syncs would cost seconds."""
     try:
-        if path.read_text() == text:
+        if path.read_text(encoding="utf-8", errors="surrogateescape") == text:
             return False
-    except (OSError, UnicodeDecodeError):
+    except OSError:
         pass
-    with atomic_write(path) as fh:
-        fh.write(text)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8", errors="surrogateescape", newline="\n")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return True
+
+
+def _remove_stale(entries) -> None:
+    """Remove the temp files a killed planner left (_write_if_changed's, older than STALE_S)
+    among the os.scandir `entries` of a folder."""
+    now = time.time()
+    for e in entries:
+        if e.name.startswith(".") and e.name.endswith(".tmp"):
+            with contextlib.suppress(OSError):
+                if now - e.stat().st_mtime > STALE_S:
+                    os.unlink(e.path)
 
 
 def write_input_stamps(clips, keys: dict, build: str) -> dict[str, str]:
@@ -170,6 +216,7 @@ def write_input_stamps(clips, keys: dict, build: str) -> dict[str, str]:
     (`cp -p`) reruns, and a clip only touched does not. Returns each clip's input_digest."""
     folder = Path(build) / "inputs"
     folder.mkdir(parents=True, exist_ok=True)
+    _remove_stale(os.scandir(folder))
     digests = {}
     for clip in clips:
         digests[clip] = input_digest(clip)
@@ -177,14 +224,26 @@ def write_input_stamps(clips, keys: dict, build: str) -> dict[str, str]:
     return digests
 
 
+def part_count(n_pairs: int) -> int:
+    """Parts a batch of `n_pairs` is cut into: a pair a part up to MAX_PARTS pairs, then
+    MAX_PARTS parts of as equal sizes as can be (they differ by one pair at most)."""
+    return min(n_pairs, MAX_PARTS)
+
+
 def part_size(n_pairs: int) -> int:
-    """Pairs a part holds: one for up to MAX_PARTS pairs, then as few as keep MAX_PARTS parts."""
-    return max(1, math.ceil(n_pairs / MAX_PARTS))
+    """The most pairs a part of such a batch holds."""
+    return math.ceil(n_pairs / part_count(n_pairs))
+
+
+def part_slice(n_pairs: int, n: int) -> slice:
+    """Which pairs (in file order) part `n` holds."""
+    parts = part_count(n_pairs)
+    return slice(n * n_pairs // parts, (n + 1) * n_pairs // parts)
 
 
 def write_parts(pairs, keys: dict, digests: dict, build: str, out: str) -> int:
-    """BUILD/parts/<n>.pairs for n = 0, 1, ... (the pairs in file order, part_size(len(pairs))
-    a part), each rewritten only when its content changes; returns the number of parts.
+    """BUILD/parts/<n>.pairs for n = 0, 1, ... part_count(len(pairs)) - 1 (the pairs in file
+    order, part_slice), each rewritten only when its content changes; returns the number of parts.
 
     A part file is `inputs <hash>` (over the input_digest of every clip its pairs use) and a
     line `A B NAME` per pair (NAME = pair_name of the clips' keys), so a clip whose content
@@ -193,28 +252,26 @@ def write_parts(pairs, keys: dict, digests: dict, build: str, out: str) -> int:
     BUILD/pairs) is removed, so the engine runs that part again. Each folder is listed once."""
     folder = Path(build) / PARTS
     folder.mkdir(parents=True, exist_ok=True)
-    done = {e.name for e in os.scandir(folder) if e.name.endswith(".done")}
+    entries = list(os.scandir(folder))
+    _remove_stale(entries)
+    done = {e.name for e in entries if e.name.endswith(".done")}
     present = set()
     if done:
         for where, prefix in ((Path(out), ""), (Path(build) / "pairs", "dir:")):
             if where.is_dir():
                 present.update(prefix + e.name for e in os.scandir(where))
-    # Each clip's content hash once, as bytes in the order of the sorted clips.
-    order = sorted(digests)
-    index = {c: i for i, c in enumerate(order)}
-    clip_hash = [hashlib.sha256(digests[c].encode("utf-8", "surrogateescape")).digest() for c in order]
-    size = part_size(len(pairs))
-    n_parts = math.ceil(len(pairs) / size)
+    # Each clip's content hash once.
+    clip_hash = {c: hashlib.sha256(d.encode("utf-8", "surrogateescape")).digest() for c, d in digests.items()}
+    n_parts = part_count(len(pairs))
     for n in range(n_parts):
-        chunk = pairs[n * size:(n + 1) * size]
-        names = [pair_name(keys[a], keys[b]) for a, b in chunk]
-        used = sorted({index[c] for pair in chunk for c in pair})
-        inputs = hashlib.sha256(b"".join(clip_hash[i] for i in used)).hexdigest()
-        text = (f"{PART_HEADER}\ninputs {inputs}\n"
-                + "".join(f"{a} {b} {name}\n" for (a, b), name in zip(chunk, names)))
+        chunk = pairs[part_slice(len(pairs), n)]
+        inputs = hashlib.sha256(b"".join(map(clip_hash.__getitem__, sorted(set(chain.from_iterable(chunk))))))
+        text = (f"{PART_HEADER}\ninputs {inputs.hexdigest()}\n"
+                + "".join([f"{a} {b} {keys[a]}{PAIR_SEPARATOR}{keys[b]}\n" for a, b in chunk]))
         _write_if_changed(folder / f"{n}.pairs", text)
         if f"{n}.done" in done and not all(f"{name}.bvh" in present and f"{name}.bvh.time" in present
-                                           and f"dir:{name}" in present for name in names):
+                                           and f"dir:{name}" in present
+                                           for name in (pair_name(keys[a], keys[b]) for a, b in chunk)):
             (folder / f"{n}.done").unlink(missing_ok=True)
     return n_parts
 
@@ -259,7 +316,7 @@ def make_rules(pairs_path: str, config: str, build: str = "build", out: str = "o
     else:
         pairs = read_pairs(pairs_path)
         key = clip_keys(sorted({c for pair in pairs for c in pair}))
-        n_parts = math.ceil(len(pairs) / part_size(len(pairs)))
+        n_parts = part_count(len(pairs))
     clips = sorted(key)
     cfg, q = f"{build}/cfg", f"'{config}'"
     # Each temp name holds the shell's PID ($$$$ in make is $$ in the shell): two make runs in

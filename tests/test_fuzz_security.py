@@ -142,6 +142,14 @@ if args[0] == "batch-rules":
 if args[0] == "config":
     sys.exit(print("{{}}"))
 out = args[args.index("-o") + 1]
+if args[0] == "part":                  # each pair's BVH and time file, then the part's stamp
+    from lsopa_cli.batch import read_part
+    folder = Path(args[args.index("--out") + 1])
+    folder.mkdir(parents=True, exist_ok=True)
+    for a, b, name in read_part(args[1]):
+        (folder / f"{{name}}.bvh").write_text(a + " " + b)
+        (folder / f"{{name}}.bvh.time").write_text("0.0\\n")
+        Path(args[args.index("--build") + 1], "pairs", name).mkdir(parents=True, exist_ok=True)
 time.sleep(0.05)
 Path(out).write_text(" ".join(args))
 with open({log!r}, "a") as fh:
@@ -190,7 +198,7 @@ def test_make_reruns_on_content_and_two_runs_share_a_build_folder(tmp_path, fake
     assert run.returncode == 0, out + err
     done = log.read_text().split()
     assert done[::2].count("ingest") == 1 and "b_bvh.h5" in done[1]
-    assert done[::2].count("chain") == 4      # the 4 pairs holding b (one `lsopa chain` each), no others
+    assert done[::2].count("part") == 4       # the 4 pairs holding b (a part each), no others
 
 
 # --- YAML ------------------------------------------------------------------------------------------

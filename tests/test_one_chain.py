@@ -55,12 +55,13 @@ def _run_commands(commands) -> None:
 
 def _make_commands(tmp_path, config) -> list[str]:
     """The lsopa commands `make batch` runs for the pair, as `make -n` prints them from the rules
-    `lsopa batch-rules` writes (pattern rules: make fills in every name)."""
+    `lsopa batch-rules` writes (pattern rules: make fills in every name): its clips' ingests and
+    its part's `lsopa part`."""
     pairs = tmp_path / "pairs.txt"
     pairs.write_text(f"{A} {B}\n")
     rules = make_rules(str(pairs), str(config), build=str(tmp_path / "mk"), out=str(tmp_path / "mk-out"))
     (tmp_path / "rules.mk").write_text(rules)
-    target = str(tmp_path / "mk-out" / "walk_bvh--swing_bvh.bvh")
+    target = str(tmp_path / "mk" / "parts" / "0.done")
     dry = subprocess.run(["make", "-n", "-f", str(tmp_path / "rules.mk"), target], capture_output=True, text=True)
     assert dry.returncode == 0, dry.stderr
     return [line for line in dry.stdout.splitlines()
@@ -83,7 +84,7 @@ def _snakemake_commands(tmp_path, config) -> list[str] | None:
     # put in the stages' order here.
     commands = [line.split("Shell command:", 1)[1].strip() for line in (r.stdout + r.stderr).splitlines()
                 if "Shell command: lsopa " in line and " table " not in line]
-    order = [s.name for s in STAGES]
+    order = [s.name for s in STAGES] + ["part"]
     return sorted(commands, key=lambda c: order.index(c.split()[1]))
 
 
@@ -114,7 +115,7 @@ def test_every_entry_point_runs_one_chain(tmp_path, monkeypatch, method):
     assert (tmp_path / "mk-out" / "walk_bvh--swing_bvh.bvh").read_bytes() == reference
     commands = _snakemake_commands(tmp_path, config)
     if commands is not None:
-        assert [c.split()[1] for c in commands] == ["ingest", "ingest", "init", "fit", "solve", "refit", "export"]
+        assert [c.split()[1] for c in commands] == ["ingest", "ingest", "part"]
         _run_commands(commands)
         assert (tmp_path / "sm-out" / "walk_bvh--swing_bvh.bvh").read_bytes() == reference
 

@@ -78,15 +78,6 @@ def test_the_workflow_blends_every_pair_like_blend_and_a_rerun_has_nothing_to_do
     assert "Nothing to be done" in r.stdout + r.stderr
 
 
-def test_editing_only_solve_reruns_only_solve_refit_and_export(workdir, tmp_path):
-    text = (workdir / "config.yaml").read_text()
-    assert SOLVE in text
-    edited = tmp_path / "c.yaml"
-    edited.write_text(text.replace(SOLVE, SOLVE + "  frames: 16\n"))
-    r = _run(workdir, config=edited, dry=True)
-    assert set(_jobs(r.stdout)) == {"solve", "refit", "export", "table", "all"}
-
-
 def test_the_table_matches_the_artifacts(workdir):
     from lsopa_cli.artifacts import read_artifact
     from lsopa_cli.batch import read_pairs
@@ -104,6 +95,33 @@ def test_the_table_matches_the_artifacts(workdir):
         assert row["max_variance"] == pytest.approx(float(trans["variance"].max()), abs=1e-4)
         assert row["t_fit_s"] == pytest.approx(float((d / "model.h5.time").read_text()), abs=1e-3)
         assert row["skate_ratio"] == pytest.approx(row["skate_cm"] / max(row["clips_skate_cm"], 1e-9), rel=1e-2)
+
+
+def _times(folder: Path) -> dict:
+    """{file name: its .time file's mtime} of every pair's artifacts and BVH under `folder`."""
+    return {p.relative_to(folder): p.stat().st_mtime_ns for p in folder.rglob("*.time") if "clips" not in p.parts}
+
+
+def test_editing_only_solve_reruns_only_solve_refit_and_export(workdir, tmp_path):
+    """An edit to solve reruns every part (a pair each here), and in each pair only solve, refit
+    and export; then a deleted BVH reruns its part alone. (It changes the shared run, so it
+    comes after the other tests that read it.)"""
+    text = (workdir / "config.yaml").read_text()
+    assert SOLVE in text
+    edited = tmp_path / "c.yaml"
+    edited.write_text(text.replace(SOLVE, SOLVE + "  frames: 16\n"))
+    n_pairs = len((workdir / "out" / "transitions.csv").read_text().splitlines()) - 1
+    assert _jobs(_run(workdir, config=edited, dry=True).stdout) == {"part": n_pairs, "table": 1, "all": 1}
+    before = _times(workdir)
+    _run(workdir, config=edited)
+    after = _times(workdir)
+    assert after.keys() == before.keys()
+    assert {p.name.split(".")[0] if p.parts[0] == "build" else "bvh" for p in after if after[p] != before[p]} == \
+        {"transition", "refit", "bvh"}
+    assert sum(after[p] != before[p] for p in after) == 3 * n_pairs
+    gone = next((workdir / "out").glob("*.bvh"))
+    gone.unlink()
+    assert _jobs(_run(workdir, config=edited, dry=True).stdout) == {"part": 1, "table": 1, "all": 1}
 
 
 def test_a_killed_run_finishes_without_redoing_completed_pairs(tmp_path):
