@@ -28,8 +28,8 @@ from the first that did. So:
 * a clip whose content changes is ingested again, and the parts that hold it rerun (their
   .pairs file holds a hash over their clips' content, so it changes); in those parts only the
   pairs of that clip do any work;
-* a BVH or .time file deleted from OUT: write_parts removes the done-stamp of its part, so the
-  pair is blended again (a pair folder deleted from BUILD/pairs likewise);
+* a BVH or .time file deleted from OUT: write_parts removes its part's done-stamp, so the
+  part runs again and blends that pair (a pair folder deleted from BUILD/pairs likewise);
 * a run killed mid-way keeps every pair it finished (their chain.json is current).
 
 A pairs file has one pair a line, `A B` (paths relative to where make runs); blank lines and
@@ -249,7 +249,8 @@ def write_parts(pairs, keys: dict, digests: dict, build: str, out: str) -> int:
     line `A B NAME` per pair (NAME = pair_name of the clips' keys), so a clip whose content
     changes changes exactly the part files that use it. The done-stamp (<n>.done) of a part
     one of whose outputs is gone (OUT/NAME.bvh, its .time, or the pair's folder in
-    BUILD/pairs) is removed, so the engine runs that part again. Each folder is listed once."""
+    BUILD/pairs) is removed, so the engine runs that part again (both name every stamp as a
+    target). Each folder is listed once."""
     folder = Path(build) / PARTS
     folder.mkdir(parents=True, exist_ok=True)
     entries = list(os.scandir(folder))
