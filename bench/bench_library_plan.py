@@ -2,8 +2,11 @@
 cut to 30 frames, each moved a little so every file differs), then the wall time of
 
     lsopa pairs LIB --all -o pairs.txt        (N x (N-1) ordered pairs)
-    make -n batch PAIRS=pairs.txt             (rules, content stamps and make's plan)
-    snakemake -n ...                          (the workflow's plan)
+    make -n batch PAIRS=pairs.txt             (rules, content stamps, part files and make's plan)
+    snakemake -n ...                          (the workflow's plan: the same, in its own build folder)
+
+each engine's plan twice: into an empty build folder, then again (the stamps and part files
+there, nothing rewritten), and the total of the first three (the issue's goal: under 30 s).
 
 Usage: python bench/bench_library_plan.py [N_CLIPS=1000] [--from]  (--from: one clip into every
 other, N-1 pairs). Each step has a time-out (TIMEOUT_S) and reports when it did not finish.
@@ -66,15 +69,18 @@ def main() -> int:
         print(f"library: {n} clips of {FRAMES} frames, {n_pairs:,} pairs")
         total = [timed("lsopa pairs", [lsopa, "pairs", str(lib), *mode, "-o", str(pairs)], env)]
         build = Path(tmp) / "build"
-        total.append(timed("make -n batch (plan)", ["make", "--no-print-directory", "-n", "batch", f"PAIRS={pairs}",
-                                                    f"BUILD={build}", f"OUT={tmp}/out", "VENV_STAMP=",
-                                                    f"LSOPA={lsopa}"], env))
+        make = ["make", "--no-print-directory", "-n", "batch", f"PAIRS={pairs}", f"BUILD={build}", f"OUT={tmp}/out",
+                "VENV_STAMP=", f"LSOPA={lsopa}"]
+        total.append(timed("make -n batch (plan)", make, env))
+        timed("make -n batch (again)", make, env)
         snakemake = shutil.which("snakemake", path=str(BIN))
         if snakemake:
-            total.append(timed("snakemake -n (plan)", [snakemake, "-s", str(ROOT / "workflow/Snakefile"), "-n",
-                                                       "--quiet", "--cores", "2", "--config", f"pairs={pairs}",
-                                                       f"build={tmp}/sbuild", f"out={tmp}/sout", f"lsopa={lsopa}"],
-                               env))
+            workflow = [snakemake, "-s", str(ROOT / "workflow/Snakefile"), "-n", "--quiet", "--cores", "2", "--config",
+                        f"pairs={pairs}", f"build={tmp}/sbuild", f"out={tmp}/sout", f"lsopa={lsopa}"]
+            total.append(timed("snakemake -n (plan)", workflow, env))
+            timed("snakemake -n (again)", workflow, env)
+        if None not in total:
+            print(f"{'total (the first three)':28s}: {sum(total):7.1f} s")
         print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}")
     return 0
 
