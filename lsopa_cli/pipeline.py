@@ -282,18 +282,19 @@ def _stats(files, instead: dict | None = None) -> list | None:
     return stats
 
 
-def pair_current(clip_a, clip_b, folder, out, config: dict, time_files: bool = False) -> bool:
+def pair_current(clip_a, clip_b, folder, out, config_hash: str, time_files: bool = False) -> bool:
     """Whether a pair is what run_pair would leave now, judged from its record alone (no
     artifact read, no hash): the config its stages read is the one recorded, and every file it
     read or wrote has the inode, size and modification time recorded (as make judges a file by
     its time; a clip artifact made again, a stage file replaced or deleted all change them).
-    False sends the pair through run_pair, which checks each stage by content."""
+    `config_hash` is _pair_config of the config (computed once for many pairs: it costs more
+    than the check). False sends the pair through run_pair, which checks each stage by content."""
     folder = Path(folder)
     try:
         record = json.loads(read_bounded(folder / RECORD, RECORD_BYTES, "pair record"))
     except (InputError, ValueError):
         return False
-    return (isinstance(record, dict) and record.get("config") == _pair_config(config)
+    return (isinstance(record, dict) and record.get("config") == config_hash
             and record.get("files") == _stats(_pair_files(clip_a, clip_b, folder, out, time_files)))
 
 
@@ -308,12 +309,13 @@ def run_part(part_file, build, out, config: dict, time_files: bool = False) -> d
     build, out = Path(build), Path(out)
     pairs = read_part(part_file)
     out.mkdir(parents=True, exist_ok=True)
+    config_hash = _pair_config(config)
     ran = kept = 0
     failed = []
     for a, b, name in pairs:
         clips = [build / "clips" / f"{key}.h5" for key in name.split(PAIR_SEPARATOR)]
         folder, bvh = build / "pairs" / name, out / f"{name}.bvh"
-        if pair_current(*clips, folder, bvh, config, time_files):
+        if pair_current(*clips, folder, bvh, config_hash, time_files):
             kept += 1
             continue
         _say(f"pair {a} {b}:")
