@@ -16,8 +16,8 @@ Snakemake workflow (workflow/Snakefile) plans the same files through the same fu
 
 A make or Snakemake target costs tens of microseconds to plan (a stat of each file it names,
 the rule search, a line printed), so 999,000 pairs as targets take minutes to plan before one
-runs. The pairs are therefore cut into at most MAX_PARTS parts, in file order; one target per
-part, run by one `lsopa part` call that takes its pairs one by one through `lsopa chain`'s
+runs. The pairs are therefore cut into parts, in file order (MIN_PART_PAIRS pairs each, at most
+MAX_PARTS parts); one target per part, run by one `lsopa part` call that takes its pairs one by one through `lsopa chain`'s
 steps in one process (pipeline.run_part). A pair whose chain.json records the config its
 stages read now and the files as they are now is kept without reading an artifact; any other
 pair keeps each artifact whose stage's config and inputs did not change and reruns the stages
@@ -71,9 +71,13 @@ PAIR_NAME = re.compile(r"[A-Za-z0-9_]+(?:-[0-9a-f]{8})?--[A-Za-z0-9_]+(?:-[0-9a-
 
 # At most this many parts (targets) a batch is cut into. make and Snakemake plan 1,000 targets
 # in well under a second (each costs tens of microseconds, and Snakemake's job graph grows
-# with them), while 1,000 parts still keep 1,000 cores of a cluster busy at once; a smaller
-# batch keeps one pair a part, so its pairs run in parallel as they always did.
+# with them), while 1,000 parts still keep 1,000 cores of a cluster busy at once.
 MAX_PARTS = 1000
+# At least this many pairs a part (but the last, when a batch's count is odd): each part is one
+# `lsopa part` process, whose start (Python, numpy, scipy, h5py, the stages' modules) costs
+# 1-2 CPU-s here, as much as a third of a short pair's stages; two pairs a part pay it once for
+# both, and a batch of 4 pairs or more still has a part for each of 2 cores at any time.
+MIN_PART_PAIRS = 2
 PARTS = "parts"            # BUILD/parts/<n>.pairs and <n>.done
 PART_HEADER = "# lsopa batch part: `A B NAME` a line; `inputs` is a hash of the part's clips' content"
 
@@ -225,9 +229,9 @@ def write_input_stamps(clips, keys: dict, build: str) -> dict[str, str]:
 
 
 def part_count(n_pairs: int) -> int:
-    """Parts a batch of `n_pairs` is cut into: a pair a part up to MAX_PARTS pairs, then
-    MAX_PARTS parts of as equal sizes as can be (they differ by one pair at most)."""
-    return min(n_pairs, MAX_PARTS)
+    """Parts a batch of `n_pairs` is cut into: MIN_PART_PAIRS pairs a part up to MAX_PARTS
+    parts, then MAX_PARTS parts of as equal sizes as can be (they differ by one pair at most)."""
+    return max(1, min(math.ceil(n_pairs / MIN_PART_PAIRS), MAX_PARTS))
 
 
 def part_size(n_pairs: int) -> int:
@@ -236,8 +240,11 @@ def part_size(n_pairs: int) -> int:
 
 
 def part_slice(n_pairs: int, n: int) -> slice:
-    """Which pairs (in file order) part `n` holds."""
+    """Which pairs (in file order) part `n` holds: MIN_PART_PAIRS each (the last the rest) up
+    to MAX_PARTS parts, then equal shares."""
     parts = part_count(n_pairs)
+    if parts < MAX_PARTS:
+        return slice(n * MIN_PART_PAIRS, (n + 1) * MIN_PART_PAIRS)
     return slice(n * n_pairs // parts, (n + 1) * n_pairs // parts)
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from lsopa_cli.batch import make_rules, read_pairs
+from lsopa_cli.batch import make_rules, part_count, read_pairs
 from lsopa_cli.errors import InputError
 
 REPO = Path(__file__).resolve().parents[1]
@@ -48,8 +48,8 @@ def test_batch_runs_in_parallel_then_has_nothing_to_do(tmp_path, capped_config):
     config.write_text("solve:\n  method: linear\n" + capped)
     first = _make(tmp_path, config)
     pairs = read_pairs(REPO / "data_samples" / "pairs.txt")
-    # A pair a part (a batch this small), a part's stages in one call.
-    assert first.count("part") == len(pairs)
+    # The pairs in parts (two pairs a part, a batch this small), each part one call.
+    assert first.count("part") == part_count(len(pairs)) < len(pairs)
     assert first.count("ingest") == 3                      # each clip ingested once
     assert first.count("table") == 1                       # and the transition table at the end
     outputs = sorted((tmp_path / "out" / "batch").glob("*.bvh"))
@@ -60,14 +60,15 @@ def test_batch_runs_in_parallel_then_has_nothing_to_do(tmp_path, capped_config):
     before = _stamps(tmp_path)
     config.write_text("solve:\n  method: linear\n  frames: 10\n" + capped)
     third = _make(tmp_path, config)
-    assert sorted(set(third)) == ["part", "table"] and third.count("part") == len(pairs)
+    assert sorted(set(third)) == ["part", "table"] and third.count("part") == part_count(len(pairs))
     after = _stamps(tmp_path)
     ran = {p.name for p in after if after[p][1] != before[p][1]}
     kept = {p.name for p in after if after[p] == before[p]}
     assert ran == {"transition.h5", "refit.h5"} | {p.name for p in outputs}
     assert kept == {"init.h5", "model.h5"}
     assert _make(tmp_path, config) == []                     # and then nothing again
-    # A deleted output is made again, and only it: its part runs, its pair's stages are kept.
+    # A deleted output is made again, and only it: its part runs, its pair's stages and the
+    # part's other pair are kept.
     gone = outputs[0]
     before, data = _stamps(tmp_path), gone.read_bytes()
     gone.unlink()
@@ -161,36 +162,70 @@ def test_a_part_file_names_only_pairs(tmp_path, line):
         read_part(part)
 
 
-def test_a_part_blends_its_pairs_like_blend_and_keeps_them_on_a_rerun(tmp_path, capped_config, monkeypatch):
-    """Three pairs in one part (MAX_PARTS = 1): `lsopa part` writes each pair's BVH as `lsopa
-    blend` does; run again, it keeps every pair without touching a file."""
+def _cli(*args) -> str:
     from click.testing import CliRunner
 
-    from lsopa_cli import batch
     from lsopa_cli.cli import main
 
+    done = CliRunner().invoke(main, [str(a) for a in args])
+    assert done.exit_code == 0, done.output
+    return done.output
+
+
+def _planned_part(tmp_path, config, monkeypatch, n_pairs: int):
+    """The sample pairs' first `n_pairs` planned as one part (MIN_PART_PAIRS = n_pairs), their
+    clips ingested: (pairs, clip keys, build, out, the `lsopa part` arguments)."""
+    from lsopa_cli import batch
+
     monkeypatch.chdir(REPO)
-    monkeypatch.setattr(batch, "MAX_PARTS", 1)
-    config = capped_config("solve:\n  method: linear\n")
+    monkeypatch.setattr(batch, "MIN_PART_PAIRS", n_pairs)
+    pairs_file = tmp_path / "pairs.txt"
+    pairs_file.write_text("".join(f"{a} {b}\n" for a, b in read_pairs(REPO / "data_samples" / "pairs.txt")[:n_pairs]))
     build, out = tmp_path / "build", tmp_path / "out"
-    pairs, key, n_parts = batch.plan("data_samples/pairs.txt", str(build), str(out))
-    assert n_parts == 1 and len(pairs) == 3
-
-    def cli(*args):
-        done = CliRunner().invoke(main, [str(a) for a in args])
-        assert done.exit_code == 0, done.output
-        return done.output
-
+    pairs, key, n_parts = batch.plan(str(pairs_file), str(build), str(out))
+    assert n_parts == 1 and len(pairs) == n_pairs
     (build / "clips").mkdir()
     for clip in key:
-        cli("ingest", clip, "-o", build / "clips" / f"{key[clip]}.h5", "--config", config)
+        _cli("ingest", clip, "-o", build / "clips" / f"{key[clip]}.h5", "--config", config)
     part = ["part", build / "parts" / "0.pairs", "--build", build, "--out", out, "--config", config, "--time-files",
             "-o", build / "parts" / "0.done"]
-    assert "3 blended, 0 kept" in cli(*part)
+    return pairs, key, build, out, part
+
+
+def test_a_part_blends_its_pairs_like_blend_and_keeps_them_on_a_rerun(tmp_path, capped_config, monkeypatch):
+    """Three pairs in one part: `lsopa part` writes each pair's BVH as `lsopa blend` does; run
+    again, it keeps every pair without touching a file."""
+    config = capped_config("solve:\n  method: linear\n")
+    pairs, key, build, out, part = _planned_part(tmp_path, config, monkeypatch, 3)
+    assert "3 blended, 0 kept" in _cli(*part)
     for a, b in pairs:
-        cli("blend", a, b, "-o", tmp_path / "ref.bvh", "--config", config, "--quiet")
+        _cli("blend", a, b, "-o", tmp_path / "ref.bvh", "--config", config, "--quiet")
         assert (out / f"{key[a]}--{key[b]}.bvh").read_bytes() == (tmp_path / "ref.bvh").read_bytes()
     files = {p: p.stat().st_mtime_ns for p in [*build.rglob("*"), *out.rglob("*")] if p.is_file()}
-    assert "0 blended, 3 kept" in cli(*part)
+    assert "0 blended, 3 kept" in _cli(*part)
     assert {p: p.stat().st_mtime_ns for p in files if p.name != "0.done"} == \
         {p: m for p, m in files.items() if p.name != "0.done"}
+
+
+def test_a_part_stopped_mid_way_keeps_the_pairs_it_finished(tmp_path, capped_config, monkeypatch):
+    """`lsopa part` stopped by SIGTERM once its first pair's BVH is in place: it stops cleanly,
+    without the stamp, and the next run blends only the other pair."""
+    import signal
+    import time
+
+    config = capped_config("solve:\n  method: linear\n")
+    pairs, key, build, out, part = _planned_part(tmp_path, config, monkeypatch, 2)
+    first, second = (out / f"{key[a]}--{key[b]}.bvh" for a, b in pairs)
+    proc = subprocess.Popen([sys.executable, "-m", "lsopa_cli", *map(str, part)], cwd=REPO,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not first.exists() and time.time() < deadline:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM and "stopped by SIGTERM" in err
+    assert first.exists() and not second.exists() and not (build / "parts" / "0.done").exists()
+    assert not list(out.glob(".*"))                                    # no staged BVH left behind
+    kept = first.stat().st_mtime_ns
+    assert "1 blended, 1 kept" in _cli(*part)
+    assert first.stat().st_mtime_ns == kept and second.exists()

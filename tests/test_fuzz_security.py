@@ -180,7 +180,8 @@ def test_make_reruns_on_content_and_two_runs_share_a_build_folder(tmp_path, fake
     for name in ("a.bvh", "b.bvh", "c.bvh"):
         shutil.copy(SAMPLES / "walk.bvh", lib / name)
     pairs = tmp_path / "pairs.txt"
-    pairs.write_text("".join(f"{lib}/{x}.bvh {lib}/{y}.bvh\n" for x in "abc" for y in "abc" if x != y))
+    # Two pairs a part, each part of two clips: (a c, c a), (a b, b a), (b c, c b).
+    pairs.write_text("".join(f"{lib}/{x}.bvh {lib}/{y}.bvh\n" for x, y in ("ac", "ca", "ab", "ba", "bc", "cb")))
     assert len(read_pairs(pairs)) == 6
     # Two runs at once in one build folder: both succeed (no shared temp file).
     runs = [_make_batch(tmp_path, pairs, script, tmp_path / "build") for _ in range(2)]
@@ -198,7 +199,7 @@ def test_make_reruns_on_content_and_two_runs_share_a_build_folder(tmp_path, fake
     assert run.returncode == 0, out + err
     done = log.read_text().split()
     assert done[::2].count("ingest") == 1 and "b_bvh.h5" in done[1]
-    assert done[::2].count("part") == 4       # the 4 pairs holding b (a part each), no others
+    assert done[::2].count("part") == 2       # the 2 parts holding b, not the third
 
 
 # --- YAML ------------------------------------------------------------------------------------------

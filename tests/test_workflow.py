@@ -103,15 +103,18 @@ def _times(folder: Path) -> dict:
 
 
 def test_editing_only_solve_reruns_only_solve_refit_and_export(workdir, tmp_path):
-    """An edit to solve reruns every part (a pair each here), and in each pair only solve, refit
-    and export; then a deleted BVH reruns its part alone. (It changes the shared run, so it
-    comes after the other tests that read it.)"""
+    """An edit to solve reruns every part, and in each pair only solve, refit and export; then a
+    deleted BVH reruns its part alone. (It changes the shared run, so it comes after the other
+    tests that read it.)"""
+    from lsopa_cli.batch import part_count
+
     text = (workdir / "config.yaml").read_text()
     assert SOLVE in text
     edited = tmp_path / "c.yaml"
     edited.write_text(text.replace(SOLVE, SOLVE + "  frames: 16\n"))
     n_pairs = len((workdir / "out" / "transitions.csv").read_text().splitlines()) - 1
-    assert _jobs(_run(workdir, config=edited, dry=True).stdout) == {"part": n_pairs, "table": 1, "all": 1}
+    parts = part_count(n_pairs)
+    assert _jobs(_run(workdir, config=edited, dry=True).stdout) == {"part": parts, "table": 1, "all": 1}
     before = _times(workdir)
     _run(workdir, config=edited)
     after = _times(workdir)
@@ -125,9 +128,12 @@ def test_editing_only_solve_reruns_only_solve_refit_and_export(workdir, tmp_path
 
 
 def test_a_killed_run_finishes_without_redoing_completed_pairs(tmp_path):
-    """Two pairs, the default config: stopped once one pair's BVH is written, then finished."""
+    """Four pairs in two parts, the default config: stopped (SIGTERM) once a BVH is written
+    (Snakemake lets the running part finish and starts no other), then finished without
+    redoing the pairs done."""
     pairs = tmp_path / "pairs.txt"
-    pairs.write_text("data_samples/walk.bvh data_samples/swing.bvh\ndata_samples/swing.bvh data_samples/walk.bvh\n")
+    pairs.write_text("".join(f"data_samples/{a} data_samples/{b}\n" for a, b in (
+        ("walk.bvh", "swing.bvh"), ("swing.bvh", "walk.bvh"), ("walk.amc", "swing.bvh"), ("swing.bvh", "walk.amc"))))
     args = [SNAKEMAKE, "-s", str(ROOT / "workflow" / "Snakefile"), "--cores", "1", "--directory", str(ROOT),
             "--config", f"pairs={pairs}", f"build={tmp_path}/build",
             f"out={tmp_path}/out", f"lsopa={LSOPA}"]
@@ -139,11 +145,11 @@ def test_a_killed_run_finishes_without_redoing_completed_pairs(tmp_path):
     proc.send_signal(signal.SIGTERM)
     proc.wait(timeout=60)
     done = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in out.glob("*.bvh")}
-    assert done and len(done) < 2
+    assert done and len(done) < 4
     _run(tmp_path, "--rerun-incomplete", pairs=pairs)
     for name, (mtime, data) in done.items():
         assert (out / name).stat().st_mtime_ns == mtime and (out / name).read_bytes() == data
-    assert len(list(out.glob("*.bvh"))) == 2 and (out / "transitions.csv").is_file()
+    assert len(list(out.glob("*.bvh"))) == 4 and (out / "transitions.csv").is_file()
 
 
 def test_pairs_of_a_folder(tmp_path):
