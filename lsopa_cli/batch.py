@@ -14,14 +14,15 @@ Snakemake workflow (workflow/Snakefile) plans the same files through the same fu
     OUT/<A>--<B>.bvh              export
     OUT/transitions.csv, .json    the transition table (`lsopa table`), one row per pair
 
-A make or Snakemake target costs tens of microseconds to plan (a stat of each file it names,
-the rule search, a line printed), so 999,000 pairs as targets take minutes to plan before one
-runs. The pairs are therefore cut into parts, in file order (MIN_PART_PAIRS pairs each, at most
-MAX_PARTS parts); one target per part, run by one `lsopa part` call that takes its pairs one by one through `lsopa chain`'s
-steps in one process (pipeline.run_part). A pair whose chain.json records the config its
-stages read now and the files as they are now is kept without reading an artifact; any other
-pair keeps each artifact whose stage's config and inputs did not change and reruns the stages
-from the first that did. So:
+A make or Snakemake target costs tens of microseconds to plan (a stat of each file it names, the
+rule search, a line printed), so 999,000 pairs as targets take minutes to plan before one runs.
+The pairs are therefore cut into parts, in file order (MIN_PART_PAIRS pairs each, at most
+MAX_PARTS parts): one target per part, after every ingest, run by one `lsopa part` call that
+takes its pairs one by one through `lsopa chain`'s steps in one process (pipeline.run_part). The
+planning is linear in the pairs file and writes one file per part. A pair whose chain.json
+records the config its stages read now and the files as they are now is kept without reading an
+artifact; any other pair keeps each artifact whose stage's config and inputs did not change and
+reruns the stages from the first that did. So:
 
 * an edit to one config section reruns every part (its cfg stamp is newer), and in each pair
   only the stages that read the section and those after them;
