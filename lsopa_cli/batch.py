@@ -29,8 +29,9 @@ reruns the stages from the first that did. So:
 * a clip whose content changes is ingested again, and the parts that hold it rerun (their
   .pairs file holds a hash over their clips' content, so it changes); in those parts only the
   pairs of that clip do any work;
-* a BVH or .time file deleted from OUT: write_parts removes its part's done-stamp, so the
-  part runs again and blends that pair (a pair folder deleted from BUILD/pairs likewise);
+* a BVH or .time file deleted from OUT: write_parts removes its part's done-stamp and the
+  table, so the part runs again and blends that pair (a pair folder deleted from BUILD/pairs
+  likewise), then the table;
 * a run killed mid-way keeps every pair it finished (their chain.json is current).
 
 A pairs file has one pair a line, `A B` (paths relative to where make runs); blank lines and
@@ -80,6 +81,7 @@ MAX_PARTS = 1000
 # both, and a batch of 4 pairs or more still has a part for each of 2 cores at any time.
 MIN_PART_PAIRS = 2
 PARTS = "parts"            # BUILD/parts/<n>.pairs and <n>.done
+TABLE = "transitions.csv"  # OUT/transitions.csv and .json, the table both engines make last
 PART_HEADER = "# lsopa batch part: `A B NAME` a line; `inputs` is a hash of the part's clips' content"
 
 
@@ -257,8 +259,9 @@ def write_parts(pairs, keys: dict, digests: dict, build: str, out: str) -> int:
     line `A B NAME` per pair (NAME = pair_name of the clips' keys), so a clip whose content
     changes changes exactly the part files that use it. The done-stamp (<n>.done) of a part
     one of whose outputs is gone (OUT/NAME.bvh, its .time, or the pair's folder in
-    BUILD/pairs) is removed, so the engine runs that part again (both name every stamp as a
-    target). Each folder is listed once."""
+    BUILD/pairs) is removed, and the table (OUT/TABLE and its JSON, which lists that pair), so
+    the engine runs that part again and then the table (Snakemake does not remake a missing
+    file whose consumers are up to date). Each folder is listed once."""
     folder = Path(build) / PARTS
     folder.mkdir(parents=True, exist_ok=True)
     entries = list(os.scandir(folder))
@@ -272,6 +275,7 @@ def write_parts(pairs, keys: dict, digests: dict, build: str, out: str) -> int:
     # Each clip's content hash once.
     clip_hash = {c: hashlib.sha256(d.encode("utf-8", "surrogateescape")).digest() for c, d in digests.items()}
     n_parts = part_count(len(pairs))
+    redo = False
     for n in range(n_parts):
         chunk = pairs[part_slice(len(pairs), n)]
         inputs = hashlib.sha256(b"".join(map(clip_hash.__getitem__, sorted(set(chain.from_iterable(chunk))))))
@@ -282,6 +286,10 @@ def write_parts(pairs, keys: dict, digests: dict, build: str, out: str) -> int:
                                            and f"dir:{name}" in present
                                            for name in (pair_name(keys[a], keys[b]) for a, b in chunk)):
             (folder / f"{n}.done").unlink(missing_ok=True)
+            redo = True
+    if redo:      # the table lists a pair that is gone: it is remade after the part
+        for table in (Path(out) / TABLE, (Path(out) / TABLE).with_suffix(".json")):
+            table.unlink(missing_ok=True)
     return n_parts
 
 
@@ -349,7 +357,7 @@ def make_rules(pairs_path: str, config: str, build: str = "build", out: str = "o
     lines += [
         f"{parts}/%.done: {parts}/%.pairs " + " ".join(f"{cfg}/{stage}.json" for stage in STAGES) + " | batch-ingest",
         f"\t{lsopa} part '$<' --build '{build}' --out '{out}' --config {q} --time-files -o '$@'", ""]
-    table = f"{out}/transitions.csv"
+    table = f"{out}/{TABLE}"
     lines += ["BATCH_PARTS := \\"] + [f" {parts}/{n}.done \\" for n in range(n_parts)] + [""]
     lines += [f"{table}: $(BATCH_PARTS)",
               f"\t{lsopa} table '{pairs_path}' --build '{build}' --out '{out}' -o '$@'", "",
