@@ -295,10 +295,12 @@ def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
     if not body.isascii():
         return None
     b = np.frombuffer(body.encode("ascii"), dtype=np.uint8)
-    ends = np.flatnonzero(b == 10).astype(np.int32)         # the line breaks (int32: half the index traffic)
-    crlf = ends.size > 0 and b[ends[0] - 1] == 13           # CR LF (as CMU writes them) or LF alone
-    starts = np.r_[np.int32(0), ends + 1]                   # each line's first byte
-    stops = np.r_[ends - crlf, np.int32(b.size)]            # and its end (before CR LF)
+    ws = np.flatnonzero(b <= 32)                          # where the spaces and line ends are
+    ws_bytes = b[ws]                                      # (a gather by index: faster than by mask)
+    ends = ws[ws_bytes == 10]                             # the line breaks
+    crlf = ends.size > 0 and b[ends[0] - 1] == 13         # CR LF (as CMU writes them) or LF alone
+    starts = np.r_[0, ends + 1]                           # each line's first byte
+    stops = np.r_[ends - crlf, b.size]                    # and its end (before CR LF)
     k = next((i for i in range(1, starts.size) if is_count(body[starts[i]:stops[i]])), starts.size)
     layout = [body[starts[i]:stops[i]].split(" ", 1)[0] for i in range(1, k)]
     if sorted(layout) != sorted(ndof) or starts.size % k:
@@ -310,21 +312,23 @@ def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
     # doubled, leading or trailing space, no blank line, and each line holds its place's count.
     eol = [13, 10] if crlf else [10]
     frame = eol + [c for n in width for c in [32] * n + eol]
-    if not np.array_equal(b[b <= 32], np.tile(np.array(frame, np.uint8), n_frames)[:-len(eol)]):
+    if not np.array_equal(ws_bytes, np.tile(np.array(frame, np.uint8), n_frames)[:-len(eol)]):
         return None
     first = int(body[:stops[0]])
     frames = zip(starts[0::k].tolist(), stops[0::k].tolist())
     if [body[i:j] for i, j in frames] != [str(f) for f in range(first, first + n_frames)]:
         return None
     # Line p of every frame starts with bone p's name and then a space (the only spaces are the
-    # n_dofs of the line, so its first token is the name): one gather of those bytes a bone; the
-    # names are then dropped and the numbers read in one pass.
+    # n_dofs of the line, so its first token is the name): one gather of all those bytes,
+    # compared with the frame's names end to end; they are then blanked in a copy (a scatter:
+    # faster than dropping them by a gather) and the numbers read in one pass.
+    size = np.array([len(name) + 1 for name in layout])
+    at = np.repeat(starts.reshape(n_frames, k)[:, 1:], size, axis=1)   # [F, sum(size)] line starts
+    at += np.concatenate([np.arange(n) for n in size])                 # + the byte's place in "name "
+    if b[at].tobytes() != "".join(f"{name} " for name in layout).encode() * n_frames:
+        return None
     numbers = b.copy()
-    for p, name in enumerate(layout, 1):
-        at = starts[p::k, None] + np.arange(len(name) + 1, dtype=np.int32)
-        if not (b[at] == np.frombuffer(f"{name} ".encode(), np.uint8)).all():
-            return None
-        numbers[at] = 32              # the name blanked (a copy and a scatter: faster than dropping it by a gather)
+    numbers[at] = 32
     flat = parse_numbers(numbers.tobytes(), n_frames * (1 + sum(width)))
     if flat is None:
         return None
