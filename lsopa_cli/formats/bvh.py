@@ -229,22 +229,24 @@ def _bulk_motion_values(body: list[str], n_frames: int, n_channels: int) -> np.n
     and for any bad value: _motion_values then reads it line by line, with its errors, and gives
     the same values (both parse each number to the nearest float64, as float() does).
 
-    The layout is checked on whole strings (C loops) and one str.count a line: no tabs, doubled,
-    leading or trailing spaces, and no blank lines between the rows, so a line holds exactly one
-    more number than spaces."""
+    The layout is checked on the block's bytes as one array (C loops): the bytes below '!'
+    are, in order, C - 1 spaces a row with a line end between rows. So no tab or other control
+    character, no blank line and each row C - 1 spaces; since the parse must then find F * C
+    numbers, no row has a doubled, leading or trailing space (each would lose it a number)."""
     end = len(body)
     while end and not body[end - 1].strip():
         end -= 1
     if end != n_frames:
         return None
     block = "\n".join(body[:end])
-    if ("\t" in block or "  " in block or "\n " in block or " \n" in block or "\n\n" in block
-            or block[:1] in (" ", "\n") or block[-1:] == " "):
+    if not block.isascii():
         return None
-    spaces = n_channels - 1
-    if any(line.count(" ") != spaces for line in body[:end]):
+    raw = block.encode("ascii")
+    b = np.frombuffer(raw, dtype=np.uint8)
+    row = np.array([32] * (n_channels - 1) + [10], np.uint8)
+    if not np.array_equal(b[np.flatnonzero(b <= 32)], np.tile(row, n_frames)[:-1]):
         return None
-    values = parse_numbers(block, n_frames * n_channels)
+    values = parse_numbers(raw, n_frames * n_channels)
     return None if values is None else values.reshape(n_frames, n_channels)
 
 
