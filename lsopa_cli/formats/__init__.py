@@ -49,7 +49,8 @@ def parse_numbers(text: str | bytes, count: int) -> np.ndarray | None:
             values = np.fromstring(text, dtype=np.float64, sep=" ")
     except (ValueError, DeprecationWarning):
         return None
-    if values.size != count or not np.all(np.abs(values) <= MAX_VALUE):   # also false for nan and inf
+    # The extremes alone (no |values| array); a nan makes both comparisons false, as does an inf.
+    if values.size != count or count and not (-MAX_VALUE <= values.min() and values.max() <= MAX_VALUE):
         return None
     return values
 

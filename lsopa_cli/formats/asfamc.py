@@ -291,18 +291,23 @@ def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
         if end == len(text):
             return None
         pos = end + 1
-    body = text[pos:].rstrip()
-    if not body.isascii():
-        return None
-    b = np.frombuffer(body.encode("ascii"), dtype=np.uint8)
-    ws = np.flatnonzero(b <= 32)                          # where the spaces and line ends are
+    end = len(text)
+    while end > pos and text[end - 1].isspace():
+        end -= 1
+    if not text.isascii():   # (O(1) on a str) a header comment may be non-ASCII; the frames may not
+        text, pos, end = text[pos:end], 0, end - pos
+        if not text.isascii():
+            return None
+    # Indices below are into the whole text (no copy of the frames as a str or bytes of their own).
+    b = np.frombuffer(text.encode("ascii"), dtype=np.uint8)[:end]
+    ws = pos + np.flatnonzero(b[pos:] <= 32)              # where the spaces and line ends are
     ws_bytes = b[ws]                                      # (a gather by index: faster than by mask)
     ends = ws[ws_bytes == 10]                             # the line breaks
     crlf = ends.size > 0 and b[ends[0] - 1] == 13         # CR LF (as CMU writes them) or LF alone
-    starts = np.r_[0, ends + 1]                           # each line's first byte
-    stops = np.r_[ends - crlf, b.size]                    # and its end (before CR LF)
-    k = next((i for i in range(1, starts.size) if is_count(body[starts[i]:stops[i]])), starts.size)
-    layout = [body[starts[i]:stops[i]].split(" ", 1)[0] for i in range(1, k)]
+    starts = np.r_[pos, ends + 1]                         # each line's first byte
+    stops = np.r_[ends - crlf, end]                       # and its end (before CR LF)
+    k = next((i for i in range(1, starts.size) if is_count(text[starts[i]:stops[i]])), starts.size)
+    layout = [text[starts[i]:stops[i]].split(" ", 1)[0] for i in range(1, k)]
     if sorted(layout) != sorted(ndof) or starts.size % k:
         return None
     n_frames = starts.size // k
@@ -314,9 +319,9 @@ def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
     frame = eol + [c for n in width for c in [32] * n + eol]
     if not np.array_equal(ws_bytes, np.tile(np.array(frame, np.uint8), n_frames)[:-len(eol)]):
         return None
-    first = int(body[:stops[0]])
+    first = int(text[pos:stops[0]])
     frames = zip(starts[0::k].tolist(), stops[0::k].tolist())
-    if [body[i:j] for i, j in frames] != [str(f) for f in range(first, first + n_frames)]:
+    if [text[i:j] for i, j in frames] != [str(f) for f in range(first, first + n_frames)]:
         return None
     # Line p of every frame starts with bone p's name and then a space (the only spaces are the
     # n_dofs of the line, so its first token is the name): one gather of all those bytes,
@@ -329,7 +334,7 @@ def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
         return None
     numbers = b.copy()
     numbers[at] = 32
-    flat = parse_numbers(numbers.tobytes(), n_frames * (1 + sum(width)))
+    flat = parse_numbers(numbers[pos:].tobytes(), n_frames * (1 + sum(width)))
     if flat is None:
         return None
     table = flat.reshape(n_frames, 1 + sum(width))
