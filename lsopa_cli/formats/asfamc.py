@@ -292,8 +292,10 @@ def _parse_regular_amc(text: str, ndof: dict[str, int], deg: bool):
             return None
         pos = end + 1
     end = len(text)
-    while end > pos and text[end - 1].isspace():
+    while end > pos and text[end - 1].isspace():   # the trailing line ends (no rstrip: no copy)
         end -= 1
+        if len(text) - end > 1000:
+            return None                             # a long blank tail: the line path reads it
     if not text.isascii():   # (O(1) on a str) a header comment may be non-ASCII; the frames may not
         text, pos, end = text[pos:end], 0, end - pos
         if not text.isascii():
