@@ -208,7 +208,8 @@ def test_a_part_blends_its_pairs_like_blend_and_keeps_them_on_a_rerun(tmp_path, 
 
 
 def test_a_part_stopped_mid_way_keeps_the_pairs_it_finished(tmp_path, capped_config, monkeypatch):
-    """`lsopa part` stopped by SIGTERM once its first pair's BVH is in place: it stops cleanly,
+    """`lsopa part` stopped by SIGTERM once its first pair's BVH is in place and the second pair
+    has begun (its folder made; its stages take far longer than the poll): it stops cleanly,
     without the stamp, and the next run blends only the other pair."""
     import signal
     import time
@@ -218,9 +219,10 @@ def test_a_part_stopped_mid_way_keeps_the_pairs_it_finished(tmp_path, capped_con
     first, second = (out / f"{key[a]}--{key[b]}.bvh" for a, b in pairs)
     proc = subprocess.Popen([sys.executable, "-m", "lsopa_cli", *map(str, part)], cwd=REPO,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    begun = build / "pairs" / second.stem
     deadline = time.time() + 120
-    while not first.exists() and time.time() < deadline:
-        time.sleep(0.02)
+    while not (first.exists() and begun.exists()) and time.time() < deadline:
+        time.sleep(0.002)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 128 + signal.SIGTERM and "stopped by SIGTERM" in err
