@@ -40,20 +40,28 @@ def _lines(x, axis: int) -> tuple[np.ndarray, int]:
     return np.moveaxis(x, axis, 0), axis
 
 
+def _windowed(x, size, axis: int, mode: str, name: str):
+    """(size, the lines [n, ...] along `axis` moved first, that axis, the lines extended for a
+    centred window of `size` samples; None for no samples)."""
+    size = int(size)
+    if size < 1:
+        raise ValueError(f"{name}: size >= 1")
+    lines, axis = _lines(x, axis)
+    if lines.shape[0] == 0:
+        return size, lines, axis, None
+    before, after = _window_extent(size)
+    return size, lines, axis, _extend(lines, before, after, mode)
+
+
 def uniform_filter1d(x, size: int, axis: int = -1, mode: str = "nearest") -> np.ndarray:
     """Centred moving average of `size` samples along `axis`.
 
     A running sum: the first window's samples added one by one, then per step the sample that
     enters added and the one that leaves subtracted (their difference first), each output the
     running sum divided by `size`."""
-    size = int(size)
-    if size < 1:
-        raise ValueError("uniform_filter1d: size >= 1")
-    lines, axis = _lines(x, axis)
-    if lines.shape[0] == 0:
+    size, lines, axis, p = _windowed(x, size, axis, mode, "uniform_filter1d")
+    if p is None:
         return np.moveaxis(lines.copy(), 0, axis)
-    before, after = _window_extent(size)
-    p = _extend(lines, before, after, mode)
     n = lines.shape[0]
     steps = np.empty((n + size,) + lines.shape[1:])
     steps[0] = 0.0
@@ -65,14 +73,9 @@ def uniform_filter1d(x, size: int, axis: int = -1, mode: str = "nearest") -> np.
 
 def maximum_filter1d(x, size: int, axis: int = -1, mode: str = "nearest") -> np.ndarray:
     """Centred moving maximum of `size` samples along `axis`."""
-    size = int(size)
-    if size < 1:
-        raise ValueError("maximum_filter1d: size >= 1")
-    lines, axis = _lines(x, axis)
-    if lines.shape[0] == 0:
+    size, lines, axis, p = _windowed(x, size, axis, mode, "maximum_filter1d")
+    if p is None:
         return np.moveaxis(lines.copy(), 0, axis)
-    before, after = _window_extent(size)
-    p = _extend(lines, before, after, mode)
     out = np.lib.stride_tricks.sliding_window_view(p, size, axis=0).max(axis=-1)
     return np.moveaxis(out, 0, axis)
 
