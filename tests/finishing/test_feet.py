@@ -432,3 +432,57 @@ def test_knees_as_fast_as_the_clips_own_are_not_slowed():
     c, targets, thigh, shin, t0, t1 = _straight_leg_scene(a_bend_deg_per_frame=20.0)
     paced = pace_knees(targets, c, thigh, shin, t0, t1, FPS)
     np.testing.assert_array_equal(paced, targets)      # A's knee moves 20 degrees a frame: 17.7 is allowed
+
+
+def test_a_knee_passing_the_other_shin_turns_out_about_its_hip_ankle_line_with_the_foot_in_place():
+    """Hips 6 cm apart, straight legs in A and B; in the transition the left leg bends (hip 30,
+    knee 60 degrees) while the straight right leg swings forward until its knee is 2 cm beside
+    the left knee: the bent knee turns out, the ankles and the bones stay, A's and B's frames
+    are untouched, no knee turns past knee_turn_deg."""
+    from lsopa_cli.finishing.feet import _knees_apart, shin_gap
+    from lsopa_cli.skeleton import global_transforms
+    base = skeleton()
+    offsets = base.offsets.copy()
+    offsets[1, 0], offsets[5, 0] = 3.0, -3.0
+    sk = Skeleton(base.names, base.parents, offsets, base.channels, base.end_sites, 1.0)
+    n, t0, t1 = 60, 20, 40
+    k = np.arange(n)
+    w = np.clip(np.minimum(k - (t0 - 1), t1 - k) / 6.0, 0, 1)
+    rot = np.broadcast_to(np.eye(3), (n, 11, 3, 3)).copy()
+    flex = np.radians(30.0) * w
+    rot[:, 1] = Rotation.from_rotvec(np.outer(-flex, [1, 0, 0])).as_matrix()
+    rot[:, 2] = Rotation.from_rotvec(np.outer(2 * flex, [1, 0, 0])).as_matrix()
+    # The right thigh from its hip toward 2 cm inside the left knee (3, 85 - 42 cos 30, 42 sin 30).
+    toward = np.array([4.0, -42 * np.cos(np.radians(30)), 42 * np.sin(np.radians(30))])
+    swing = np.cross([0.0, -1.0, 0.0], toward / np.linalg.norm(toward))
+    angle = np.arcsin(np.linalg.norm(swing))
+    rot[:, 5] = Rotation.from_rotvec(np.outer(w * angle, swing / np.linalg.norm(swing))).as_matrix()
+    root = np.tile([0.0, 90.0, 0.0], (n, 1))
+
+    def cm(r):
+        return global_transforms(sk, r, root)[1] * sk.unit_cm
+
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    before = cm(rot)
+    gap_before = shin_gap(before, c.legs)[0]
+    least = DEFAULT.legs_apart * float(np.r_[gap_before[:t0], gap_before[t1:]].min())
+    assert gap_before[t0:t1].min() < 0.7 * least                     # the knee nearly meets the shin
+    out = _knees_apart(sk, rot, root, c, least, t0, t1, FPS, DEFAULT)
+    after = cm(out)
+    gap_after = shin_gap(after, c.legs)[0]
+    assert gap_after[t0:t1].min() > gap_before[t0:t1].min() + 0.25 * least   # turned out
+    np.testing.assert_array_equal(out[:t0], rot[:t0])
+    np.testing.assert_array_equal(out[t1:], rot[t1:])
+    for leg in c.legs:
+        np.testing.assert_allclose(after[:, leg.ankle], before[:, leg.ankle], atol=1e-9)
+        np.testing.assert_allclose(np.linalg.norm(after[:, leg.knee] - after[:, leg.hip], axis=1), 42.0, atol=1e-9)
+        axis = after[:, leg.ankle] - after[:, leg.hip]
+        axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+
+        def off(p):
+            v = p[:, leg.knee] - p[:, leg.hip]
+            return v - np.sum(v * axis, axis=1, keepdims=True) * axis
+        a, b = off(before), off(after)
+        bent = np.linalg.norm(a, axis=1) > 1.0
+        cos = np.sum(a * b, axis=1)[bent] / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))[bent]
+        assert np.degrees(np.arccos(np.clip(cos, -1, 1))).max(initial=0.0) <= DEFAULT.knee_turn_deg + 1e-6
