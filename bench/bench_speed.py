@@ -29,9 +29,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CMU = ROOT.parent / "shared" / "data" / "cmu"
-# The commit issue 17's work (a one-second blend, start-up, I/O, objective, tests) starts from;
-# d36f193 was the previous round's.
-BEFORE_REV = "a8d04e0"
+# The commit the speed work (a one-second blend, start-up, I/O, objective, tests) was asked at:
+# its blends fit the GPDM for every method and import scipy, h5py and every stage up front.
+# (a8d04e0, half way through that work, is the other useful --before.)
+BEFORE_REV = "d36f193"
 # (name, clip A, clip B, extra blend options)
 BLENDS = [
     ("02_01.amc -> 02_05.amc", CMU / "02/02_01.amc", CMU / "02/02_05.amc", []),
