@@ -47,7 +47,7 @@ docs: $(VENV)/.installed
 bench: $(VENV)/.installed
 	$(BIN)/python bench/bench_speed.py
 	$(BIN)/python bench/bench_fit.py
-	$(BIN)/python bench/bench_library.py
+	$(BIN)/python bench/bench_library.py --before d36f193
 	$(BIN)/python bench/bench_batch.py
 
 samples: $(VENV)/.installed
