@@ -37,12 +37,14 @@ demo: $(VENV)/.installed
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest -q -n 2
 
-# bench_speed: start-up, I/O, the objective and blends, before (BEFORE_REV) and after, in one run.
 lint: $(VENV)/.installed
 	$(BIN)/ruff check .
 
 docs: $(VENV)/.installed
 	$(BIN)/python -m lsopa_cli.docgen
+
+# bench_speed: start-up, I/O, the objective and blends, before (BEFORE_REV) and after, in one run;
+# bench_library: the 56-pair library run, make and Snakemake, against d36f193's make.
 
 bench: $(VENV)/.installed
 	$(BIN)/python bench/bench_speed.py
