@@ -45,7 +45,6 @@ docs: $(VENV)/.installed
 
 # bench_speed: start-up, I/O, the objective and blends, before (BEFORE_REV) and after, in one run;
 # bench_library: the 56-pair library run, make and Snakemake, against d36f193's make.
-
 bench: $(VENV)/.installed
 	$(BIN)/python bench/bench_speed.py
 	$(BIN)/python bench/bench_fit.py
