@@ -84,6 +84,7 @@ figures: $(VENV)/.installed
 # Commit the result deliberately, with the reason in the message.
 update-reference: $(VENV)/.installed
 	$(BIN)/python -m lsopa_cli.evaluation.regression --update
+	$(BIN)/python tests/test_sample_blends.py --update
 
 clean:
 	rm -rf $(BUILD) $(OUT)
