@@ -36,7 +36,7 @@ from .errors import ClipOptions, InputError, printable
 from .stage_data import GROUP_TYPES, Clip, LatentTransition, from_artifact
 from .transition.report import report_lines
 from .stage_table import BY_NAME as STAGE
-from .fileio import (atomic_write, check_input, check_output, display_path, read_bounded, same_file, sha256_file,
+from .fileio import (atomic_path, atomic_write, check_input, check_output, display_path, read_bounded, same_file, sha256_file,
                      write_json)
 from .formats.bvh import write_bvh
 
@@ -236,19 +236,17 @@ def run_pair(clip_a, clip_b, folder, out, config, time_files=False, record=False
         if time_files:
             _time_file(out, t0)
         return counts
+    # The BVH is staged next to its place and renamed there only after the record is written,
+    # so a pair is current exactly when its BVH exists (a killed run's stage file is swept by
+    # the next write, fileio.atomic_path).
     out = Path(out)
-    staged = out.with_name(f".{out.name}.staged")      # same folder: the rename is atomic
-    try:
+    with atomic_path(out, suffix=".staged") as staged:
         counts = run_export(previous[0], staged, config)
         if time_files:
             _time_file(out, t0)
         files = _pair_files(clip_a, clip_b, folder, out, time_files)
-        stats = _stats(files, {str(out): staged})       # a rename keeps inode, size and mtime
+        stats = _stats(files, {str(out): Path(staged)})   # a rename keeps inode, size and mtime
         write_json(folder / RECORD, {"config": _pair_config(config), "files": stats})
-        os.replace(staged, out)
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            staged.unlink()
     return counts
 
 
