@@ -69,9 +69,8 @@ def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets,
         gap, way = shin_gap(pos, c.legs)
         if least is None:
             least = params.legs_apart * float(np.r_[gap[:t0], gap[t1:]].min())
-        short = np.zeros(len(gap))
-        short[t0:t1] = np.maximum(0.0, least - gap[t0:t1])
-        if short.max() < 0.05 * least:
+        short = _shortfall(gap, least, t0, t1, params)
+        if short is None:
             break
         for li in range(2):
             for s, e in stretches[li]:
@@ -81,7 +80,7 @@ def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets,
                 close = np.flatnonzero(short[s:e] > 0) + s
                 # Away from the other shin on the side they are on just outside the frames that
                 # fall short (where they cross, the closest points' direction means nothing).
-                side = max((int(close[0]) - 1, int(close[-1]) + 1), key=lambda k: gap[k] if 0 <= k < len(gap) else -1)
+                side = _clear_side(gap, int(close[0]), int(close[-1]) + 1)
                 away = way[side] * (1.0 if li == 1 else -1.0)
                 away[1] = 0.0
                 away /= max(float(np.linalg.norm(away)), 1e-9)
@@ -96,6 +95,20 @@ def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets,
     if least is not None and least > 0:
         solved = _knees_apart(skeleton, solved, root_positions, c, least, t0, t1, fps, params)
     return solved, moved
+
+
+def _shortfall(gap: np.ndarray, least: float, t0: int, t1: int, params) -> np.ndarray | None:
+    """[F] how much closer than `least` the shins come on each transition frame (0 elsewhere);
+    None when no frame falls short by more than legs_close of it (done)."""
+    short = np.zeros(len(gap))
+    short[t0:t1] = np.maximum(0.0, least - gap[t0:t1])
+    return None if short.max() < params.legs_close * least else short
+
+
+def _clear_side(gap: np.ndarray, s: int, e: int) -> int:
+    """Of the frames just before and just after a run [s, e) of close frames, the one where the
+    shins are further apart: where they cross, the closest points' direction means nothing."""
+    return max((s - 1, e), key=lambda k: gap[k] if 0 <= k < len(gap) else -1)
 
 
 def _knees_apart(skeleton, solved, root_positions, c, least: float, t0: int, t1: int, fps: float, params):
@@ -114,14 +127,13 @@ def _knees_apart(skeleton, solved, root_positions, c, least: float, t0: int, t1:
     for _ in range(params.legs_rounds):
         pos = global_transforms(skeleton, out, root_positions)[1] * unit
         gap, way = shin_gap(pos, c.legs)
-        short = np.zeros(len(gap))
-        short[t0:t1] = np.maximum(0.0, least - gap[t0:t1])
-        if short.max() < 0.05 * least:
+        short = _shortfall(gap, least, t0, t1, params)
+        if short is None:
             break
         for s, e in _runs(short > 0):
             s, e = int(s), int(e)
             worst = s + int(np.argmax(short[s:e]))
-            side = max((s - 1, e), key=lambda k: gap[k] if 0 <= k < len(gap) else -1)
+            side = _clear_side(gap, s, e)
             for li, leg in enumerate(c.legs):
                 away = way[side] * (1.0 if li == 1 else -1.0)
                 away = away / max(float(np.linalg.norm(away)), 1e-9)

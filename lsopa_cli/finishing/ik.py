@@ -82,6 +82,18 @@ def _frame(e1, e2):
     return np.stack([e1, e2, np.cross(e1, e2)], axis=-1)
 
 
+def knee_bend(distance, thigh, shin) -> np.ndarray:
+    """The knee's bend (radians, 0 = straight) that puts the ankle `distance` from the hip, for
+    a thigh and a shin of these lengths (the law of cosines; clipped to what the leg can do)."""
+    cos = (distance * distance - thigh ** 2 - shin ** 2) / (2.0 * thigh * shin)
+    return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
+def knee_reach(bend, thigh, shin) -> np.ndarray:
+    """The hip-ankle distance of a knee bent by `bend` (radians): knee_bend's inverse."""
+    return np.sqrt(thigh ** 2 + shin ** 2 + 2 * thigh * shin * np.cos(bend))
+
+
 def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_weight: float = 0.0,
                 soft: float = 0.0) -> IKResult:
     """Move the ankle of a hip-knee-ankle chain onto `target`, for one frame or many.
@@ -154,8 +166,7 @@ def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_
     hinge = np.where(bent[..., None], _unit(np.cross(a, b), hint_perp),
                      _unit(np.cross(pole_dir, a), _any_perpendicular(a)))
     phi = np.arctan2(_norm(np.cross(a, b))[..., 0], np.sum(a * b, axis=-1))   # 0 = straight
-    cos_new = (d * d - l1[..., 0] ** 2 - l2[..., 0] ** 2) / (2.0 * l1[..., 0] * l2[..., 0])
-    phi_new = np.arccos(np.clip(cos_new, -1.0, 1.0))
+    phi_new = knee_bend(d, l1[..., 0], l2[..., 0])
     knee_delta = _axis_angle(hinge, phi_new - phi)
     ankle_bent = knee + np.einsum("...ij,...j->...i", knee_delta, shin)
 

@@ -52,6 +52,8 @@ class FinishingParams:
     knee_turn_deg: float = 30.0     # ... and where a foot cannot move (next to a plant), the knees turn
     #                                 out about their hip-ankle lines by at most this (a hip turns a
     #                                 bent leg out 35-45 degrees)
+    legs_close: float = 0.05        # ... done when no frame falls short of that gap by more than this
+    #                                 share of it (a few millimetres)
     legs_rounds: int = 4            # rounds of moving a free foot away from a standing shin (each
     #                                 solves the legs again; the gap closes within 2-3)
 
@@ -69,8 +71,8 @@ class FinishingParams:
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finishing parameter {name} must be > 0")
-        if not 0 <= self.legs_apart < 1 or not 0 <= self.soft_reach < 0.5:
-            raise ValueError("finishing: legs_apart must lie in [0, 1), soft_reach in [0, 0.5)")
+        if not 0 <= self.legs_apart < 1 or not 0 <= self.soft_reach < 0.5 or not 0 < self.legs_close < 1:
+            raise ValueError("finishing: legs_apart must lie in [0, 1), soft_reach in [0, 0.5), legs_close in (0, 1)")
         if not 0 < self.lift_cm[0] <= self.lift_cm[1]:
             raise ValueError("finishing: lift_cm must be (low, high) with 0 < low <= high")
 

@@ -35,6 +35,7 @@ from .. import filters, rotation
 from ..body import _runs
 from ..motion_ops import smoothstep
 from .contacts import SpanContacts, ankles_apart_cm
+from .ik import knee_bend, knee_reach
 from .params import DEFAULT, FinishingParams
 from .plan import Phase, fade_frames
 
@@ -302,12 +303,6 @@ def bow_weights(free: np.ndarray, s: int, e: int, size_cm: float, fps: float, pa
     return w
 
 
-def knee_bend(distance, thigh: float, shin: float) -> np.ndarray:
-    """The knee's bend (radians, 0 = straight) that puts the ankle `distance` from the hip."""
-    cos = (np.square(distance) - thigh * thigh - shin * shin) / (2.0 * thigh * shin)
-    return np.arccos(np.clip(cos, -1.0, 1.0))
-
-
 def pace_knees(targets: np.ndarray, c: SpanContacts, thigh_cm: np.ndarray, shin_cm: np.ndarray, t0: int, t1: int,
                fps: float, params: FinishingParams = DEFAULT) -> np.ndarray:
     """[F, L, 3] ankle targets (cm) whose knee bends change no faster than allowed: per frame the
@@ -335,6 +330,6 @@ def pace_knees(targets: np.ndarray, c: SpanContacts, thigh_cm: np.ndarray, shin_
         paced = paced[(paced >= t0) & (paced < t1)]
         if len(paced) == 0:
             continue
-        reach = np.sqrt(thigh_cm[li] ** 2 + shin_cm[li] ** 2 + 2 * thigh_cm[li] * shin_cm[li] * np.cos(bend[paced]))
+        reach = knee_reach(bend[paced], thigh_cm[li], shin_cm[li])
         out[paced, li] = hip[paced] + line[paced] * (reach / np.maximum(dist[paced], 1e-9))[:, None]
     return out

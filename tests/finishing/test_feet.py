@@ -404,7 +404,7 @@ def _straight_leg_scene(a_bend_deg_per_frame=0.0):
 
 
 def _bends(c, targets, thigh):
-    from lsopa_cli.finishing.targets import knee_bend
+    from lsopa_cli.finishing.ik import knee_bend
     return knee_bend(np.linalg.norm(targets[:, 0] - c.hips_cm[:, 0], axis=1), thigh[0], thigh[0])
 
 
