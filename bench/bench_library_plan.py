@@ -6,7 +6,7 @@ cut to 30 frames, each moved a little so every file differs), then the wall time
     snakemake -n ...                          (the workflow's plan: the same, in its own build folder)
 
 each engine's plan twice: into an empty build folder, then again (the stamps and part files
-there, nothing rewritten), and the total of the first three (the issue's goal: under 30 s).
+there, nothing rewritten), and the total of the first three (the goal: under 30 s for 1,000 clips).
 
 Usage: python bench/bench_library_plan.py [N_CLIPS=1000] [--from]  (--from: one clip into every
 other, N-1 pairs). Each step has a time-out (TIMEOUT_S) and reports when it did not finish.

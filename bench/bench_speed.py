@@ -40,7 +40,7 @@ BLENDS = [
     ("11_01.bvh -> 10_01.bvh", CMU / "11/11_01.bvh", CMU / "10/10_01.bvh", []),
     ("02_01 -> 02_05 --method lsopa", CMU / "02/02_01.amc", CMU / "02/02_05.amc", ["--method", "lsopa"]),
 ]
-# Issue 17's targets: these default-method blends within 1 s of wall time; --method lsopa no slower.
+# The targets: these default-method blends within 1 s of wall time (and 0.35x BEFORE's); --method lsopa no slower.
 TARGET_S = 1.0
 TARGETS = ("02_01.amc -> 02_05.amc", "samples walk.bvh -> swing.bvh")
 PARTS = ("io", "startup", "objective", "blends")

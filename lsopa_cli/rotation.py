@@ -262,6 +262,8 @@ def mean(q) -> np.ndarray:
     q = np.asarray(q, dtype=float).reshape(-1, 4)
     if len(q) == 0:
         raise ValueError("the mean of no rotations")
+    # Weights of one times q^T, not q^T itself: the product's memory layout picks the BLAS
+    # kernel, and for over 1,000 rotations np.dot(q.T, q) gives other last bits than scipy's.
     _, v = np.linalg.eigh(np.dot(np.ones(len(q)) * q.T, q))
     return v[:, -1]
 

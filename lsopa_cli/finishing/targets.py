@@ -21,7 +21,7 @@ ankles keep at least ``legs_apart`` of the clips' closest horizontal approach (a
 way for a planted one), so the legs never pass through each other.
 
 Last, :func:`pace_knees`: a knee bends and straightens no faster than the clips' knees do (or
-``knee_speed_deg_s``, a walk's, when theirs are slower). Near full extension a leg's length
+``knee_speed_deg_s``, faster than a walk's swing, when theirs are slower). Near full extension a leg's length
 hardly changes with its knee angle, so a target 1 cm nearer the hip than a straight leg's ankle
 asks for a 16 degree bend at once: the knee would snap (a foot stepping down at a seam caught by
 the floor, a plant held beyond reach). Paced, the foot reaches such a target a few frames late.
