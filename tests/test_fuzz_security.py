@@ -555,14 +555,30 @@ def test_strings_from_files_reach_the_terminal_escaped(refit_file, tmp_path):
     assert "\x1b" not in line and "bad\\x1b[2J.bvh" in line
 
 
-def test_read_pairs_is_linear(tmp_path):
-    # 60,000 pairs (the old reader's quadratic check took over 30 s on 50,000): read here
-    # in a second or two; what matters is that it returns, in order, every pair.
+def test_read_pairs_is_linear(tmp_path, monkeypatch):
+    # 60,000 pairs (the old reader's quadratic check took over 30 s on 50,000): every pair, in
+    # order; `lsopa pairs`' own layout read without the line-by-line path, and any other
+    # layout checking each distinct path once, not once a line.
+    from lsopa_cli import batch
+
     pairs = tmp_path / "pairs.txt"
     n = 60_000
-    pairs.write_text("".join(f"lib/c{i % 1000}.bvh lib/d{i}.bvh\n" for i in range(n)))
+    lines = [f"lib/c{i % 1000}.bvh lib/d{i}.bvh" for i in range(n)]
+    pairs.write_text("".join(f"{line}\n" for line in lines))
+    by_line = batch._read_pairs_by_line
+
+    def refuse(*args):
+        raise AssertionError("the line-by-line path")
+    monkeypatch.setattr(batch, "_read_pairs_by_line", refuse)
     got = read_pairs(pairs)
     assert len(got) == n and got[-1] == (f"lib/c{(n - 1) % 1000}.bvh", f"lib/d{n - 1}.bvh")
+    monkeypatch.setattr(batch, "_read_pairs_by_line", by_line)
+    checked = []
+    check = batch.check_path
+    monkeypatch.setattr(batch, "check_path", lambda field, *a: checked.append(field) or check(field, *a))
+    pairs.write_text("".join(f"{line}  # a comment\n" for line in lines))     # not the layout of lsopa pairs
+    assert read_pairs(pairs) == got
+    assert len(checked) == len(set(checked)) == 1000 + n
     with pytest.raises(InputError, match=r"pairs.txt:3: .*twice"):
         pairs.write_text("a.bvh b.bvh\nb.bvh a.bvh\na.bvh b.bvh\n")
         read_pairs(pairs)
