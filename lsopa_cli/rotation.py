@@ -174,10 +174,10 @@ def as_rotvec(q) -> np.ndarray:
     return scale[..., None] * q[..., :3]
 
 
-def _parse_seq(seq: str, max_axes: int = 3) -> tuple[list[int], bool]:
+def _parse_seq(seq: str) -> tuple[list[int], bool]:
     """Axis indices and whether the sequence is intrinsic (upper case)."""
-    if not 1 <= len(seq) <= max_axes or not (set(seq) <= set("xyz") or set(seq) <= set("XYZ")):
-        raise ValueError(f"Euler sequence {seq!r}: 1 to {max_axes} axes, all of xyz (extrinsic) or all of XYZ")
+    if not 1 <= len(seq) <= 3 or not (set(seq) <= set("xyz") or set(seq) <= set("XYZ")):
+        raise ValueError(f"Euler sequence {seq!r}: 1 to 3 axes, all of xyz (extrinsic) or all of XYZ")
     if any(a == b for a, b in zip(seq, seq[1:])):
         raise ValueError(f"Euler sequence {seq!r}: consecutive axes must differ")
     return [_AXIS[a] for a in seq.lower()], seq.isupper()
