@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from lsopa_cli.batch import make_rules, part_count, read_pairs
+from lsopa_cli.batch import make_rules, read_pairs
 from lsopa_cli.errors import InputError
 
 REPO = Path(__file__).resolve().parents[1]
@@ -48,8 +48,8 @@ def test_batch_runs_in_parallel_then_has_nothing_to_do(tmp_path, capped_config):
     config.write_text("solve:\n  method: linear\n" + capped)
     first = _make(tmp_path, config)
     pairs = read_pairs(REPO / "data_samples" / "pairs.txt")
-    # The pairs in parts (two pairs a part, a batch this small), each part one call.
-    assert first.count("part") == part_count(len(pairs)) < len(pairs)
+    # The 3 sample pairs in 2 parts (two pairs a part, a batch this small), each part one call.
+    assert len(pairs) == 3 and first.count("part") == 2
     assert first.count("ingest") == 3                      # each clip ingested once
     assert first.count("table") == 1                       # and the transition table at the end
     outputs = sorted((tmp_path / "out" / "batch").glob("*.bvh"))
@@ -60,7 +60,7 @@ def test_batch_runs_in_parallel_then_has_nothing_to_do(tmp_path, capped_config):
     before = _stamps(tmp_path)
     config.write_text("solve:\n  method: linear\n  frames: 10\n" + capped)
     third = _make(tmp_path, config)
-    assert sorted(set(third)) == ["part", "table"] and third.count("part") == part_count(len(pairs))
+    assert sorted(set(third)) == ["part", "table"] and third.count("part") == 2
     after = _stamps(tmp_path)
     ran = {p.name for p in after if after[p][1] != before[p][1]}
     kept = {p.name for p in after if after[p] == before[p]}

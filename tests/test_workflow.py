@@ -106,14 +106,13 @@ def test_editing_only_solve_reruns_only_solve_refit_and_export(workdir, tmp_path
     """An edit to solve reruns every part, and in each pair only solve, refit and export; then a
     deleted BVH reruns its part alone. (It changes the shared run, so it comes after the other
     tests that read it.)"""
-    from lsopa_cli.batch import part_count
-
     text = (workdir / "config.yaml").read_text()
     assert SOLVE in text
     edited = tmp_path / "c.yaml"
     edited.write_text(text.replace(SOLVE, SOLVE + "  frames: 16\n"))
     n_pairs = len((workdir / "out" / "transitions.csv").read_text().splitlines()) - 1
-    parts = part_count(n_pairs)
+    assert n_pairs == 3
+    parts = 2                                     # the 3 sample pairs at two a part
     assert _jobs(_run(workdir, config=edited, dry=True).stdout) == {"part": parts, "table": 1, "all": 1}
     before = _times(workdir)
     _run(workdir, config=edited)
