@@ -208,23 +208,29 @@ def test_a_part_blends_its_pairs_like_blend_and_keeps_them_on_a_rerun(tmp_path, 
 
 
 def test_a_part_stopped_mid_way_keeps_the_pairs_it_finished(tmp_path, capped_config, monkeypatch):
-    """`lsopa part` stopped by SIGTERM once its first pair's BVH is in place and the second pair
-    has begun (its folder made; its stages take far longer than the poll): it stops cleanly,
-    without the stamp, and the next run blends only the other pair."""
+    """`lsopa part` stopped by SIGTERM as its second pair begins (the signal sent from inside the
+    process, so the moment does not race the pair's stages): it stops cleanly, without the
+    stamp, and the next run blends only the other pair."""
     import signal
-    import time
 
     config = capped_config("solve:\n  method: linear\n")
     pairs, key, build, out, part = _planned_part(tmp_path, config, monkeypatch, 2)
     first, second = (out / f"{key[a]}--{key[b]}.bvh" for a, b in pairs)
-    proc = subprocess.Popen([sys.executable, "-m", "lsopa_cli", *map(str, part)], cwd=REPO,
+    stop_at_second = (
+        "import os, runpy, signal, sys\n"
+        "from lsopa_cli import pipeline\n"
+        "started, run_pair = [], pipeline.run_pair\n"
+        "def counted(*args, **kwargs):\n"
+        "    started.append(1)\n"
+        "    if len(started) == 2:\n"
+        "        os.kill(os.getpid(), signal.SIGTERM)\n"
+        "    return run_pair(*args, **kwargs)\n"
+        "pipeline.run_pair = counted\n"
+        "sys.argv = ['lsopa'] + sys.argv[1:]\n"
+        "runpy.run_module('lsopa_cli', run_name='__main__')\n")
+    proc = subprocess.Popen([sys.executable, "-c", stop_at_second, *map(str, part)], cwd=REPO,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    begun = build / "pairs" / second.stem
-    deadline = time.time() + 120
-    while not (first.exists() and begun.exists()) and time.time() < deadline:
-        time.sleep(0.002)
-    proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=120)
     assert proc.returncode == 128 + signal.SIGTERM and "stopped by SIGTERM" in err
     assert first.exists() and not second.exists() and not (build / "parts" / "0.done").exists()
     assert not list(out.glob(".*"))                                    # no staged BVH left behind
