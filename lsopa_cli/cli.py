@@ -89,6 +89,8 @@ config_option = click.option("--config", "config_path", type=click.Path(), defau
                              help="YAML config (any subset of configs/default.yaml's keys).")
 output_option = click.option("-o", "--output", required=True, type=click.Path(),
                              help="File to write.")
+time_files_option = click.option("--time-files", is_flag=True,
+                                 help="Write each stage's wall time next to its file (FILE.time).")
 
 
 def _config(config_path, frames=None, method=None, search=None) -> dict:
@@ -261,7 +263,7 @@ def export_cmd(refit_file, output, transition_only, config_path):
               help="Folder of the pair's stage artifacts (init.h5, model.h5, transition.h5, refit.h5).")
 @output_option
 @config_option
-@click.option("--time-files", is_flag=True, help="Write each stage's wall time next to its file (FILE.time).")
+@time_files_option
 @_clean_errors
 def chain_cmd(clip_a, clip_b, folder, output, config_path, time_files):
     """init -> export of two clip artifacts in one process, every stage artifact written into
@@ -279,7 +281,7 @@ def chain_cmd(clip_a, clip_b, folder, output, config_path, time_files):
 @click.option("-o", "--output", required=True, type=click.Path(),
               help="The part's done-stamp, written once every pair is blended.")
 @config_option
-@click.option("--time-files", is_flag=True, help="Write each stage's wall time next to its file (FILE.time).")
+@time_files_option
 @_clean_errors
 def part_cmd(part_file, build, out, output, config_path, time_files):
     """Every pair of a part file (`lsopa batch-rules` writes them) through `lsopa chain`'s steps,
