@@ -7,14 +7,9 @@ import numpy as np
 from .. import rotation
 
 
-def log(r: np.ndarray) -> np.ndarray:
-    """Rotation vectors [..., 3] of rotation matrices [..., 3, 3]."""
-    return rotation.rotvec_from_matrix(r.reshape(-1, 3, 3)).reshape(r.shape[:-2] + (3,))
-
-
-def exp(v: np.ndarray) -> np.ndarray:
-    """Rotation matrices [..., 3, 3] of rotation vectors [..., 3]."""
-    return rotation.matrix_from_rotvec(v.reshape(-1, 3)).reshape(v.shape[:-1] + (3, 3))
+# Rotation vectors [..., 3] of rotation matrices [..., 3, 3], and back (any leading shape).
+log = rotation.rotvec_from_matrix
+exp = rotation.matrix_from_rotvec
 
 
 def rel(a: np.ndarray, b: np.ndarray) -> np.ndarray:
