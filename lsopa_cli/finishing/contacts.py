@@ -42,6 +42,8 @@ class SpanContacts:
     floor_cm: np.ndarray       # [L, 2] no point of the transition goes under this
     planted_cm: np.ndarray     # [L, 2] each point's height when planted
     low: np.ndarray            # [F, L, 2] each point near its planted height (height only)
+    stand_drop_cm: np.ndarray  # [L] the toe point's height above the ankle when the foot stands
+    #                            flat: the median over the clips' frames with both points in contact
     a_plant: list              # [L] Plant or None: planted on A's last frame
     b_plant: list              # [L] Plant or None: planted on B's first frame
     inner: list                # [L] list of Plant: the method's own contacts in the transition
@@ -110,8 +112,13 @@ def span_contacts(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.
             pos[1] = pts[s:e, li, p, 1].min()                 # planted: at its lowest
             runs.append(Plant(p, pos, s, e))
         inner.append(runs)
+    planted = ground.level_cm + clearance
+    both = np.concatenate([on_a, on_b]).all(axis=2)                                  # [real, L]
+    drop = pts[real, :, 1, 1] - pts[real, :, 0, 1]
+    stand = np.array([float(np.median(drop[both[:, li], li])) if both[:, li].any() else
+                      float(planted[li, 1] - planted[li, 0]) for li in range(len(leg_list))])
     return SpanContacts(leg_list, pts, foot_rot, toe_cm, hips, leg_cm, ground, floor,
-                        ground.level_cm + clearance, low, a_plant, b_plant, inner)
+                        planted, low, stand, a_plant, b_plant, inner)
 
 
 def ankles_apart_cm(c: SpanContacts, t0: int, t1: int, params: FinishingParams = DEFAULT) -> float:

@@ -42,6 +42,10 @@ class FinishingParams:
     # --- targets
     blend_min_s: float = 0.08       # shortest fade of a correction into or out of a plant
     blend_speed_cm_s: float = 100.0  # a fade adds at most this to the foot's own speed
+    settle_s: float = 0.25          # a foot held longer than a step comes down flat over this (heel
+    #                                 strike to flat foot takes about 0.1 s in a walk; setting a
+    #                                 raised heel down to stand, about twice that): no one stands
+    #                                 for seconds on a heel or a toe the seam happened to catch
     skim_cm: float = 4.0            # a free foot moving over the floor is lifted to at least this ...
     skim_speed_cm_s: float = 40.0   # ... when it moves faster than a planted foot may (ContactParams'
     #                                 speed_off: faster than this is not a contact)
@@ -66,7 +70,7 @@ class FinishingParams:
 
     def __post_init__(self):
         positive = ("context_s", "root_ramp_s", "root_smooth_s", "step_min_cm", "max_step_legs",
-                    "swing_min_s", "step_speed_cm_s", "blend_min_s", "blend_speed_cm_s", "skim_rise_s",
+                    "swing_min_s", "step_speed_cm_s", "blend_min_s", "settle_s", "blend_speed_cm_s", "skim_rise_s",
                     "knee_speed_deg_s", "knee_turn_deg")
         for name in positive:
             if not getattr(self, name) > 0:

@@ -136,6 +136,9 @@ def foot_orientations(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: in
                 back = _coast(c.foot_rot[t1 + 1, li], c.foot_rot[t1, li], tau, undo)
                 r[ph.start:ph.end] = back[::-1] @ r[ph.start:ph.end]
         for ph in phases:
+            if ph.kind == "plant" and not ph.info.get("slide"):
+                _settle(r, ph, c, li, t1, fps, params)
+        for ph in phases:
             if ph.kind == "swing" or ph.info.get("slide"):
                 # A swing, or a slide from one plant to the next, turns the foot from the
                 # plant's orientation before to the one after.
@@ -153,6 +156,60 @@ def foot_orientations(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: in
                 wr = 1 - smoothstep((e - k) / (n + 1))
                 r[s:e] = rotation.as_matrix(rotation.multiply(dec, rotation.from_rotvec(wl[:, None] * left + wr[:, None] * right)))
     return rot
+
+
+def flat_rotations(r: np.ndarray, toe_cm: np.ndarray, drop_cm: float) -> np.ndarray:
+    """[n, 3, 3] foot rotations `r` [n, 3, 3] pitched (about the horizontal axis across the
+    foot, heading kept) so that the toe point `toe_cm` (in the foot's frame) lies `drop_cm`
+    above the ankle, as on the foot's flat, planted frames."""
+    v = np.einsum("nij,j->ni", r, toe_cm)
+    length = float(np.linalg.norm(toe_cm))
+    flat = np.hypot(v[:, 0], v[:, 2])
+    if length < 1e-9 or not (flat > 1e-9).all():
+        return r
+    drop = float(np.clip(drop_cm, -length, length))
+    want = np.concatenate([v[:, [0]] / flat[:, None], np.zeros((len(v), 1)), v[:, [2]] / flat[:, None]], axis=1)
+    want = want * np.sqrt(length ** 2 - drop ** 2)
+    want[:, 1] = drop
+    axis = np.cross(v, want)
+    sin = np.linalg.norm(axis, axis=1)
+    angle = np.arctan2(sin, np.einsum("ni,ni->n", v, want))
+    turn = axis * (angle / np.maximum(sin, 1e-12))[:, None]
+    return rotation.matrix_from_rotvec(turn) @ r
+
+
+def _settle(r: np.ndarray, ph: Phase, c: SpanContacts, li: int, t1: int, fps: float,
+            params: FinishingParams) -> None:
+    """A plant longer than two settle_s brings its foot down flat (:func:`flat_rotations`, the
+    toe point as far above or below the ankle as when the foot stands) over settle_s from its
+    start, and holds it flat; one that ends on B's seam turns back to B's orientation over the
+    last settle_s. Shorter plants (a walk's stance) keep the orientation they have. A foot held
+    by its toe settles only as far as the leg still reaches the ankle (a rear foot on its toes
+    behind a straight leg stays up: setting the heel down would need the hips lower). A foot
+    only settles by bringing its free point down: a foot held by the ankle with its toe already
+    lower than flat (the heel up) would lift the toe off the floor, so it keeps its orientation."""
+    n = int(round(params.settle_s * fps))
+    s, e = ph.start, ph.end
+    if e - s <= 2 * n or n < 1:
+        return
+    k = np.arange(s, e)
+    w = smoothstep((k - (s - 1)) / (n + 1))
+    if e == t1:
+        w = np.minimum(w, smoothstep((e - k) / (n + 1)))
+    drop = float(c.stand_drop_cm[li])
+    toe_up = float(np.median(np.einsum("nij,j->n", r[s:e, 1:2], c.toe_cm[li])))   # toe above ankle now
+    if (drop - toe_up if ph.point == 0 else toe_up - drop) > 0:
+        return                  # flat would lift the free point off the floor: it stays as it is
+    target = flat_rotations(r[s:e], c.toe_cm[li], drop)
+    turn = rotation.as_rotvec(rotation.multiply(rotation.from_matrix(target), rotation.inverse(rotation.from_matrix(r[s:e]))))
+    for depth in (1.0, 0.75, 0.5, 0.25, 0.0):
+        settled = rotation.matrix_from_rotvec((depth * w)[:, None] * turn) @ r[s:e]
+        if ph.point == 0:
+            break
+        ankle = ph.positions - np.einsum("nij,j->ni", settled, c.toe_cm[li])
+        if (np.linalg.norm(ankle - c.hips_cm[s:e, li], axis=1) <= c.leg_cm[li] * (1 - params.soft_reach)).all():
+            break
+    r[s:e] = settled
 
 
 def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, fps: float,

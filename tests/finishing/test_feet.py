@@ -233,6 +233,59 @@ def test_a_foot_sliding_between_two_plants_turns_from_one_to_the_other():
     assert step[t0 - 1:t1].max() < 2.0
 
 
+def test_flat_rotations_pitch_the_foot_to_the_standing_drop_and_keep_its_heading():
+    # A foot yawed 30 degrees and pitched 25 degrees toe-up: flattened, its toe point lies the
+    # asked 2 cm under the ankle, points the same way across the floor, and is still a rotation.
+    from lsopa_cli.finishing.targets import flat_rotations
+    toe = np.array([0.0, -6.0, 17.0])
+    r = (Rotation.from_rotvec([0, np.radians(30), 0]) * Rotation.from_rotvec([-np.radians(25), 0, 0])).as_matrix()
+    flat = flat_rotations(r[None], toe, -2.0)[0]
+    before, after = r @ toe, flat @ toe
+    assert after[1] == pytest.approx(-2.0, abs=1e-9)
+    assert np.arctan2(after[0], after[2]) == pytest.approx(np.arctan2(before[0], before[2]), abs=1e-9)
+    np.testing.assert_allclose(flat @ flat.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(flat) == pytest.approx(1.0)
+
+
+def _long_heel_plant(point, pitch_deg):
+    """A 1.2 s plant of one foot from seam to seam, its foot pitched `pitch_deg` (toe up) all
+    the while, held by `point`; the contacts say the foot stands with its toe 2 cm under the
+    ankle."""
+    from lsopa_cli.finishing.plan import Phase
+    sk, rot, root, t0, t1 = glide_scene(distance=0.0, n=260, t0=40, t1=184)
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    tilt = Rotation.from_rotvec([-np.radians(pitch_deg), 0, 0]).as_matrix()
+    c.foot_rot[:, 0] = c.foot_rot[:, 0] @ tilt
+    c.stand_drop_cm[:] = -2.0
+    spot = c.points_cm[t0 - 1, 0, point]
+    held = lambda s, e: Phase("plant", s, e, point, np.repeat(spot[None], e - s, 0))  # noqa: E731
+    plans = [[held(t0, t1)], [held(t0, t1)]]
+    return c, foot_orientations(c, plans, t0, t1, FPS), t0, t1
+
+
+def test_a_foot_held_on_its_heel_for_long_comes_down_flat_and_back_to_b_smoothly():
+    # Caught by the seam on its heel, toe 25 degrees up, for 1.2 s: the toe comes down to the
+    # standing drop within settle_s, stays there, and turns back to B's pitch by B's seam,
+    # never turning faster than a foot setting down does.
+    c, feet, t0, t1 = _long_heel_plant(point=0, pitch_deg=25.0)
+    n = int(round(DEFAULT.settle_s * FPS))
+    drop = np.einsum("nij,j->ni", feet[:, 0], c.toe_cm[0])[:, 1]
+    np.testing.assert_allclose(drop[t0 + n + 1:t1 - n - 1], -2.0, atol=1e-6)
+    before = np.einsum("nij,j->ni", c.foot_rot[:, 0], c.toe_cm[0])[:, 1]
+    assert drop[t0] == pytest.approx(before[t0], abs=0.3)              # starts where A left it
+    np.testing.assert_allclose(feet[t1 - 1, 0], c.foot_rot[t1, 0], atol=0.01)   # ends at B's
+    step = np.degrees(np.linalg.norm((Rotation.from_matrix(feet[1:, 0]) * Rotation.from_matrix(feet[:-1, 0]).inv())
+                                     .as_rotvec(), axis=1))
+    assert step[t0 - 1:t1].max() < 2 * 25.0 / n
+
+
+def test_a_foot_held_by_the_ankle_with_its_heel_up_is_not_flattened_into_the_air():
+    # Toe 20 degrees down, held by the ankle: flattening about the ankle would lift the toe off
+    # the floor, so the foot keeps its pitch.
+    c, feet, t0, t1 = _long_heel_plant(point=0, pitch_deg=-20.0)
+    np.testing.assert_allclose(feet[t0 + 40:t1 - 40, 0], c.foot_rot[t0 + 40:t1 - 40, 0], atol=1e-9)
+
+
 def test_swing_curves_start_and_end_still():
     u = np.linspace(0, 1, 1001)
     for f, end in ((quintic, 1.0), (bump, 0.0)):
@@ -319,6 +372,8 @@ def test_legs_never_pass_through_each_other():
 def test_parameters_are_validated():
     with pytest.raises(ValueError):
         FinishingParams(swing_min_s=0)
+    with pytest.raises(ValueError):
+        FinishingParams(settle_s=0)
     with pytest.raises(ValueError):
         FinishingParams(lift_cm=(10.0, 5.0))
     assert DEFAULT.lift(10.0) == DEFAULT.lift_cm[0] and DEFAULT.lift(100.0) == DEFAULT.lift_cm[1]
