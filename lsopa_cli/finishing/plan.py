@@ -196,12 +196,17 @@ def plan_feet(c: SpanContacts, root_cm: np.ndarray, t0: int, t1: int, fps: float
 def _give_steps_time(plans: list[list[Phase]], fps: float, params) -> None:
     """A swing between two plants squeezed into fewer frames than a step of its length takes
     (the method's foot stood until late, then planted far off) starts earlier, taking frames
-    from the plant before it, but only frames where every other foot is planted: the legs still
-    take turns."""
-    planted = np.ones((len(plans), max(ph.end for phases in plans for ph in phases)), dtype=bool)
+    from the plant before it where every other foot is planted: the legs still take turns.
+    What it still lacks it takes from the plant after it, landing later on the same spot (the
+    plant keeps one frame), over frames where no other foot is swinging: a foot set down a
+    moment late is hardly seen; one flung across the floor faster than any foot in the clips is."""
+    t1 = max(ph.end for phases in plans for ph in phases)
+    planted = np.ones((len(plans), t1), dtype=bool)
+    swinging = np.zeros((len(plans), t1), dtype=bool)
     for li, phases in enumerate(plans):
         for ph in phases:
             planted[li, ph.start:ph.end] = ph.kind == "plant"
+            swinging[li, ph.start:ph.end] = ph.kind == "swing"
     for li, phases in enumerate(plans):
         for j in range(1, len(phases)):
             swing, held = phases[j], phases[j - 1]
@@ -217,6 +222,18 @@ def _give_steps_time(plans: list[list[Phase]], fps: float, params) -> None:
                 held.end = start
                 held.positions = held.positions[:start - held.start]
                 swing.start = start
+            landing = phases[j + 1] if j + 1 < len(phases) else None
+            if landing is None or landing.kind != "plant" or landing.info.get("slide"):
+                continue
+            end = swing.end
+            others = np.delete(swinging, li, axis=0)
+            while short > 0 and end + 1 < landing.end and not others[:, end].any():
+                end += 1
+                short -= 1
+            if end > swing.end:
+                landing.positions = landing.positions[end - landing.start:]
+                landing.start = end
+                swing.end = end
 
 
 def _make_room(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, params) -> None:

@@ -139,6 +139,25 @@ def test_a_squeezed_step_starts_earlier_while_the_other_foot_stands():
     assert left[1].start == 48                                  # not while the right foot swings
 
 
+def test_a_squeezed_step_with_no_standing_frames_before_it_lands_later():
+    # The right foot swings until the left one's step begins at 50: no frame to start earlier.
+    # It lands later on its plant, after a step's time, but not while the right foot swings again.
+    from lsopa_cli.finishing.plan import Phase, _give_steps_time
+    need = DEFAULT.swing_frames(35.0, FPS)
+    spot = np.zeros((200, 3))
+    plant = lambda s, e: Phase("plant", s, e, 1, spot[:e - s].copy())   # noqa: E731
+    right = [plant(0, 40), Phase("swing", 40, 50, length_cm=10.0), plant(50, 200)]
+    left = [plant(0, 50), Phase("swing", 50, 53, length_cm=35.0), plant(53, 150), Phase("free", 150, 200)]
+    _give_steps_time([left, right], FPS, DEFAULT)
+    assert (left[1].start, left[1].end) == (50, 50 + need) and left[2].start == left[1].end
+    assert len(left[2].positions) == left[2].end - left[2].start
+    right = [plant(0, 40), Phase("swing", 40, 50, length_cm=10.0), plant(50, 60),
+             Phase("swing", 60, 90, length_cm=10.0), plant(90, 200)]
+    left = [plant(0, 50), Phase("swing", 50, 53, length_cm=35.0), plant(53, 200)]
+    _give_steps_time([left, right], FPS, DEFAULT)
+    assert (left[1].start, left[1].end) == (50, 60)            # not while the right foot swings
+
+
 def test_a_foot_does_not_land_where_the_other_stands():
     # A: both feet planted, 20 cm apart. B: the left foot planted 18 cm across, 2 cm from where
     # the right stands in A, and the right lifted further out (planted at A only). The right must let go by
