@@ -18,9 +18,10 @@ The rules, per foot, from its contacts (:mod:`.contacts`):
 * in between, the method's own contacts are plants, and two plants further apart than
   ``step_min_cm`` are joined by a swing.
 
-The legs take turns: the steps of feet planted at both seams are laid out one after another
-(in the order whose paths pass furthest from the standing foot; the trailing foot first on a
-tie, as in a walk), in the longest stretch where every other foot is down, each lasting what a
+The legs take turns: the steps of feet planted at both seams are laid out one after another,
+their counts differing by one at most (the foot with more steps first and last, as a walk
+starts and stops; on equal counts in the order whose paths pass furthest from the standing
+foot, the trailing foot first on a tie), in the longest stretch where every other foot is down, each lasting what a
 step of its length takes and timed by the body: its swing is centred where the root passes the
 middle of the step, so a foot is not left far behind a body that has moved on.
 """
@@ -320,22 +321,30 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     run = max(((int(s), int(e)) for s, e in _runs(down)), key=lambda r: r[1] - r[0], default=(0, t1 - t0))
     if run[1] - run[0] < 2:
         run = (0, t1 - t0)
-    # Two feet that both step take as many steps each (the longer way sets the count), so they
-    # alternate like a walk instead of one shuffling twice while the other waits; but no more
-    # steps than fit in the stretch at a step's own pace (fewer, longer steps rather than
-    # quicker ones than a person makes).
+    # Two feet that both step alternate like a walk: their step counts differ by one at most
+    # (one foot does not shuffle twice while the other waits), the foot with more steps taking
+    # the first and the last. No more steps than fit in the stretch at a step's own pace: while
+    # they do not fit, the foot whose steps would stay shortest takes one step fewer, as long
+    # as that saves time (fewer, longer steps rather than quicker ones than a person makes).
     room = run[1] - run[0]
     way = {li: float(np.linalg.norm((c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])[[0, 2]])) for li in steps}
-    most = max(steps.values())
-    def swinging(k):
-        return sum(k * params.swing_frames(way[li] / k, fps) for li in steps)
-    while most > 1 and swinging(most) > room and swinging(most - 1) < 0.95 * swinging(most):
-        most -= 1
-    steps = {li: most for li in steps}
-    order = _step_order(c, steps, root_cm, t0, t1, params)
-    turns = [li for j in range(most) for li in order]
-    lengths = {li: float(np.linalg.norm((c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])[[0, 2]])) / steps[li]
-               for li in steps}
+
+    def swinging(counts):
+        return sum(n * params.swing_frames(way[li] / n, fps) for li, n in counts.items())
+    top = max(steps.values())
+    counts = {li: max(n, top - 1) for li, n in steps.items()}
+    while swinging(counts) > room and (top := max(counts.values())) > 1:
+        li = min((li for li in counts if counts[li] == top), key=lambda li: way[li])
+        fewer = {**counts, li: top - 1}
+        if swinging(fewer) >= 0.95 * swinging(counts):
+            break
+        counts = fewer
+    order = _step_order(c, counts, root_cm, t0, t1, params)
+    if len(order) == 2 and counts[order[1]] > counts[order[0]]:
+        order = order[::-1]
+    turns = [li for j in range(max(counts.values())) for li in order if j < counts[li]]
+    steps = counts
+    lengths = {li: way[li] / steps[li] for li in steps}
     frames = np.array([params.swing_frames(lengths[li], fps) for li in turns], dtype=float)
     lo, hi = t0 + run[0], t0 + run[1]
     room = hi - lo

@@ -95,6 +95,36 @@ def test_a_long_way_takes_several_steps_of_at_most_max_step_legs():
     assert all(a != b for a, b in zip(legs_in_turn, legs_in_turn[1:]))
 
 
+def test_a_way_two_steps_long_for_each_foot_in_a_second_is_walked_half_step_step_half_step():
+    # 60 cm for each foot (over max_step_legs, so two steps each) in 1 s: four swings of a
+    # step's time do not fit, two single 60 cm steps would be the longest the feet can take.
+    # As a person starts and stops a walk: one foot takes two half steps, the other one full
+    # step between them, and they alternate.
+    c, plans = _plan(glide_scene(distance=60.0, n=200, t0=30, t1=150))
+    swings = {li: [ph for ph in phases if ph.kind == "swing"] for li, phases in enumerate(plans)}
+    two, one = sorted(swings, key=lambda li: -len(swings[li]))
+    assert (len(swings[two]), len(swings[one])) == (2, 1)
+    assert [s.length_cm for s in swings[two]] == pytest.approx([30.0, 30.0], abs=0.5)
+    assert swings[one][0].length_cm == pytest.approx(60.0, abs=0.5)
+    assert swings[two][0].end <= swings[one][0].start and swings[one][0].end <= swings[two][1].start
+
+
+def test_feet_needing_different_step_counts_alternate_the_longer_way_first_and_last():
+    # The right foot's spot in B lies 25 cm short of the left's: 35 cm, one step; the left
+    # foot's 60 cm takes two. Left, right, left, with time enough for each.
+    sk, rot, root, t0, t1 = glide_scene(distance=60.0, n=260, t0=30, t1=210)
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    c.points_cm[t1:, 1, :, 2] -= 25.0
+    c.b_plant[1].position[2] -= 25.0
+    plans = plan_feet(c, root, t0, t1, FPS)
+    order = sorted((ph.start, li) for li, phases in enumerate(plans) for ph in phases if ph.kind == "swing")
+    assert [li for _, li in order] == [0, 1, 0]
+    for li, phases in enumerate(plans):
+        for ph in phases:
+            if ph.kind == "swing":
+                assert ph.end - ph.start >= DEFAULT.swing_frames(ph.length_cm, FPS) - 1
+
+
 def test_close_spots_are_one_sliding_plant_not_a_step():
     c, plans = _plan(glide_scene(distance=3.0))
     for phases in plans:
