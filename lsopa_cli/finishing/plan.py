@@ -46,7 +46,8 @@ class Phase:
     point: int = 0            # plant: the held point (0 ankle, 1 toe point)
     positions: np.ndarray | None = None   # plant: [end - start, 3] cm where the point is held
     length_cm: float = 0.0    # swing: the step's horizontal length
-    info: dict = field(default_factory=dict)   # {"slide": True}: a plant sliding between two others
+    info: dict = field(default_factory=dict)   # {"slide": True}: a plant sliding between two others;
+    #                                            {"stand": True}: a step's spot on the way, stood on flat
 
 
 def fade_frames(offset_cm: float, fps: float, params: FinishingParams = DEFAULT) -> int:
@@ -137,7 +138,8 @@ def _join(plants: list[Plant], c: SpanContacts, li: int, t0: int, t1: int, param
 
 def _stepper_phases(c: SpanContacts, li: int, swings: list[tuple[int, int]], t0: int, t1: int) -> list[Phase]:
     """Phases of a foot planted at both seams that steps: A's plant, then per swing (start, end)
-    a swing and a plant on the way (the last one B's), the spots evenly spaced on the line."""
+    a swing and a plant on the way (the last one B's), the spots evenly spaced on the line, the
+    ankle standing at its planted height."""
     a, b = c.a_plant[li], c.b_plant[li]
     ankle_a, ankle_b = c.points_cm[t0 - 1, li, 0], c.points_cm[t1, li, 0]
     phases = [_held(a, t0, swings[0][0])]
@@ -147,10 +149,15 @@ def _stepper_phases(c: SpanContacts, li: int, swings: list[tuple[int, int]], t0:
         phases.append(Phase("swing", s, e, length_cm=length))
         end = swings[j + 1][0] if j + 1 < n else t1
         if j + 1 < n:
+            # On the line across the floor, at the height the ankle has when it stands (between
+            # a heel raised at A and a flat foot at B, the mean height would hover).
             spot = Plant(0, ankle_a + (j + 1) / n * (ankle_b - ankle_a), e, end)
+            spot.position[1] = c.planted_cm[li, 0]
         else:
             spot = Plant(b.point, b.position, e, end)
         phases.append(_held(spot, e, end))
+        if j + 1 < n:
+            phases[-1].info["stand"] = True     # the targets stand the foot flat on it
     return [ph for ph in phases if ph.end > ph.start]
 
 

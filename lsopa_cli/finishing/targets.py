@@ -122,6 +122,8 @@ def foot_orientations(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: in
             else:
                 anchor = t0 - 1 if ph.start == t0 else t1 if ph.end == t1 else (ph.start + ph.end) // 2
                 r[ph.start:ph.end] = c.foot_rot[anchor, li]
+                if ph.info.get("stand"):
+                    r[ph.start:ph.end] = flat_rotations(r[ph.start:ph.end], c.toe_cm[li], float(c.stand_drop_cm[li]))
             # A foot still turning at a seam (a heel rising at push-off) comes to rest over the
             # shortest fade instead of stopping dead: the clip's turn rate, decaying.
             # A plant from seam to seam takes each coast back over its length (smoothly), so

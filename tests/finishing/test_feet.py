@@ -125,6 +125,26 @@ def test_feet_needing_different_step_counts_alternate_the_longer_way_first_and_l
                 assert ph.end - ph.start >= DEFAULT.swing_frames(ph.length_cm, FPS) - 1
 
 
+def test_a_steps_spots_on_the_way_are_stood_on_flat_at_the_ankles_planted_height():
+    # A's last ankles 4 cm up (heels raised), B's 120 cm on; the method's feet pitched 20
+    # degrees over the transition. The spots on the way are stood on: the ankle at its planted
+    # height (not between A's and B's), the foot flat (the toe point as far under the ankle as
+    # when the clips' feet stand on both points), not at the method's pitch.
+    sk, rot, root, t0, t1 = glide_scene(distance=120.0, n=400, t0=30, t1=330)
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    c.points_cm[t0 - 1, :, 0, 1] += 4.0
+    c.foot_rot[t0:t1] = c.foot_rot[t0:t1] @ Rotation.from_rotvec([np.radians(20), 0, 0]).as_matrix()
+    plans = plan_feet(c, root, t0, t1, FPS)
+    feet = foot_orientations(c, plans, t0, t1, FPS)
+    on_the_way = [(li, ph) for li, phases in enumerate(plans) for ph in phases[1:-1] if ph.kind == "plant"]
+    assert on_the_way
+    for li, ph in on_the_way:
+        assert ph.info.get("stand") and ph.point == 0
+        np.testing.assert_allclose(ph.positions[:, 1], c.planted_cm[li, 0])
+        drop = np.einsum("nij,j->ni", feet[ph.start:ph.end, li], c.toe_cm[li])[:, 1]
+        np.testing.assert_allclose(drop, c.stand_drop_cm[li], atol=1e-6)
+
+
 def test_close_spots_are_one_sliding_plant_not_a_step():
     c, plans = _plan(glide_scene(distance=3.0))
     for phases in plans:
