@@ -36,6 +36,10 @@ class FinishingParams:
     #                                 longer distances take several, the feet alternating
     swing_min_s: float = 0.3        # a step's swing lasts at least this (0.3-0.45 s in the CMU walks)
     step_speed_cm_s: float = 150.0  # ... or as long as a foot swinging at this mean speed needs
+    stand_min_s: float = 0.15       # a foot stepping twice while the other stands sets down this long
+    #                                 between its steps (half a swing: seen to land and push off;
+    #                                 a whole swing's stand, 0.3 s, left no room for two short
+    #                                 steps where a person shuffles, and one long stride was taken)
     lift_ratio: float = 0.3         # a step lifts the foot 0.3 x its length ...
     lift_cm: tuple[float, float] = (6.0, 12.0)   # ... within these bounds (a walk's swing: 6-13 cm)
 
@@ -70,7 +74,7 @@ class FinishingParams:
 
     def __post_init__(self):
         positive = ("context_s", "root_ramp_s", "root_smooth_s", "step_min_cm", "max_step_legs",
-                    "swing_min_s", "step_speed_cm_s", "blend_min_s", "settle_s", "blend_speed_cm_s", "skim_rise_s",
+                    "swing_min_s", "stand_min_s", "step_speed_cm_s", "blend_min_s", "settle_s", "blend_speed_cm_s", "skim_rise_s",
                     "knee_speed_deg_s", "knee_turn_deg")
         for name in positive:
             if not getattr(self, name) > 0:

@@ -337,7 +337,9 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     way = {li: float(np.linalg.norm((c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])[[0, 2]])) for li in steps}
 
     def swinging(counts):
-        return sum(n * params.swing_frames(way[li] / n, fps) for li, n in counts.items())
+        # A foot stepping alone stands a swing's time between its steps (as laid out below).
+        stands = (max(counts.values()) - 1) * params.stand_min_s * fps if len(counts) == 1 else 0.0
+        return stands + sum(n * params.swing_frames(way[li] / n, fps) for li, n in counts.items())
     top = max(steps.values())
     counts = {li: max(n, top - 1) for li, n in steps.items()}
     while swinging(counts) > room and (top := max(counts.values())) > 1:
@@ -374,8 +376,8 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
         done[li] += 1
         centres.append(_passes(root_cm, a, b, lo, hi, even[j]))
     # One after another; a foot that steps twice in a row (the other foot is not stepping)
-    # stands for a swing's time in between.
-    after = frames + np.array([params.swing_min_s * fps if j + 1 < len(turns) and turns[j + 1] == turns[j] else 0.0
+    # stands stand_min_s in between.
+    after = frames + np.array([params.stand_min_s * fps if j + 1 < len(turns) and turns[j + 1] == turns[j] else 0.0
                                for j in range(len(turns))])
     starts = np.array(centres) - frames / 2
     for j in range(1, len(starts)):

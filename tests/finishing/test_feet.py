@@ -119,7 +119,7 @@ def test_feet_needing_different_step_counts_alternate_the_longer_way_first_and_l
     plans = plan_feet(c, root, t0, t1, FPS)
     order = sorted((ph.start, li) for li, phases in enumerate(plans) for ph in phases if ph.kind == "swing")
     assert [li for _, li in order] == [0, 1, 0]
-    for li, phases in enumerate(plans):
+    for phases in plans:
         for ph in phases:
             if ph.kind == "swing":
                 assert ph.end - ph.start >= DEFAULT.swing_frames(ph.length_cm, FPS) - 1
@@ -143,6 +143,20 @@ def test_a_steps_spots_on_the_way_are_stood_on_flat_at_the_ankles_planted_height
         np.testing.assert_allclose(ph.positions[:, 1], c.planted_cm[li, 0])
         drop = np.einsum("nij,j->ni", feet[ph.start:ph.end, li], c.toe_cm[li])[:, 1]
         np.testing.assert_allclose(drop, c.stand_drop_cm[li], atol=1e-6)
+
+
+def test_a_foot_stepping_alone_takes_one_long_step_rather_than_two_with_no_time_to_stand():
+    # Only the left foot moves: 70 cm in 0.6 s. Two steps would need a stand between them
+    # (swing_min_s) and not fit; one long step fits at its own pace.
+    sk, rot, root, t0, t1 = glide_scene(distance=70.0, n=200, t0=30, t1=102)
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    c.points_cm[t1:, 1] = c.points_cm[t0 - 1, 1]
+    c.b_plant[1].position[:] = c.a_plant[1].position
+    plans = plan_feet(c, root, t0, t1, FPS)
+    assert [ph.kind for ph in plans[1]] == ["plant"]
+    swings = [ph for ph in plans[0] if ph.kind == "swing"]
+    assert len(swings) == 1 and swings[0].length_cm == pytest.approx(70.0, abs=0.5)
+    assert swings[0].end - swings[0].start >= DEFAULT.swing_frames(70.0, FPS) - 1
 
 
 def test_close_spots_are_one_sliding_plant_not_a_step():
