@@ -44,6 +44,8 @@ class SpanContacts:
     low: np.ndarray            # [F, L, 2] each point near its planted height (height only)
     stand_drop_cm: np.ndarray  # [L] the toe point's height above the ankle when the foot stands
     #                            flat: the median over the clips' frames with both points in contact
+    step_speed_cm_s: float     # how fast a step's swing goes: the clips' own pace when they step
+    #                            faster than FinishingParams.step_speed_cm_s (:func:`clips_pace`)
     a_plant: list              # [L] Plant or None: planted on A's last frame
     b_plant: list              # [L] Plant or None: planted on B's first frame
     inner: list                # [L] list of Plant: the method's own contacts in the transition
@@ -117,8 +119,28 @@ def span_contacts(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.
     drop = pts[real, :, 1, 1] - pts[real, :, 0, 1]
     stand = np.array([float(np.median(drop[both[:, li], li])) if both[:, li].any() else
                       float(planted[li, 1] - planted[li, 0]) for li in range(len(leg_list))])
+    pace = max(params.step_speed_cm_s, clips_pace([(pts[:t0, :, 0], on_a), (pts[t1:, :, 0], on_b)], fps, params))
     return SpanContacts(leg_list, pts, foot_rot, toe_cm, hips, leg_cm, ground, floor,
-                        planted, low, stand, a_plant, b_plant, inner)
+                        planted, low, stand, pace, a_plant, b_plant, inner)
+
+
+def clips_pace(windows, fps: float, params: FinishingParams = DEFAULT) -> float:
+    """The median mean speed (cm/s) of the clips' own steps: over each window's (ankles [n, L, 3],
+    point contacts [n, L, 2]) swings that start and end inside it and cover over step_min_cm,
+    the ankle's horizontal way from lift-off to landing over the time between. 0 when the clips
+    take no such step (a walk steps at 250-330 cm/s; a step across a room to dance, far slower)."""
+    paces = []
+    for ankles, contact in windows:
+        down = contact.any(axis=2)
+        for li in range(down.shape[1]):
+            for s, e in _runs(~down[:, li]):
+                s, e = int(s), int(e)
+                if s == 0 or e == len(down):
+                    continue
+                way = float(np.linalg.norm((ankles[e, li] - ankles[s - 1, li])[[0, 2]]))
+                if way > params.step_min_cm:
+                    paces.append(way * fps / (e - s + 1))
+    return float(np.median(paces)) if paces else 0.0
 
 
 def ankles_apart_cm(c: SpanContacts, t0: int, t1: int, params: FinishingParams = DEFAULT) -> float:

@@ -35,7 +35,8 @@ class FinishingParams:
     max_step_legs: float = 0.5      # a step covers at most half a leg length (a slow walk's step);
     #                                 longer distances take several, the feet alternating
     swing_min_s: float = 0.3        # a step's swing lasts at least this (0.3-0.45 s in the CMU walks)
-    step_speed_cm_s: float = 150.0  # ... or as long as a foot swinging at this mean speed needs
+    step_speed_cm_s: float = 150.0  # ... or as long as a foot swinging at this mean speed needs, or at
+    #                                 the clips' own pace when they step faster (a walk: 250-330)
     stand_min_s: float = 0.15       # a foot stepping twice while the other stands sets down this long
     #                                 between its steps (half a swing: seen to land and push off;
     #                                 a whole swing's stand, 0.3 s, left no room for two short
@@ -88,9 +89,10 @@ class FinishingParams:
         """How high a step of this length lifts the foot (cm)."""
         return float(min(max(self.lift_ratio * length_cm, self.lift_cm[0]), self.lift_cm[1]))
 
-    def swing_frames(self, length_cm: float, fps: float) -> int:
-        """Frames a step of this length swings."""
-        return max(2, int(round(max(self.swing_min_s, length_cm / self.step_speed_cm_s) * fps)))
+    def swing_frames(self, length_cm: float, fps: float, speed_cm_s: float | None = None) -> int:
+        """Frames a step of this length swings, at step_speed_cm_s or the given mean speed."""
+        speed = self.step_speed_cm_s if speed_cm_s is None else speed_cm_s
+        return max(2, int(round(max(self.swing_min_s, length_cm / speed) * fps)))
 
 
 DEFAULT = FinishingParams()

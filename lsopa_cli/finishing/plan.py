@@ -197,11 +197,11 @@ def plan_feet(c: SpanContacts, root_cm: np.ndarray, t0: int, t1: int, fps: float
         _schedule(c, plans, steps, root_cm, t0, t1, fps, params)
     if n_legs == 2:
         _make_room(c, plans, t0, t1, params)
-    _give_steps_time(plans, fps, params)
+    _give_steps_time(plans, fps, params, c.step_speed_cm_s)
     return plans
 
 
-def _give_steps_time(plans: list[list[Phase]], fps: float, params) -> None:
+def _give_steps_time(plans: list[list[Phase]], fps: float, params, speed: float | None = None) -> None:
     """A swing between two plants squeezed into fewer frames than a step of its length takes
     (the method's foot stood until late, then planted far off) starts earlier, taking frames
     from the plant before it where every other foot is planted: the legs still take turns.
@@ -220,7 +220,7 @@ def _give_steps_time(plans: list[list[Phase]], fps: float, params) -> None:
             swing, held = phases[j], phases[j - 1]
             if swing.kind != "swing" or held.kind != "plant" or held.info.get("slide"):
                 continue
-            short = params.swing_frames(swing.length_cm, fps) - (swing.end - swing.start)
+            short = params.swing_frames(swing.length_cm, fps, speed) - (swing.end - swing.start)
             start = swing.start
             others = np.delete(planted, li, axis=0)
             while short > 0 and start - 1 > held.start and others[:, start - 1].all():
@@ -339,7 +339,7 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     def swinging(counts):
         # A foot stepping alone stands a swing's time between its steps (as laid out below).
         stands = (max(counts.values()) - 1) * params.stand_min_s * fps if len(counts) == 1 else 0.0
-        return stands + sum(n * params.swing_frames(way[li] / n, fps) for li, n in counts.items())
+        return stands + sum(n * params.swing_frames(way[li] / n, fps, c.step_speed_cm_s) for li, n in counts.items())
     top = max(steps.values())
     counts = {li: max(n, top - 1) for li, n in steps.items()}
     while swinging(counts) > room and (top := max(counts.values())) > 1:
@@ -354,7 +354,7 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     turns = [li for j in range(max(counts.values())) for li in order if j < counts[li]]
     steps = counts
     lengths = {li: way[li] / steps[li] for li in steps}
-    frames = np.array([params.swing_frames(lengths[li], fps) for li in turns], dtype=float)
+    frames = np.array([params.swing_frames(lengths[li], fps, c.step_speed_cm_s) for li in turns], dtype=float)
     lo, hi = t0 + run[0], t0 + run[1]
     room = hi - lo
     if frames.sum() > room:

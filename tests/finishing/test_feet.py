@@ -159,6 +159,42 @@ def test_a_foot_stepping_alone_takes_one_long_step_rather_than_two_with_no_time_
     assert swings[0].end - swings[0].start >= DEFAULT.swing_frames(70.0, FPS) - 1
 
 
+def test_the_clips_pace_is_the_median_speed_of_their_whole_steps():
+    # One window: the left ankle stands, swings 50 cm over frames 10-29 (lift-off after frame 9,
+    # landing on 30: 21 frame steps at 120 fps), stands; the right one lifts in place (no step)
+    # and is in the air at the window's end (no whole step). Another window: a 30 cm step over
+    # 41 frame steps. Median of 285.7 and 87.8 cm/s.
+    from lsopa_cli.finishing.contacts import clips_pace
+    n = 60
+    ankles = np.zeros((n, 2, 3))
+    ankles[30:, 0, 2] = 50.0
+    contact = np.ones((n, 2, 2), dtype=bool)
+    contact[10:30, 0] = False
+    contact[20:25, 1] = False
+    contact[50:, 1] = False
+    ankles2 = np.zeros((n, 2, 3))
+    ankles2[45:, 1, 0] = 30.0
+    contact2 = np.ones((n, 2, 2), dtype=bool)
+    contact2[5:45, 1] = False
+    pace = clips_pace([(ankles, contact), (ankles2, contact2)], FPS)
+    assert pace == pytest.approx(np.median([50.0 * FPS / 21, 30.0 * FPS / 41]))
+    assert clips_pace([(ankles2[:30], contact2[:30])], FPS) == 0.0          # no whole step
+
+
+def test_steps_go_at_the_clips_pace_when_the_clips_step_faster():
+    # The same glide (swings of at least 0.1 s), once at the default pace and once with the
+    # clips stepping at 400 cm/s: a 40 cm step swings 40 / 400 s, not 40 / 150 s.
+    params = FinishingParams(swing_min_s=0.1)
+    sk, rot, root, t0, t1 = glide_scene(distance=40.0, n=200, t0=30, t1=150)
+    c = span_contacts(sk, rot, root, FPS, t0, t1, params)
+    assert c.step_speed_cm_s == params.step_speed_cm_s        # the glide's clips take no step
+    swings = lambda: [ph.end - ph.start for phases in plan_feet(c, root, t0, t1, FPS, params)  # noqa: E731
+                      for ph in phases if ph.kind == "swing"]
+    assert swings() == [round(40.0 / 150.0 * FPS)] * 2
+    c.step_speed_cm_s = 400.0
+    assert swings() == [round(40.0 / 400.0 * FPS)] * 2
+
+
 def test_close_spots_are_one_sliding_plant_not_a_step():
     c, plans = _plan(glide_scene(distance=3.0))
     for phases in plans:
