@@ -244,11 +244,16 @@ def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, f
                 swinging[ph.start:ph.end] = True
         lift = _skim_lift(tgt, rel[:, li], c.planted_cm[li], held[:, li] | swinging, fps, params)
         # The floor for every point; the skim lift raises a gliding foot toward its planted height
-        # + lift, but by at most the lift itself, so a foot below its planted height (uneven
-        # ground) rises with the lift instead of jumping up to it.
+        # + lift. A point below its planted height but within the depth the clips' own contacts
+        # reach (ground.floor_cm) is on the ground: it rises that deficit too, in step with the
+        # lift (no jump where the lift starts), so it clears the floor as far as any other. Below
+        # that depth (uneven ground: B's floor lower at its seam) it rises by the lift and that
+        # depth only, instead of hovering at A's level.
         floor = np.max(c.floor_cm[li][None] - rel[:, li, :, 1], axis=1)
+        height = tgt[:, None, 1] + rel[:, li, :, 1]                                   # [F, 2]
+        deficit = np.maximum(0.0, c.planted_cm[li][None] - np.maximum(height, c.ground.floor_cm))
         skim = np.max(np.minimum(c.planted_cm[li][None] + lift[:, None] - rel[:, li, :, 1],
-                                 tgt[:, None, 1] + lift[:, None]), axis=1)
+                                 tgt[:, None, 1] + lift[:, None] * (1.0 + deficit / params.skim_cm)), axis=1)
         needed = np.maximum(floor, np.where(lift > 0, skim, -np.inf))
         inside = np.zeros(len(pts), dtype=bool)
         inside[t0:t1] = True

@@ -556,6 +556,29 @@ def test_a_short_glide_between_held_frames_is_lifted_clear_of_the_floor():
     assert np.abs(np.diff(lift)).max() < DEFAULT.skim_cm / 3     # rises over several frames
 
 
+def test_a_foot_gliding_just_under_its_planted_height_clears_the_floor_like_any_other():
+    # The left foot is free over the transition and glides forward 1 cm a frame half a
+    # centimetre under its planted height (within the depth the clips' own contacts reach, 2 cm):
+    # it is on the ground, so the skim lift takes its lowest point to skim_cm above the planted
+    # height, not just skim_cm above where it was.
+    from lsopa_cli.body import Ground
+    from lsopa_cli.finishing.plan import Phase
+    from lsopa_cli.finishing.targets import ankle_targets
+    sk, rot, root, t0, t1 = glide_scene(distance=0.0, n=160, t0=30, t1=130)
+    c = span_contacts(sk, rot, root, FPS, t0, t1)
+    c.ground = Ground(c.ground.level_cm, c.ground.level_cm - 2.0)
+    c.floor_cm = c.floor_cm - 2.0
+    k = np.arange(t0, t1)
+    c.points_cm[t0:t1, 0, :, 1] -= 0.5
+    c.points_cm[t0:t1, 0, :, 2] += (k - t0 + 1)[:, None] * 1.0
+    spot = c.points_cm[t0 - 1, 1, 1]
+    plans = [[Phase("free", t0, t1)], [Phase("plant", t0, t1, 1, np.repeat(spot[None], t1 - t0, 0))]]
+    targets = ankle_targets(c, plans, t0, t1, FPS)
+    toe = targets[:, 0] + np.einsum("fij,j->fi", c.foot_rot[:, 0], c.toe_cm[0])
+    lowest = np.minimum(targets[:, 0, 1] - c.planted_cm[0, 0], toe[:, 1] - c.planted_cm[0, 1])
+    np.testing.assert_allclose(lowest[70:90], DEFAULT.skim_cm, atol=1e-6)
+
+
 # --- knee pacing ----------------------------------------------------------------------------------
 
 def _straight_leg_scene(a_bend_deg_per_frame=0.0):
