@@ -119,7 +119,8 @@ def span_contacts(skeleton: Skeleton, rotations: np.ndarray, root_positions: np.
     drop = pts[real, :, 1, 1] - pts[real, :, 0, 1]
     stand = np.array([float(np.median(drop[both[:, li], li])) if both[:, li].any() else
                       float(planted[li, 1] - planted[li, 0]) for li in range(len(leg_list))])
-    pace = max(params.step_speed_cm_s, clips_pace([(pts[:t0, :, 0], on_a), (pts[t1:, :, 0], on_b)], fps, params))
+    pace = max(params.step_speed_cm_s,
+               clips_pace([(pts[:t0, :, 0], on_a), (pts[t1:, :, 0], on_b)], fps, params))
     return SpanContacts(leg_list, pts, foot_rot, toe_cm, hips, leg_cm, ground, floor,
                         planted, low, stand, pace, a_plant, b_plant, inner)
 

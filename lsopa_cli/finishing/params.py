@@ -75,8 +75,8 @@ class FinishingParams:
 
     def __post_init__(self):
         positive = ("context_s", "root_ramp_s", "root_smooth_s", "step_min_cm", "max_step_legs",
-                    "swing_min_s", "stand_min_s", "step_speed_cm_s", "blend_min_s", "settle_s", "blend_speed_cm_s", "skim_rise_s",
-                    "knee_speed_deg_s", "knee_turn_deg")
+                    "swing_min_s", "stand_min_s", "step_speed_cm_s", "blend_min_s", "settle_s",
+                    "blend_speed_cm_s", "skim_rise_s", "knee_speed_deg_s", "knee_turn_deg")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f"finishing parameter {name} must be > 0")

@@ -21,9 +21,11 @@ The rules, per foot, from its contacts (:mod:`.contacts`):
 The legs take turns: the steps of feet planted at both seams are laid out one after another,
 their counts differing by one at most (the foot with more steps first and last, as a walk
 starts and stops; on equal counts in the order whose paths pass furthest from the standing
-foot, the trailing foot first on a tie), in the longest stretch where every other foot is down, each lasting what a
-step of its length takes and timed by the body: its swing is centred where the root passes the
-middle of the step, so a foot is not left far behind a body that has moved on.
+foot, the trailing foot first on a tie), in the longest stretch where every other foot is
+down, each lasting what a step of its length takes (at the clips' own pace when they step
+faster, :attr:`.contacts.SpanContacts.step_speed_cm_s`) and timed by the body: its swing is
+centred where the root passes the middle of the step, so a foot is not left far behind a body
+that has moved on.
 """
 
 from __future__ import annotations
@@ -337,9 +339,10 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     way = {li: float(np.linalg.norm((c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])[[0, 2]])) for li in steps}
 
     def swinging(counts):
-        # A foot stepping alone stands a swing's time between its steps (as laid out below).
+        # A foot stepping alone stands stand_min_s between its steps (as laid out below).
         stands = (max(counts.values()) - 1) * params.stand_min_s * fps if len(counts) == 1 else 0.0
-        return stands + sum(n * params.swing_frames(way[li] / n, fps, c.step_speed_cm_s) for li, n in counts.items())
+        return stands + sum(n * params.swing_frames(way[li] / n, fps, c.step_speed_cm_s)
+                            for li, n in counts.items())
     top = max(steps.values())
     counts = {li: max(n, top - 1) for li, n in steps.items()}
     while swinging(counts) > room and (top := max(counts.values())) > 1:

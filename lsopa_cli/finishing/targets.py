@@ -123,7 +123,8 @@ def foot_orientations(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: in
                 anchor = t0 - 1 if ph.start == t0 else t1 if ph.end == t1 else (ph.start + ph.end) // 2
                 r[ph.start:ph.end] = c.foot_rot[anchor, li]
                 if ph.info.get("stand"):
-                    r[ph.start:ph.end] = flat_rotations(r[ph.start:ph.end], c.toe_cm[li], float(c.stand_drop_cm[li]))
+                    r[ph.start:ph.end] = flat_rotations(r[ph.start:ph.end], c.toe_cm[li],
+                                                        float(c.stand_drop_cm[li]))
             # A foot still turning at a seam (a heel rising at push-off) comes to rest over the
             # shortest fade instead of stopping dead: the clip's turn rate, decaying.
             # A plant from seam to seam takes each coast back over its length (smoothly), so
@@ -199,11 +200,12 @@ def _settle(r: np.ndarray, ph: Phase, c: SpanContacts, li: int, t1: int, fps: fl
     if e == t1:
         w = np.minimum(w, smoothstep((e - k) / (n + 1)))
     drop = float(c.stand_drop_cm[li])
-    toe_up = float(np.median(np.einsum("nij,j->n", r[s:e, 1:2], c.toe_cm[li])))   # toe above ankle now
+    toe_up = float(np.median((r[s:e] @ c.toe_cm[li])[:, 1]))        # the toe above the ankle now
     if (drop - toe_up if ph.point == 0 else toe_up - drop) > 0:
         return                  # flat would lift the free point off the floor: it stays as it is
     target = flat_rotations(r[s:e], c.toe_cm[li], drop)
-    turn = rotation.as_rotvec(rotation.multiply(rotation.from_matrix(target), rotation.inverse(rotation.from_matrix(r[s:e]))))
+    turn = rotation.as_rotvec(rotation.multiply(rotation.from_matrix(target),
+                                                rotation.inverse(rotation.from_matrix(r[s:e]))))
     for depth in (1.0, 0.75, 0.5, 0.25, 0.0):
         settled = rotation.matrix_from_rotvec((depth * w)[:, None] * turn) @ r[s:e]
         if ph.point == 0:
