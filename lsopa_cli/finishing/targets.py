@@ -7,7 +7,10 @@
   the quintic, starts and ends with zero speed: the foot rises and lands straight, never
   gliding over the floor.
 * ``free``: the method's ankle plus the plants' corrections, each fading over at least
-  ``blend_min_s`` and slowly enough (``blend_speed_cm_s``) that letting go never pops.
+  ``blend_min_s`` and slowly enough (``blend_speed_cm_s``) that letting go never pops. A foot let
+  go of a plant too late for those fades steps off instead: a swing's curve and lift from the
+  plant to where the stretch ends, arriving with the velocity the foot has there (B's, in the
+  air), so it rises before it travels rather than sliding off its spot.
 
 A planted foot does not turn either: over a plant the foot keeps the orientation it has on
 the plant's own frame (A's last, B's first, the middle of a contact of the method's; a slide
@@ -53,7 +56,7 @@ def bump(u):
     return 64 * (u * (1 - u)) ** 3
 
 
-def _free(target, decoded, s: int, e: int, fps: float, params) -> None:
+def _free(target, decoded, s: int, e: int, fps: float, params, lift_off: bool = False) -> None:
     """Fill free frames [s, e): the decoded ankle plus the offsets of the frames before and after
     (0 at a seam), each fading out with its own length, or turned into each other when both fades
     do not fit."""
@@ -66,6 +69,17 @@ def _free(target, decoded, s: int, e: int, fps: float, params) -> None:
         wl = 1 - smoothstep((k - (s - 1)) / (nl + 1))
         wr = 1 - smoothstep((e - k) / (nr + 1))
         corr = wl[:, None] * left + wr[:, None] * right
+    elif lift_off:
+        # Too short for the fades, a foot leaving a plant is a step to where the free stretch
+        # ends: it rises before it travels, as a swing does, instead of sliding off its spot at
+        # the decoded foot's speed.
+        # It arrives moving as the foot after it moves (B's, in the air): the quintic's end-speed
+        # term carries that velocity in, with no jolt at the seam.
+        _swing(target, s, e, params.lift(float(np.linalg.norm((target[e] - target[s - 1])[[0, 2]]))))
+        if e + 1 < len(target):
+            u = (k - (s - 1)) / (g + 1)
+            target[s:e] += (u ** 3 * (-4 + 7 * u - 3 * u * u) * (g + 1))[:, None] * (target[e + 1] - target[e])
+        return
     else:
         corr = left + smoothstep((k - (s - 1)) / (g + 1))[:, None] * (right - left)
     target[s:e] = decoded[s:e] + corr
@@ -239,7 +253,8 @@ def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, f
                 _swing(tgt, ph.start, ph.end, params.lift(ph.length_cm))
         for ph in phases:
             if ph.kind == "free":
-                _free(tgt, decoded[:, li], ph.start, ph.end, fps, params)
+                _free(tgt, decoded[:, li], ph.start, ph.end, fps, params,
+                      ph.start > t0 and held[ph.start - 1, li])
         swinging = np.zeros(len(pts), dtype=bool)
         for ph in phases:
             if ph.kind == "swing":

@@ -439,10 +439,11 @@ def test_glide_becomes_steps_planted_feet_stay_and_nothing_pops():
 
 
 def test_letting_go_adds_at_most_the_fade_bound_to_the_foot():
+    # The decoded foot lifts 30 frames before B: room for the fades.
     sk, rot, root, t0, t1 = glide_scene(distance=20.0)
     n = len(rot)
     lift = np.zeros(n)
-    lift[t1 - 10:] = 40.0
+    lift[t1 - 30:] = 40.0
     rot = pose(n, lift)
     out, (c, plans, _) = place_feet(sk, rot, root, FPS, t0, t1, return_plan=True)
     before, after = points(sk, rot, root), points(sk, out, root)
@@ -451,6 +452,25 @@ def test_letting_go_adds_at_most_the_fade_bound_to_the_foot():
     moved = np.linalg.norm(np.diff(after[k, 0, 0], axis=0), axis=-1)
     decoded = np.linalg.norm(np.diff(before[k, 0, 0], axis=0), axis=-1)
     assert (moved <= decoded + BOUND + 1e-6).all()
+
+
+def test_a_foot_let_go_too_late_for_the_fades_steps_off_rising_first_and_arrives_moving_as_b():
+    # The decoded foot lifts only 10 frames before B (too few for the fades): the foot leaves
+    # its plant from rest, rises before it travels, and meets B's foot moving as B's does
+    # (B's hip keeps flexing, 2 degrees a frame).
+    sk, rot, root, t0, t1 = glide_scene(distance=20.0)
+    n = len(rot)
+    k = np.arange(n)
+    lift = np.where(k >= t1 - 10, 40.0 + 2.0 * np.maximum(k - t1, 0), 0.0)
+    rot = pose(n, lift)
+    out, (c, plans, _) = place_feet(sk, rot, root, FPS, t0, t1, return_plan=True)
+    free = plans[0][-1]
+    assert free.kind == "free" and free.end == t1
+    step = np.diff(points(sk, out, root)[:, 0, 0], axis=0)        # step[j]: frame j -> j + 1
+    s = free.start
+    assert np.linalg.norm(step[s - 1]) <= BOUND                              # from rest
+    assert (step[s - 1:s + 3, 1] > np.linalg.norm(step[s - 1:s + 3][:, [0, 2]], axis=1)).all()   # up first
+    np.testing.assert_allclose(step[t1 - 1], step[t1], atol=BOUND / 2)        # B's own velocity
 
 
 def test_a_sinking_body_gets_its_feet_lifted_to_the_floor_and_no_higher():
