@@ -7,10 +7,10 @@
   the quintic, starts and ends with zero speed: the foot rises and lands straight, never
   gliding over the floor.
 * ``free``: the method's ankle plus the plants' corrections, each fading over at least
-  ``blend_min_s`` and slowly enough (``blend_speed_cm_s``) that letting go never pops. A foot let
-  go of a plant too late for those fades steps off instead: a swing's curve and lift from the
-  plant to where the stretch ends, arriving with the velocity the foot has there (B's, in the
-  air), so it rises before it travels rather than sliding off its spot.
+  ``blend_min_s`` and slowly enough (``blend_speed_cm_s``) that letting go never pops. A free
+  stretch next to a plant too short for those fades is a step instead: a swing's curve and lift
+  from the frame before to the frame after, carrying on the velocities there, so a foot rises
+  before it travels and comes down onto its spot rather than sliding along the floor.
 
 A planted foot does not turn either: over a plant the foot keeps the orientation it has on
 the plant's own frame (A's last, B's first, the middle of a contact of the method's; a slide
@@ -56,10 +56,11 @@ def bump(u):
     return 64 * (u * (1 - u)) ** 3
 
 
-def _free(target, decoded, s: int, e: int, fps: float, params, lift_off: bool = False) -> None:
+def _free(target, decoded, s: int, e: int, fps: float, params, step: bool = False) -> None:
     """Fill free frames [s, e): the decoded ankle plus the offsets of the frames before and after
     (0 at a seam), each fading out with its own length, or turned into each other when both fades
-    do not fit."""
+    do not fit. With `step` (a plant on either side) a stretch too short for the fades is a step
+    instead (:func:`_step_between`)."""
     left, right = target[s - 1] - decoded[s - 1], target[e] - decoded[e]
     g = e - s
     k = np.arange(s, e)
@@ -69,20 +70,31 @@ def _free(target, decoded, s: int, e: int, fps: float, params, lift_off: bool = 
         wl = 1 - smoothstep((k - (s - 1)) / (nl + 1))
         wr = 1 - smoothstep((e - k) / (nr + 1))
         corr = wl[:, None] * left + wr[:, None] * right
-    elif lift_off:
-        # Too short for the fades, a foot leaving a plant is a step to where the free stretch
-        # ends: it rises before it travels, as a swing does, instead of sliding off its spot at
-        # the decoded foot's speed.
-        # It arrives moving as the foot after it moves (B's, in the air): the quintic's end-speed
-        # term carries that velocity in, with no jolt at the seam.
-        _swing(target, s, e, params.lift(float(np.linalg.norm((target[e] - target[s - 1])[[0, 2]]))))
-        if e + 1 < len(target):
-            u = (k - (s - 1)) / (g + 1)
-            target[s:e] += (u ** 3 * (-4 + 7 * u - 3 * u * u) * (g + 1))[:, None] * (target[e + 1] - target[e])
+    elif step:
+        _step_between(target, s, e, fps, params)
         return
     else:
         corr = left + smoothstep((k - (s - 1)) / (g + 1))[:, None] * (right - left)
     target[s:e] = decoded[s:e] + corr
+
+
+def _step_between(target, s: int, e: int, fps: float, params) -> None:
+    """Frames [s, e) of a foot leaving or landing on a plant with too little time for the
+    corrections to fade: a step from the frame before to the frame after, on a swing's curve
+    and lift (it rises before it travels, instead of sliding over the floor at the decoded
+    foot's speed). Each end carries on the velocity the foot has there (nought on a plant),
+    decaying over blend_min_s as a turning foot coasts to rest, so neither end jolts."""
+    g = e - s
+    j = np.arange(1, g + 1, dtype=float)
+    tau = max(1.0, params.blend_min_s * fps)
+    v0 = target[s - 1] - target[s - 2] if s >= 2 else np.zeros(3)
+    v1 = target[e + 1] - target[e] if e + 1 < len(target) else np.zeros(3)
+    start = target[s - 1] + (tau * (1 - np.exp(-j / tau)))[:, None] * v0
+    end = target[e] - (tau * (1 - np.exp(-j[::-1] / tau)))[:, None] * v1
+    q = quintic(j / (g + 1))[:, None]
+    length = float(np.linalg.norm((target[e] - target[s - 1])[[0, 2]]))
+    target[s:e] = (1 - q) * start + q * end
+    target[s:e, 1] += params.lift(length) * bump(j / (g + 1))
 
 
 def _swing(target, s: int, e: int, lift_cm: float) -> None:
@@ -254,7 +266,7 @@ def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, f
         for ph in phases:
             if ph.kind == "free":
                 _free(tgt, decoded[:, li], ph.start, ph.end, fps, params,
-                      ph.start > t0 and held[ph.start - 1, li])
+                      (ph.start > t0 and held[ph.start - 1, li]) or (ph.end < t1 and held[ph.end, li]))
         swinging = np.zeros(len(pts), dtype=bool)
         for ph in phases:
             if ph.kind == "swing":

@@ -473,6 +473,26 @@ def test_a_foot_let_go_too_late_for_the_fades_steps_off_rising_first_and_arrives
     np.testing.assert_allclose(step[t1 - 1], step[t1], atol=BOUND / 2)        # B's own velocity
 
 
+def test_a_step_between_a_moving_foot_and_a_plant_leaves_and_arrives_at_their_velocities():
+    # A foot coming down at 1 cm a frame (A's seam) lands on a plant 60 frames later, 30 cm on:
+    # the step leaves at A's velocity, arrives still, and is lifted in the middle like a swing.
+    from lsopa_cli.finishing.targets import _step_between
+    target = np.zeros((100, 3))
+    target[:20, 1] = 10.0 + (20 - np.arange(20)) * 1.0          # frames 0-19 coming down
+    s, e = 20, 80
+    target[e:, 2] = 30.0                                          # the plant from frame 80
+    _step_between(target, s, e, FPS, DEFAULT)
+    step = np.diff(target, axis=0)
+    np.testing.assert_allclose(step[s - 1], step[s - 2], atol=0.1)           # leaves at A's velocity
+    np.testing.assert_allclose(step[e - 1], step[e], atol=0.1)               # lands still
+    middle = (target[s - 1, 1] + target[e, 1]) / 2
+    # Lifted like a swing: above the straight line by the lift less the way A's downward
+    # velocity coasts (at most 1 cm a frame over blend_min_s), half of it by the middle.
+    coast = 1.0 * DEFAULT.blend_min_s * FPS
+    assert target[(s + e) // 2, 1] > middle + DEFAULT.lift(30.0) - 0.5 * coast - 0.1
+    assert (np.diff(target[e - 10:e + 1, 2]) >= 0).all()                      # no overshoot back
+
+
 def test_a_sinking_body_gets_its_feet_lifted_to_the_floor_and_no_higher():
     # No contacts in the transition (the decoded body sinks up to 6 cm), feet planted at neither
     # seam's spot... here A and B stand, so the feet plant; the floor then holds every frame.
