@@ -16,7 +16,7 @@ from .contacts import span_contacts
 from .ik import solve_leg, swivel_leg
 from .params import DEFAULT, FinishingParams
 from .plan import plan_feet
-from .targets import ankle_targets, bow_weights, foot_orientations, pace_knees
+from .targets import bow_direction, ankle_targets, bow_weights, foot_orientations, pace_knees
 
 def shin_gap(positions_cm: np.ndarray, leg_list):
     """([F] closest distance between the two shins (knee-ankle segments) in cm, [F, 3] the
@@ -54,7 +54,7 @@ def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets,
     """The ankle targets keep the ankles apart, but a swinging knee can still pass through the
     standing shin. Where the shins come closer than legs_apart of the clips' closest approach,
     each moving (swinging or free) stretch of the foot concerned bows out, horizontally away from
-    the other shin where they come closest, by its largest shortfall over the frames that fall
+    the other shin (:func:`_apart`), by its largest shortfall over the frames that fall
     short, fading in and out like any correction within the stretch (so the foot still leaves
     and lands on its spots), and the legs are solved
     again, for legs_rounds rounds at most. A stretch's bow is capped at twice the gap the shins
@@ -78,12 +78,7 @@ def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets,
                 if short[worst] <= 0:
                     continue
                 close = np.flatnonzero(short[s:e] > 0) + s
-                # Away from the other shin on the side they are on just outside the frames that
-                # fall short (where they cross, the closest points' direction means nothing).
-                side = _clear_side(gap, int(close[0]), int(close[-1]) + 1)
-                away = way[side] * (1.0 if li == 1 else -1.0)
-                away[1] = 0.0
-                away /= max(float(np.linalg.norm(away)), 1e-9)
+                away = _apart(way, int(close[0]), int(close[-1]) + 1, least) * (1.0 if li == 1 else -1.0)
                 free = np.zeros(len(solved), dtype=bool)
                 free[s:e] = True
                 w = bow_weights(free, int(close[0]), int(close[-1]) + 1, 1.5 * short[worst], fps, params)
@@ -105,17 +100,21 @@ def _shortfall(gap: np.ndarray, least: float, t0: int, t1: int, params) -> np.nd
     return None if short.max() < params.legs_close * least else short
 
 
-def _clear_side(gap: np.ndarray, s: int, e: int) -> int:
-    """Of the frames just before and just after a run [s, e) of close frames, the one where the
-    shins are further apart: where they cross, the closest points' direction means nothing."""
-    return max((s - 1, e), key=lambda k: gap[k] if 0 <= k < len(gap) else -1)
+def _apart(way: np.ndarray, s: int, e: int, least: float) -> np.ndarray:
+    """[3] horizontal unit direction that takes the second shin away from the first over a run
+    [s, e) of close frames, from their offsets `way` [F, 3] (:func:`shin_gap`): as the ankles
+    make way (:func:`.targets.bow_direction`), their offset where they come closest, or across
+    their relative motion where they cross (a shin swinging past the other along the way they
+    both lean: pushed back along that way it would only pass later)."""
+    lo, hi = max(s - 1, 0), min(e + 1, len(way))
+    u = bow_direction(way[lo:hi][:, [0, 2]], least)
+    return np.array([u[0], 0.0, u[1]])
 
 
 def _knees_apart(skeleton, solved, root_positions, c, least: float, t0: int, t1: int, fps: float, params):
     """Where the shins still come closer than `least` after the bows (which cannot fade in next
     to a plant: a foot leaving or landing beside the other leg), both knees turn out about their
-    hip-ankle lines, each by half the shortfall, away from the other shin on the side it is on
-    just outside those frames; the turn fades in and out like any correction within the
+    hip-ankle lines, each by half the shortfall, away from the other shin (:func:`_apart`); the turn fades in and out like any correction within the
     transition, and the feet stay exactly where they are. For legs_rounds rounds at most, each
     knee's turn capped at knee_turn_deg."""
     unit = skeleton.unit_cm
@@ -133,10 +132,8 @@ def _knees_apart(skeleton, solved, root_positions, c, least: float, t0: int, t1:
         for s, e in _runs(short > 0):
             s, e = int(s), int(e)
             worst = s + int(np.argmax(short[s:e]))
-            side = _clear_side(gap, s, e)
             for li, leg in enumerate(c.legs):
-                away = way[side] * (1.0 if li == 1 else -1.0)
-                away = away / max(float(np.linalg.norm(away)), 1e-9)
+                away = _apart(way, s, e, least) * (1.0 if li == 1 else -1.0)
                 hip, knee, ankle = pos[worst, leg.hip], pos[worst, leg.knee], pos[worst, leg.ankle]
                 axis = (ankle - hip) / max(float(np.linalg.norm(ankle - hip)), 1e-9)
                 # The knee's motion per radian of turn; a shin's point half way down moves half

@@ -343,7 +343,7 @@ def _keep_apart(targets, c: SpanContacts, held, t0: int, t1: int, fps: float, pa
             return
         for s, e in _runs(close):
             s, e = int(s), int(e)
-            u = _bow_direction(v[s - 1:e + 1], least)
+            u = bow_direction(v[s - 1:e + 1], least)
             d = v[s:e]
             along = d @ u
             across2 = np.maximum(0.0, least * least - (np.sum(d * d, axis=1) - along ** 2))
@@ -356,7 +356,7 @@ def _keep_apart(targets, c: SpanContacts, held, t0: int, t1: int, fps: float, pa
                     targets[:, li, 2] += sign * part * need * w * u[1]
 
 
-def _bow_direction(v: np.ndarray, least: float) -> np.ndarray:
+def bow_direction(v: np.ndarray, least: float) -> np.ndarray:
     """[2] unit direction (XZ) that moves the right ankle away from the left over a run of their
     offsets `v` [n, 2] (the frame before the run to the frame after): their offset where they
     come closest (for feet passing by each other it is across their relative motion, for one

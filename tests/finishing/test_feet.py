@@ -528,6 +528,19 @@ def test_legs_never_pass_through_each_other():
     assert apart(after[t0:t1]).min() >= DEFAULT.legs_apart * clips - 0.05
 
 
+def test_a_shin_swinging_past_the_other_is_moved_across_its_way_not_along_it():
+    # The second shin passes the first front to back, 0.5 cm to its side (+x): their offset
+    # runs from 10 cm ahead to 10 cm behind. Pushed along that way the shin would only pass a
+    # moment later; it makes way to the side it passes on. Through each other exactly, across
+    # the way all the same, on the side of their mean offset.
+    from lsopa_cli.finishing.feet import _apart
+    z = np.linspace(10.0, -10.0, 21)
+    way = np.stack([np.full(21, 0.5), np.zeros(21), z], axis=1)
+    np.testing.assert_allclose(_apart(way, 8, 13, 10.0), [1.0, 0.0, 0.0], atol=1e-9)
+    way[:, 0] = np.where(np.abs(z) < 1e-9, 0.0, 0.2)
+    np.testing.assert_allclose(_apart(way, 8, 13, 10.0), [1.0, 0.0, 0.0], atol=1e-9)
+
+
 def test_parameters_are_validated():
     with pytest.raises(ValueError):
         FinishingParams(swing_min_s=0)
