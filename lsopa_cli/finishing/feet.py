@@ -16,7 +16,7 @@ from .contacts import span_contacts
 from .ik import solve_leg, swivel_leg
 from .params import DEFAULT, FinishingParams
 from .plan import plan_feet
-from .targets import bow_direction, ankle_targets, bow_weights, foot_orientations, pace_knees
+from .targets import ankle_targets, bow_direction, bow_weights, foot_orientations, pace_knees
 
 def shin_gap(positions_cm: np.ndarray, leg_list):
     """([F] closest distance between the two shins (knee-ankle segments) in cm, [F, 3] the
@@ -114,9 +114,9 @@ def _apart(way: np.ndarray, s: int, e: int, least: float) -> np.ndarray:
 def _knees_apart(skeleton, solved, root_positions, c, least: float, t0: int, t1: int, fps: float, params):
     """Where the shins still come closer than `least` after the bows (which cannot fade in next
     to a plant: a foot leaving or landing beside the other leg), both knees turn out about their
-    hip-ankle lines, each by half the shortfall, away from the other shin (:func:`_apart`); the turn fades in and out like any correction within the
-    transition, and the feet stay exactly where they are. For legs_rounds rounds at most, each
-    knee's turn capped at knee_turn_deg."""
+    hip-ankle lines, each by half the shortfall, away from the other shin (:func:`_apart`); the
+    turn fades in and out like any correction within the transition, and the feet stay exactly
+    where they are. For legs_rounds rounds at most, each knee's turn capped at knee_turn_deg."""
     unit = skeleton.unit_cm
     inside = np.zeros(len(solved), dtype=bool)
     inside[t0:t1] = True
