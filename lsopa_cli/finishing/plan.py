@@ -355,8 +355,7 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     if len(order) == 2 and counts[order[1]] > counts[order[0]]:
         order = order[::-1]
     turns = [li for j in range(max(counts.values())) for li in order if j < counts[li]]
-    steps = counts
-    lengths = {li: way[li] / steps[li] for li in steps}
+    lengths = {li: way[li] / counts[li] for li in counts}
     frames = np.array([params.swing_frames(lengths[li], fps, c.step_speed_cm_s) for li in turns], dtype=float)
     lo, hi = t0 + run[0], t0 + run[1]
     room = hi - lo
@@ -371,11 +370,11 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     # they follow one another, and into the stretch. A body that does not travel along a step
     # leaves it where the even layout (all swings centred in the stretch) puts it.
     even = lo + max(0.0, (room - frames.sum()) / 2) + np.concatenate([[0.0], np.cumsum(frames)[:-1]]) + frames / 2
-    done = {li: 0 for li in steps}
+    done = {li: 0 for li in counts}
     centres = []
     for j, li in enumerate(turns):
-        a = c.points_cm[t0 - 1, li, 0] + done[li] / steps[li] * (c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])
-        b = a + (c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0]) / steps[li]
+        a = c.points_cm[t0 - 1, li, 0] + done[li] / counts[li] * (c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0])
+        b = a + (c.points_cm[t1, li, 0] - c.points_cm[t0 - 1, li, 0]) / counts[li]
         done[li] += 1
         centres.append(_passes(root_cm, a, b, lo, hi, even[j]))
     # One after another; a foot that steps twice in a row (the other foot is not stepping)
@@ -391,7 +390,7 @@ def _schedule(c, plans, steps: dict, root_cm, t0: int, t1: int, fps: float, para
     starts = np.maximum(starts, lo)
     edges = np.concatenate([starts, [starts[-1] + frames[-1]]])
     edges = np.clip(np.round(edges).astype(int), t0 + 1, t1 - 1)
-    swings: dict[int, list] = {li: [] for li in steps}
+    swings: dict[int, list] = {li: [] for li in counts}
     ends = np.clip(np.round(starts + frames).astype(int), t0 + 2, t1 - 1)
     for j, li in enumerate(turns):
         s, e = int(edges[j]), int(ends[j])

@@ -84,17 +84,15 @@ def _step_between(target, s: int, e: int, fps: float, params) -> None:
     and lift (it rises before it travels, instead of sliding over the floor at the decoded
     foot's speed). Each end carries on the velocity the foot has there (nought on a plant),
     decaying over blend_min_s as a turning foot coasts to rest, so neither end jolts."""
-    g = e - s
-    j = np.arange(1, g + 1, dtype=float)
+    j = np.arange(1, e - s + 1, dtype=float)
     tau = max(1.0, params.blend_min_s * fps)
     v0 = target[s - 1] - target[s - 2] if s >= 2 else np.zeros(3)
     v1 = target[e + 1] - target[e] if e + 1 < len(target) else np.zeros(3)
-    start = target[s - 1] + (tau * (1 - np.exp(-j / tau)))[:, None] * v0
-    end = target[e] - (tau * (1 - np.exp(-j[::-1] / tau)))[:, None] * v1
-    q = quintic(j / (g + 1))[:, None]
-    length = float(np.linalg.norm((target[e] - target[s - 1])[[0, 2]]))
-    target[s:e] = (1 - q) * start + q * end
-    target[s:e, 1] += params.lift(length) * bump(j / (g + 1))
+    coast0 = (tau * (1 - np.exp(-j / tau)))[:, None] * v0
+    coast1 = (tau * (1 - np.exp(-j[::-1] / tau)))[:, None] * v1
+    _swing(target, s, e, params.lift(float(np.linalg.norm((target[e] - target[s - 1])[[0, 2]]))))
+    q = quintic(j / (e - s + 1))[:, None]
+    target[s:e] += (1 - q) * coast0 - q * coast1
 
 
 def _swing(target, s: int, e: int, lift_cm: float) -> None:
