@@ -208,8 +208,10 @@ def _give_steps_time(plans: list[list[Phase]], fps: float, params, speed: float 
     (the method's foot stood until late, then planted far off) starts earlier, taking frames
     from the plant before it where every other foot is planted: the legs still take turns.
     What it still lacks it takes from the plant after it, landing later on the same spot (the
-    plant keeps one frame), over frames where no other foot is swinging: a foot set down a
-    moment late is hardly seen; one flung across the floor faster than any foot in the clips is."""
+    plant keeps one frame), over frames where no other foot is swinging, and then from the
+    plant before it over such frames too (the other foot moving as the method has it, off the
+    ground or not): a foot set down a moment late, or lifted while the other one is light, is
+    hardly seen; one flung across the floor faster than any foot in the clips is."""
     t1 = max(ph.end for phases in plans for ph in phases)
     planted = np.ones((len(plans), t1), dtype=bool)
     swinging = np.zeros((len(plans), t1), dtype=bool)
@@ -218,32 +220,48 @@ def _give_steps_time(plans: list[list[Phase]], fps: float, params, speed: float 
             planted[li, ph.start:ph.end] = ph.kind == "plant"
             swinging[li, ph.start:ph.end] = ph.kind == "swing"
     for li, phases in enumerate(plans):
+        others_planted = np.delete(planted, li, axis=0).all(axis=0)
+        others_still = ~np.delete(swinging, li, axis=0).any(axis=0)
         for j in range(1, len(phases)):
             swing, held = phases[j], phases[j - 1]
             if swing.kind != "swing" or held.kind != "plant" or held.info.get("slide"):
                 continue
             short = params.swing_frames(swing.length_cm, fps, speed) - (swing.end - swing.start)
-            start = swing.start
-            others = np.delete(planted, li, axis=0)
-            while short > 0 and start - 1 > held.start and others[:, start - 1].all():
-                start -= 1
-                short -= 1
-            if start < swing.start:
-                held.end = start
-                held.positions = held.positions[:start - held.start]
-                swing.start = start
             landing = phases[j + 1] if j + 1 < len(phases) else None
-            if landing is None or landing.kind != "plant" or landing.info.get("slide"):
-                continue
-            end = swing.end
-            others = np.delete(swinging, li, axis=0)
-            while short > 0 and end + 1 < landing.end and not others[:, end].any():
-                end += 1
-                short -= 1
-            if end > swing.end:
-                landing.positions = landing.positions[end - landing.start:]
-                landing.start = end
-                swing.end = end
+            if landing is not None and (landing.kind != "plant" or landing.info.get("slide")):
+                landing = None
+            short = _start_earlier(swing, held, others_planted, short)
+            if landing is not None:
+                short = _land_later(swing, landing, others_still, short)
+            _start_earlier(swing, held, others_still, short)
+
+
+def _start_earlier(swing: Phase, held: Phase, allowed: np.ndarray, short: int) -> int:
+    """Move the swing's start back into the plant before it over `allowed` frames (the plant
+    keeps one frame), by `short` frames at most; returns what is still short."""
+    start = swing.start
+    while short > 0 and start - 1 > held.start and allowed[start - 1]:
+        start -= 1
+        short -= 1
+    if start < swing.start:
+        held.end = start
+        held.positions = held.positions[:start - held.start]
+        swing.start = start
+    return short
+
+
+def _land_later(swing: Phase, landing: Phase, allowed: np.ndarray, short: int) -> int:
+    """Move the swing's end on into the plant after it over `allowed` frames (the plant keeps
+    one frame), by `short` frames at most; returns what is still short."""
+    end = swing.end
+    while short > 0 and end + 1 < landing.end and allowed[end]:
+        end += 1
+        short -= 1
+    if end > swing.end:
+        landing.positions = landing.positions[end - landing.start:]
+        landing.start = end
+        swing.end = end
+    return short
 
 
 def _make_room(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, params) -> None:

@@ -463,12 +463,23 @@ def _play(g: _Graph, nodes, before, nb, place=None):
 
 
 def _after_bridge(g: _Graph, prev, u, v, bridge_steps, rate):
-    """Where node v goes after a bridge from the frame prev (rot, root; node u): facing prev's
-    heading, ahead of it by the two ends' mean planar velocity over the bridge."""
+    """Where node v goes after a bridge from the frame prev (rot, root; node u, -1 for A's last
+    frame): turned from prev's heading and moved ahead of it by the two ends' mean yaw rate and
+    planar velocity over the bridge. A bridge between a body turning and one that is not then
+    turns as the ends do, at a rate easing from one to the other; placed at prev's heading, it
+    would turn on with the first end and have to turn back. From A's last frame the planar
+    velocity stays v's alone, as before this rule (A's in the mean skated more on both pairs
+    suites), and the yaw rate is the two ends' mean like any other."""
+    end = g.vel[v, :3] if u < 0 else g.vel[u, :3]
+    if u < 0:
+        end = np.array([end[0], end[1], g.vel[g.a_last, 2]])
+    vel = 0.5 * (end + g.vel[v, :3])
+    seconds = (bridge_steps + 1) / rate
     psi = float(heading(prev[0][0]))
-    vel = 0.5 * (g.vel[u, :2] + g.vel[v, :2]) if u >= 0 else g.vel[v, :2]
-    ahead = yaw_matrix(psi) @ np.array([vel[0], 0.0, vel[1]]) * (bridge_steps + 1) / rate
-    return _placement(prev[0], prev[1] + ahead / g.unit_cm, g.rot[v], g.root[v])
+    turn = vel[2] * seconds
+    ahead = yaw_matrix(psi + 0.5 * turn) @ np.array([vel[0], 0.0, vel[1]]) * seconds
+    yaw, frm, to = _placement(prev[0], prev[1] + ahead / g.unit_cm, g.rot[v], g.root[v])
+    return yaw + turn, frm, to
 
 
 def _spread(rot, pos, hole, miss_xz, dpsi, upto: int, floor: float):

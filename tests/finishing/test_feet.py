@@ -258,6 +258,27 @@ def test_a_squeezed_step_with_no_standing_frames_before_it_lands_later():
     assert (left[1].start, left[1].end) == (50, 60)            # not while the right foot swings
 
 
+def test_a_squeezed_step_with_the_other_foot_free_before_it_starts_earlier_anyway():
+    # The right foot moves as the method has it (free) until 50, stands 50-56, then swings: the
+    # left foot's 35 cm step, squeezed into the right's stand, has no frame where the right one
+    # stands before it and none after it where the right one is not swinging. It starts earlier
+    # over the right foot's free frames (never over its swing) instead of being flung.
+    from lsopa_cli.finishing.plan import Phase, _give_steps_time
+    need = DEFAULT.swing_frames(35.0, FPS)
+    spot = np.zeros((200, 3))
+    plant = lambda s, e: Phase("plant", s, e, 1, spot[:e - s].copy())   # noqa: E731
+    left = [plant(0, 50), Phase("swing", 50, 56, length_cm=35.0), plant(56, 200)]
+    right = [Phase("free", 0, 50), plant(50, 56), Phase("swing", 56, 90, length_cm=30.0), plant(90, 200)]
+    _give_steps_time([left, right], FPS, DEFAULT)
+    assert (left[1].start, left[1].end) == (56 - need, 56) and left[0].end == left[1].start
+    assert len(left[0].positions) == left[0].end - left[0].start
+    right = [plant(0, 20), Phase("swing", 20, 50, length_cm=30.0), plant(50, 56),
+             Phase("swing", 56, 90, length_cm=30.0), plant(90, 200)]
+    left = [plant(0, 50), Phase("swing", 50, 56, length_cm=35.0), plant(56, 200)]
+    _give_steps_time([left, right], FPS, DEFAULT)
+    assert (left[1].start, left[1].end) == (50, 56)            # the right foot swings either side
+
+
 def test_a_foot_does_not_land_where_the_other_stands():
     # A: both feet planted, 20 cm apart. B: the left foot planted 18 cm across, 2 cm from where
     # the right stands in A, and the right lifted further out (planted at A only). The right must let go by

@@ -169,3 +169,25 @@ def test_blend_refuses_a_missing_library_folder_before_any_work(tmp_path):
                                        "--frames", "60", "--library", str(tmp_path / "none")])
     assert result.exit_code == 2 and "not a folder of clips" in result.output
     assert not out.exists()
+
+
+def test_a_bridge_out_of_a_turn_turns_on_as_its_ends_do():
+    # A's last frame turns at 2 rad/s, the frame after the bridge not at all: the frame after is
+    # placed turned by the ends' mean rate over the bridge (1 rad/s), so the short-gap curve
+    # between them eases the turn out instead of turning on and back. Ends that do not turn
+    # leave the heading as it was; the root lands ahead by the planar velocity either way.
+    from types import SimpleNamespace
+
+    from lsopa_cli.motion_ops import heading, yaw_matrix
+    rot = np.repeat(np.eye(3)[None, None], 2, 0).repeat(2, 1)          # [2 nodes, 2 joints]
+    vel = np.array([[0.0, 30.0, 2.0, 0.0], [0.0, 30.0, 0.0, 0.0]])     # A's last, v
+    g = SimpleNamespace(vel=vel, rot=rot, root=np.zeros((2, 3)), unit_cm=1.0, a_last=0)
+    prev = (np.repeat(yaw_matrix(0.3)[None], 2, 0), np.array([5.0, 90.0, 0.0]))
+    steps, rate = 17, 30.0                                              # 0.6 s
+    place = mg._after_bridge(g, prev, -1, 1, steps, rate)
+    r, p = mg._placed(g.rot[1], g.root[1], place)
+    assert heading(r[0]) == pytest.approx(0.3 + 1.0 * 0.6, abs=1e-9)
+    assert np.linalg.norm(p[[0, 2]] - prev[1][[0, 2]]) == pytest.approx(30.0 * 0.6, rel=1e-9)
+    g.vel = vel * np.array([1.0, 1.0, 0.0, 1.0])
+    r, _ = mg._placed(g.rot[1], g.root[1], mg._after_bridge(g, prev, -1, 1, steps, rate))
+    assert heading(r[0]) == pytest.approx(0.3, abs=1e-9)
