@@ -43,9 +43,13 @@ class MeasureParams:
                                     # largest frame (one marker glitch would excuse any pop)
     still_speed_pct_s: float = 3.0  # a body moving under 3 % of its height per second (5 cm/s for
                                     # 1.7 m) reads as frozen; marker noise alone is 1-2 cm/s
+    facing_s: float = 1.0           # the hips turn left and right with every stride of a walk
+                                    # (a stride lasts about 1 s): averaged over one stride, the
+                                    # heading is where the body faces, and its turning a turn
 
     def __post_init__(self):
-        if min(self.window_s, self.novelty_tail_s, self.novelty_past_s, self.still_speed_pct_s) <= 0:
+        if min(self.window_s, self.novelty_tail_s, self.novelty_past_s, self.still_speed_pct_s,
+               self.facing_s) <= 0:
             raise ValueError("measure durations and speeds must be > 0")
         if self.seam_frames < 1 or not 0 < self.acc_percentile <= 100:
             raise ValueError("seam_frames >= 1 and acc_percentile in (0, 100]")

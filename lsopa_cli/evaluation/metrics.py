@@ -175,6 +175,18 @@ def total_turning_deg(headings: np.ndarray) -> float:
     return float(np.degrees(np.abs(np.diff(h)).sum())) if len(h) > 1 else 0.0
 
 
+def facing(headings: np.ndarray, fps: float, seconds: float) -> np.ndarray:
+    """[F] where a body faces: its unwrapped heading [F] (radians) averaged over a centred
+    window of `seconds` (the ends padded with their own values). The sway of the hips within
+    each stride averages out; a turn stays a turn of the same size."""
+    h = np.unwrap(np.asarray(headings, dtype=float))
+    k = max(1, int(round(seconds * fps)))
+    if k == 1 or len(h) < 2:
+        return h
+    padded = np.pad(h, (k // 2, k - 1 - k // 2), mode="edge")
+    return np.convolve(padded, np.ones(k) / k, mode="valid")
+
+
 def figure_height_cm(rest_positions_cm: np.ndarray) -> float:
     """Height (cm) of a figure from its rest-pose joint positions [J, 3]: top joint minus bottom."""
     y = np.asarray(rest_positions_cm, dtype=float)[:, 1]
@@ -220,8 +232,10 @@ def plausibility(positions_cm: np.ndarray, headings: np.ndarray, t0: int, t1: in
     * ``foot_level_pct``: how far the transition's lowest-foot median height
       (:func:`lowest_foot_median`) lies outside the range of the two windows' medians;
     * ``root_speed_ratio``: largest planar root speed of the transition over the windows';
-    * ``turning_deg``, ``required_turning_deg``: total turning of the transition, and the heading
-      difference between A's last and B's first frame it has to make up (the short way round);
+    * ``turning_deg``, ``required_turning_deg``: total turning of where the transition faces
+      (:func:`facing`: the heading averaged over ``facing_s``, so the hips' sway within each
+      stride is not counted as turning), and the difference of that facing between A's last
+      and B's first frame, which it has to make up (the short way round);
     * the animator's measures (:mod:`lsopa_cli.evaluation.animator`): ``novelty_ratio``,
       ``legs_ratio``, ``root_dip_pct``, ``seam_acc_ratio``, ``still_s`` and ``clips_still_s``.
     """
@@ -246,8 +260,8 @@ def plausibility(positions_cm: np.ndarray, headings: np.ndarray, t0: int, t1: in
     outside = max(0.0, min(levels) - level_t, level_t - max(levels)) if has_feet else 0.0
     root = positions_cm[:, 0]
     root_clips = max(root_planar_speed_max(root[wa], fps), root_planar_speed_max(root[wb], fps))
-    h = np.asarray(headings, dtype=float)
-    required = abs(float(np.degrees(np.angle(np.exp(1j * (h[t1] - h[t0 - 1]))))))
+    face = facing(headings, fps, params.facing_s)
+    required = abs(float(np.degrees(np.angle(np.exp(1j * (face[t1] - face[t0 - 1]))))))
     pct = 100.0 / height_cm
     still, clips_still = animator.still_s(positions_cm, t0, t1, fps, height_cm, params)
     return {
@@ -257,9 +271,10 @@ def plausibility(positions_cm: np.ndarray, headings: np.ndarray, t0: int, t1: in
         "speed_ratio": speed,
         "foot_level_pct": outside * pct,
         "root_speed_ratio": root_planar_speed_max(root[t0 - 1: t1 + 1], fps) / max(root_clips, 1e-12),
-        "turning_deg": total_turning_deg(h[t0 - 1: t1 + 1]),
+        "turning_deg": total_turning_deg(face[t0 - 1: t1 + 1]),
         "required_turning_deg": required,
-        "novelty_ratio": animator.novelty_ratio(positions_cm, h, t0, t1, fps, params),
+        "novelty_ratio": animator.novelty_ratio(positions_cm, np.asarray(headings, dtype=float), t0, t1, fps,
+                                                params),
         "legs_ratio": animator.legs_ratio(positions_cm, t0, t1, list(shins), fps, params),
         "root_dip_pct": animator.root_dip_pct(positions_cm, t0, t1, ground_a.level_cm, ground_b.level_cm,
                                               fps, height_cm, params),

@@ -45,7 +45,8 @@ LIMITS = {
                            # quarter more (the speed limit's margin); beyond it the seam pops
     "foot_level": 1.5,     # N' >= LONG_FRAMES: % of height off the clips' lowest-foot level
     "root_speed": 1.5,     # N' >= LONG_FRAMES: largest planar root speed, x the clips'
-    "turning": 90.0,       # N' >= LONG_FRAMES: degrees, unless the clips' headings need more
+    "turning": 90.0,       # N' >= LONG_FRAMES: degrees of where the body faces (the heading over
+                           # a stride, metrics.facing), unless the clips' headings need more
     "still": 0.5,          # N' >= LONG_FRAMES: still_s may exceed the clips' own longest still run
                            # by half a second (a held pose); longer reads as a frozen body. Reported
                            # apart from the others (it belongs to the next issue): see SEPARATE

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from lsopa_cli.evaluation import metrics
+from lsopa_cli.evaluation import animator, metrics
 
 
 def test_penetration_is_the_deepest_foot_point_below_the_floor():
@@ -157,7 +159,9 @@ def test_plausibility_on_a_constructed_blend():
     headings = np.zeros(len(p))
     headings[t0:t1] = np.radians(np.linspace(0, 60, t1 - t0))   # turns 60 degrees and back at B
     feet = np.repeat(p[:, None, 1:2], 2, axis=2)       # [F, 1 leg, (ankle, toe), 3]: both the foot
-    f = metrics.plausibility(p, headings, t0, t1, feet, fps=30.0, height_cm=150.0, window_s=1.0)
+    frame = replace(animator.MEASURES, facing_s=1 / 30.0)          # facing = the heading itself
+    f = metrics.plausibility(p, headings, t0, t1, feet, fps=30.0, height_cm=150.0, window_s=1.0,
+                             params=frame)
     assert f["clips_skate_cm"] == pytest.approx(0.0)
     # span: A's last frame, 30 transition frames, B's first; the foot moves 2 cm every step and is
     # in contact (within 3 cm of the ground, at -3 cm strictly below 0 + 3) throughout. Both clips'
@@ -171,6 +175,23 @@ def test_plausibility_on_a_constructed_blend():
     assert f["root_speed_ratio"] == pytest.approx(1.0)
     assert f["turning_deg"] == pytest.approx(120.0, abs=1e-6)   # 60 up in the transition, 60 back
     assert f["required_turning_deg"] == pytest.approx(0.0)
+
+
+def test_turning_counts_where_the_body_faces_not_the_sway_of_each_stride():
+    # 6 s at 30 fps, judged on the middle 4 s (a transition between two clips): the hips sway
+    # +-8 degrees once a second (a stride) about a heading that turns 90 degrees from 2 s to
+    # 4 s. Frame by frame the heading turns over 150 degrees (32 of sway in each second without
+    # the turn, more where the sway outruns it); averaged over a stride, 90.
+    fps, n = 30.0, 180
+    t = np.arange(n) / fps
+    turn = np.radians(90.0) * np.clip((t - 2.0) / 2.0, 0.0, 1.0)
+    h = turn + np.radians(8.0) * np.sin(2 * np.pi * t)
+    mid = slice(30, 150)
+    assert metrics.total_turning_deg(h[mid]) > 150.0
+    assert metrics.total_turning_deg(metrics.facing(h, fps, 1.0)[mid]) == pytest.approx(90.0, abs=1.0)
+    # no sway: the facing turns what the heading turns; a straight walk's sway: nothing
+    assert metrics.total_turning_deg(metrics.facing(turn, fps, 1.0)[mid]) == pytest.approx(90.0, abs=1e-6)
+    assert metrics.total_turning_deg(metrics.facing(h - turn, fps, 1.0)[mid]) < 1.0
 
 
 def test_figure_height_and_max_joint_speed():
