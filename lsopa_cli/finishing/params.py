@@ -43,6 +43,14 @@ class FinishingParams:
     #                                 steps where a person shuffles, and one long stride was taken)
     lift_ratio: float = 0.3         # a step lifts the foot 0.3 x its length ...
     lift_cm: tuple[float, float] = (6.0, 12.0)   # ... within these bounds (a walk's swing: 6-13 cm)
+    lift_lead: float = 0.05         # a step's foot rises over this share of its swing before it is
+    #                                 carried on, and comes down over as much once over its spot
+    #                                 (heel-off, heel-strike): lifted and carried at once, it slides
+    #                                 over the floor as it leaves and lands. Chosen on pairs.yaml
+    #                                 among 0, 0.05, 0.1, 0.15: most cases within every limit (55/56;
+    #                                 skating 0.084 -> 0.076 cm/frame); a longer lead skates less but
+    #                                 carries the foot faster (walk -> dance at 1 s past the novelty
+    #                                 limit from 0.1)
 
     # --- targets
     blend_min_s: float = 0.08       # shortest fade of a correction into or out of a plant
@@ -82,6 +90,8 @@ class FinishingParams:
                 raise ValueError(f"finishing parameter {name} must be > 0")
         if not 0 <= self.legs_apart < 1 or not 0 <= self.soft_reach < 0.5 or not 0 < self.legs_close < 1:
             raise ValueError("finishing: legs_apart must lie in [0, 1), soft_reach in [0, 0.5), legs_close in (0, 1)")
+        if not 0 <= self.lift_lead < 0.5:
+            raise ValueError("finishing: lift_lead must lie in [0, 0.5)")
         if not 0 < self.lift_cm[0] <= self.lift_cm[1]:
             raise ValueError("finishing: lift_cm must be (low, high) with 0 < low <= high")
 

@@ -95,10 +95,14 @@ def _step_between(target, s: int, e: int, fps: float, params) -> None:
     target[s:e] += (1 - q) * coast0 - q * coast1
 
 
-def _swing(target, s: int, e: int, lift_cm: float) -> None:
+def _swing(target, s: int, e: int, lift_cm: float, lead: float = 0.0) -> None:
+    """A step's frames [s, e) from target[s - 1] to target[e]: the foot lifts by lift_cm (a bump
+    peaking mid-swing) and travels on a quintic that starts `lead` of the swing after the lift
+    and arrives as long before the landing (the foot rises off its spot, then is carried)."""
     start, end = target[s - 1], target[e]
     u = (np.arange(s, e) - (s - 1)) / (e - s + 1)
-    target[s:e] = start + quintic(u)[:, None] * (end - start)
+    carried = (u - lead) / (1.0 - 2.0 * lead)
+    target[s:e] = start + quintic(carried)[:, None] * (end - start)
     target[s:e, 1] += lift_cm * bump(u)
 
 
@@ -260,7 +264,7 @@ def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, f
                 tgt[k] = ph.positions - rel[k, li, ph.point]
         for ph in phases:
             if ph.kind == "swing":
-                _swing(tgt, ph.start, ph.end, params.lift(ph.length_cm))
+                _swing(tgt, ph.start, ph.end, params.lift(ph.length_cm), params.lift_lead)
         for ph in phases:
             if ph.kind == "free":
                 _free(tgt, decoded[:, li], ph.start, ph.end, fps, params,

@@ -459,6 +459,31 @@ def test_glide_becomes_steps_planted_feet_stay_and_nothing_pops():
     assert after[..., 1].min() >= -1e-6
 
 
+def test_a_stepping_foot_rises_off_its_spot_before_it_is_carried_and_lands_the_same_way():
+    # While a swinging ankle is within 3 cm of its height on the plant (where the skating
+    # measure still counts it as in contact) it travels under a tenth of its step, leaving and
+    # landing; lifted and carried at once (lift_lead 0) it would travel over a tenth.
+    sk, rot, root, t0, t1 = glide_scene(distance=20.0, n=200, t0=30, t1=150)
+
+    def low_travel(params):
+        _, (c, plans, targets) = place_feet(sk, rot, root, FPS, t0, t1, params, return_plan=True)
+        shares = []
+        for li, phases in enumerate(plans):
+            for ph in phases:
+                if ph.kind != "swing":
+                    continue
+                path = targets[ph.start - 1:ph.end + 1, li]
+                low = path[:, 1] < min(path[0, 1], path[-1, 1]) + 3.0
+                way = np.linalg.norm((path[-1] - path[0])[[0, 2]])
+                near = np.minimum(np.linalg.norm((path - path[0])[:, [0, 2]], axis=1),
+                                  np.linalg.norm((path - path[-1])[:, [0, 2]], axis=1))
+                shares.append(near[low].max() / way)
+        assert shares
+        return max(shares)
+    assert low_travel(DEFAULT) < 0.1
+    assert low_travel(FinishingParams(lift_lead=0.0)) > 0.1
+
+
 def test_letting_go_adds_at_most_the_fade_bound_to_the_foot():
     # The decoded foot lifts 30 frames before B: room for the fades.
     sk, rot, root, t0, t1 = glide_scene(distance=20.0)
