@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 from lsopa_cli.finishing.contacts import span_contacts
 from lsopa_cli.finishing.feet import place_feet
 from lsopa_cli.finishing.params import DEFAULT, FinishingParams
-from lsopa_cli.finishing.plan import fade_frames, plan_feet
+from lsopa_cli.finishing.plan import Phase, _give_steps_time, fade_frames, plan_feet
 from lsopa_cli.finishing.targets import bump, foot_orientations, quintic
 from lsopa_cli.skeleton import Skeleton
 
@@ -221,14 +221,16 @@ def test_a_foot_let_go_has_room_to_fade_before_b():
     assert t1 - phases[0].end >= fade_frames(offset, FPS)
 
 
+def plant(start: int, end: int):
+    """A plan's plant phase held on the origin by the toe point, for _give_steps_time's tests."""
+    return Phase("plant", start, end, 1, np.zeros((end - start, 3)))
+
+
 def test_a_squeezed_step_starts_earlier_while_the_other_foot_stands():
     # The left foot stands until frame 50, then reaches a plant 35 cm off at 53: three frames
     # for a step that takes swing_frames(35). It starts earlier, out of its own plant, over
     # frames where the right foot stands; where the right foot swings, it does not.
-    from lsopa_cli.finishing.plan import Phase, _give_steps_time
     need = DEFAULT.swing_frames(35.0, FPS)
-    spot = np.zeros((200, 3))
-    plant = lambda s, e: Phase("plant", s, e, 1, spot[:e - s].copy())   # noqa: E731
     left = [plant(0, 50), Phase("swing", 50, 53, length_cm=35.0), plant(53, 100)]
     _give_steps_time([left, [plant(0, 100)]], FPS, DEFAULT)
     assert left[1].start == 53 - need and left[0].end == left[1].start
@@ -242,10 +244,7 @@ def test_a_squeezed_step_starts_earlier_while_the_other_foot_stands():
 def test_a_squeezed_step_with_no_standing_frames_before_it_lands_later():
     # The right foot swings until the left one's step begins at 50: no frame to start earlier.
     # It lands later on its plant, after a step's time, but not while the right foot swings again.
-    from lsopa_cli.finishing.plan import Phase, _give_steps_time
     need = DEFAULT.swing_frames(35.0, FPS)
-    spot = np.zeros((200, 3))
-    plant = lambda s, e: Phase("plant", s, e, 1, spot[:e - s].copy())   # noqa: E731
     right = [plant(0, 40), Phase("swing", 40, 50, length_cm=10.0), plant(50, 200)]
     left = [plant(0, 50), Phase("swing", 50, 53, length_cm=35.0), plant(53, 150), Phase("free", 150, 200)]
     _give_steps_time([left, right], FPS, DEFAULT)
@@ -263,10 +262,7 @@ def test_a_squeezed_step_with_the_other_foot_free_before_it_starts_earlier_anywa
     # left foot's 35 cm step, squeezed into the right's stand, has no frame where the right one
     # stands before it and none after it where the right one is not swinging. It starts earlier
     # over the right foot's free frames (never over its swing) instead of being flung.
-    from lsopa_cli.finishing.plan import Phase, _give_steps_time
     need = DEFAULT.swing_frames(35.0, FPS)
-    spot = np.zeros((200, 3))
-    plant = lambda s, e: Phase("plant", s, e, 1, spot[:e - s].copy())   # noqa: E731
     left = [plant(0, 50), Phase("swing", 50, 56, length_cm=35.0), plant(56, 200)]
     right = [Phase("free", 0, 50), plant(50, 56), Phase("swing", 56, 90, length_cm=30.0), plant(90, 200)]
     _give_steps_time([left, right], FPS, DEFAULT)
