@@ -260,7 +260,8 @@ def plausibility(positions_cm: np.ndarray, headings: np.ndarray, t0: int, t1: in
     outside = max(0.0, min(levels) - level_t, level_t - max(levels)) if has_feet else 0.0
     root = positions_cm[:, 0]
     root_clips = max(root_planar_speed_max(root[wa], fps), root_planar_speed_max(root[wb], fps))
-    face = facing(headings, fps, params.facing_s)
+    h = np.asarray(headings, dtype=float)
+    face = facing(h, fps, params.facing_s)
     required = abs(float(np.degrees(np.angle(np.exp(1j * (face[t1] - face[t0 - 1]))))))
     pct = 100.0 / height_cm
     still, clips_still = animator.still_s(positions_cm, t0, t1, fps, height_cm, params)
@@ -273,8 +274,7 @@ def plausibility(positions_cm: np.ndarray, headings: np.ndarray, t0: int, t1: in
         "root_speed_ratio": root_planar_speed_max(root[t0 - 1: t1 + 1], fps) / max(root_clips, 1e-12),
         "turning_deg": total_turning_deg(face[t0 - 1: t1 + 1]),
         "required_turning_deg": required,
-        "novelty_ratio": animator.novelty_ratio(positions_cm, np.asarray(headings, dtype=float), t0, t1, fps,
-                                                params),
+        "novelty_ratio": animator.novelty_ratio(positions_cm, h, t0, t1, fps, params),
         "legs_ratio": animator.legs_ratio(positions_cm, t0, t1, list(shins), fps, params),
         "root_dip_pct": animator.root_dip_pct(positions_cm, t0, t1, ground_a.level_cm, ground_b.level_cm,
                                               fps, height_cm, params),
