@@ -95,7 +95,7 @@ def knee_reach(bend, thigh, shin) -> np.ndarray:
 
 
 def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_weight: float = 0.0,
-                soft: float = 0.0) -> IKResult:
+                soft: float = 0.0, bend_way=None) -> IKResult:
     """Move the ankle of a hip-knee-ankle chain onto `target`, for one frame or many.
 
     hip, knee, ankle, target: [..., 3] global positions (any length unit, all the same).
@@ -106,6 +106,10 @@ def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_
     hip-ankle line lacks of the solved knee's offset. A nearly straight knee that must bend,
     whose own direction is noise, then bends towards the pole; a knee that keeps its bend keeps
     its plane; and the plane turns continuously between the two.
+    bend_way: [..., 3] optional way a knee can bend (a knee bends toward where its foot points):
+    the part of the input knee's offset against it (a hyperextended knee, bent backwards) does
+    not count as a bend, so a leg the input holds bent backwards is solved as a straight one;
+    the less the way stands out of the leg's line, the less is dropped.
 
     Returns new knee and ankle positions and the two global rotation changes: with G the joints'
     global rotations before, the solved ones are ``G_hip' = hip_delta @ G_hip`` and
@@ -145,6 +149,11 @@ def two_bone_ik(hip, knee, ankle, target, pole=None, slack: float = SLACK, pole_
         over = np.maximum(dist - start, 0.0)
         d = np.where(dist > start, start + band * (1.0 - np.exp(-over / np.maximum(band, _TINY))), d)
     own = _perp(thigh, u)
+    if bend_way is not None:
+        # Weighted by how far the way stands out of the leg's line (sin^2 of their angle): the
+        # toes of a pointed foot run nearly along the shin and say little about the knee.
+        way = _perp(_unit(np.broadcast_to(np.asarray(bend_way, float), hip.shape), u), u)
+        own = own - np.minimum(np.sum(own * way, axis=-1, keepdims=True), 0.0) * way
     if pole_weight > 0:
         # The hint makes up what the knee's own offset from the line lacks of the offset the
         # solved knee will have: none when the leg keeps its bend (a target on the ankle changes
@@ -247,7 +256,7 @@ def _coherent_ik(skeleton, rotations, root_positions, leg, mask, hip, knee, ankl
             before = g_pos_all[f - 1] if f > 0 else None
             previous = own if before is None else _side(before[leg.hip], before[leg.knee], before[leg.ankle])
         r = two_bone_ik(hip[m], knee[m], ankle[m], targets[m], pole=previous + forward[m], slack=slack,
-                        pole_weight=POLE_WEIGHT, soft=soft)
+                        pole_weight=POLE_WEIGHT, soft=soft, bend_way=forward[m])
         previous = _side(hip[m], r.knee, r.ankle)
         results.append(r)
     return IKResult(*(np.stack(field) for field in zip(*results)))

@@ -272,3 +272,29 @@ def test_a_swivel_moves_the_knee_about_the_hip_ankle_line_and_nothing_else():
         angle = np.arctan2(np.cross(ra, rb) @ axis, ra @ rb)
         assert angle == pytest.approx(angles[f], abs=1e-9)
         assert a @ axis == pytest.approx(b @ axis, abs=1e-9)
+
+
+def test_solve_leg_never_bends_a_knee_backwards_as_the_leg_straightens():
+    # The input leg is hyperextended (its knee a little behind the hip-ankle line, as a decoded
+    # pose can be), and the targets first need a clear bend, then stretch the leg nearly straight.
+    # Solved from its own offset where little bend is needed, the knee would flip from the
+    # front (where the first frames bend it) to the back within a frame; it must stay in front
+    # and straighten steadily.
+    sk = _skeleton()
+    n = 60
+    rot = np.broadcast_to(np.eye(3), (n, 6, 3, 3)).copy()
+    rot[:, 1] = Rotation.from_euler("x", 4, degrees=True).as_matrix()     # thigh back
+    rot[:, 2] = Rotation.from_euler("x", -8, degrees=True).as_matrix()    # shin forward
+    root = np.tile([0.0, 90.0, 0.0], (n, 1))
+    g_pos = global_transforms(sk, rot, root)[1]
+    assert (_side(g_pos[:, 1], g_pos[:, 2], g_pos[:, 3])[:, 2] < -2).all()     # bent backwards
+    down = np.linspace(70.0, 83.9, n)                 # hip-target distance; full reach 84
+    targets = g_pos[:, 1] + down[:, None] * np.array([0.0, -1.0, 0.0])
+    mask = np.ones(n, dtype=bool)
+    mask[0] = False
+    new = solve_leg(sk, rot, root, LEG, targets, mask)
+    n_pos = global_transforms(sk, new, root)[1]
+    np.testing.assert_allclose(n_pos[mask, 3], targets[mask], atol=1e-9)
+    side = _side(n_pos[:, 1], n_pos[:, 2], n_pos[:, 3])[mask]
+    assert (side[:, 2] > 0).all()
+    assert (np.diff(side[:, 2]) < 0).all()
