@@ -9,7 +9,8 @@ kind = poses). With ``place_b=False`` (gap filling, where B's placement is the t
 where it is.
 
 Before that, solve.search (pose methods) moves A's exit and B's entry to the best-matching pair
-of frames near the clips' ends (transition.search), and solve.frames: auto sets N' from what the
+of frames near the clips' ends (transition.search; not for a gap the method makes of the clips'
+own frames, which picks its own joins), and solve.frames: auto sets N' from what the
 transition must cover (transition.length); the transition records both.
 """
 
@@ -36,7 +37,13 @@ def solve(clip_a: Clip, clip_b: Clip, init: InitData, model: Model | SkippedMode
         # The match is for a transition of the asked length; an automatic one is not known
         # before the cut, so its shortest is assumed.
         gap_s = LENGTH.min_s if n_frames == "auto" else (int(n_frames) + 1) / float(init.model_fps)
-        cut = find_cut(a, at_rate(b, a.fps), float(config["solve"]["search"]), gap_s)
+        # A gap the method makes of the clips' own frames (continuation's motion graph) is
+        # joined where the frames look alike, from A's last frame on and into B's first: the
+        # graph picks its own joins, so the ends stay. (Moved, on both pairs suites at N' 60
+        # and 120, they made the transitions stand still longer: longest still run 0.020 ->
+        # 0.029 s and 0.034 -> 0.090 s on average.)
+        seconds = 0.0 if method.own_frames(gap_s) else float(config["solve"]["search"])
+        cut = find_cut(a, at_rate(b, a.fps), seconds, gap_s)
         a, b = cut_clips(a, b, cut)
     if n_frames == "auto":
         seconds, parts = auto_seconds(a, at_rate(b, a.fps))

@@ -8,9 +8,14 @@ from .length import LENGTH
 def report_lines(trans, config: dict) -> list[str]:
     lines = []
     if getattr(trans, "exit_frame", None) is not None:
-        lines.append(f"solve: search ({float(config['solve']['search']):g} s): A's exit at frame {int(trans.exit_frame)}, "
-                     f"B's entry at frame {int(trans.entry_frame)} (at A's frame rate), matching cost "
-                     f"{float(trans.match_cost):.1f} cm (A's last against B's first: {float(trans.end_cost):.1f} cm)")
+        head = f"solve: search ({float(config['solve']['search']):g} s): "
+        if int(trans.entry_frame) == 0 and float(trans.match_cost) == float(trans.end_cost):
+            lines.append(head + f"kept A's last frame ({int(trans.exit_frame)}) and B's first, matching cost "
+                         f"{float(trans.match_cost):.1f} cm")
+        else:
+            lines.append(head + f"A's exit at frame {int(trans.exit_frame)}, B's entry at frame {int(trans.entry_frame)} "
+                         f"(at A's frame rate), matching cost {float(trans.match_cost):.1f} cm (A's last against "
+                         f"B's first: {float(trans.end_cost):.1f} cm)")
     if getattr(trans, "length_s", None) is not None:
         pose, speed, turn = (float(x) for x in trans.length_parts)
         lines.append(f"solve: frames auto: {float(trans.length_s):.2f} s (pose {pose:.2f} s, speed {speed:.2f} s, "

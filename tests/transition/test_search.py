@@ -129,3 +129,23 @@ def test_bad_search_and_frames_options_are_one_line_errors(args, expected, tmp_p
     assert result.exit_code == 2 and expected in result.output, result.output
     assert "Traceback" not in result.output and not (tmp_path / "out.bvh").exists()
 
+
+
+def test_search_keeps_the_ends_of_a_gap_the_motion_graph_fills(tmp_path):
+    """A 4 s continuation gap is made of the clips' own frames, joined where they look alike from
+    A's last frame into B's first: the graph picks its own joins, so the search keeps both ends
+    (and says so); a 0.5 s gap of the same clips is searched."""
+    long_art, short_art = tmp_path / "long", tmp_path / "short"
+    result = run("blend", WALK, SWING, "-o", tmp_path / "long.bvh", "--search", "--frames", "120",
+                 "--keep-artifacts", long_art)
+    assert result.exit_code == 0, result.output
+    trans = read_artifact(long_art / "transition.h5", "solve", "t")["transition"]
+    a = read_bvh(WALK)
+    assert (int(trans["exit_frame"]), int(trans["entry_frame"])) == (a.n_frames - 1, 0)
+    assert float(trans["match_cost"]) == float(trans["end_cost"])
+    assert "kept A's last frame" in result.output
+    result = run("blend", WALK, SWING, "-o", tmp_path / "short.bvh", "--search", "--frames", "15",
+                 "--keep-artifacts", short_art)
+    assert result.exit_code == 0, result.output
+    trans = read_artifact(short_art / "transition.h5", "solve", "t")["transition"]
+    assert float(trans["match_cost"]) < float(trans["end_cost"])

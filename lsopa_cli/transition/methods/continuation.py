@@ -191,7 +191,7 @@ def fill(gap):
     library's) by the motion graph, its joins and any bridge by the short-gap curve; where the
     graph finds no path, the long fill (a rest pose) above LONG_GAP_S; shorter gaps, the curve."""
     seconds = (gap.n_frames + 1) / gap.fps
-    if seconds >= motion_graph.PARAMS.min_gap_s:
+    if from_frames(seconds):
         found = motion_graph.fill(gap, _short_fill, library=gap.library)
         if found is not None:
             return found
@@ -200,4 +200,10 @@ def fill(gap):
     return _short_fill(gap)
 
 
-METHOD = PoseMethod("continuation", "Hermite bent toward a phase-aligned continuation of A and B", fill)
+def from_frames(seconds: float) -> bool:
+    """Whether fill makes a gap of `seconds` of the clips' own frames (the motion graph)."""
+    return seconds >= motion_graph.PARAMS.min_gap_s
+
+
+METHOD = PoseMethod("continuation", "Hermite bent toward a phase-aligned continuation of A and B", fill,
+                    own_frames=from_frames)
