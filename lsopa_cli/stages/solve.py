@@ -40,8 +40,9 @@ def solve(clip_a: Clip, clip_b: Clip, init: InitData, model: Model | SkippedMode
         # A gap the method makes of the clips' own frames (continuation's motion graph) is
         # joined where the frames look alike, from A's last frame on and into B's first: the
         # graph picks its own joins, so the ends stay. (Moved, on both pairs suites at N' 60
-        # and 120, they made the transitions stand still longer: longest still run 0.020 ->
-        # 0.029 s and 0.034 -> 0.090 s on average.)
+        # and 120, they made the transitions stand still longer, the longest still run 0.021 ->
+        # 0.029 s and 0.034 -> 0.091 s on average, for a little less novelty and seam
+        # acceleration: the cost prefers slow frames across a long gap.)
         seconds = 0.0 if method.own_frames(gap_s) else float(config["solve"]["search"])
         cut = find_cut(a, at_rate(b, a.fps), seconds, gap_s)
         a, b = cut_clips(a, b, cut)
