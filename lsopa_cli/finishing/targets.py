@@ -10,7 +10,9 @@
   ``blend_min_s`` and slowly enough (``blend_speed_cm_s``) that letting go never pops. A free
   stretch next to a plant too short for those fades is a step instead: a swing's curve and lift
   from the frame before to the frame after, carrying on the velocities there, so a foot rises
-  before it travels and comes down onto its spot rather than sliding along the floor.
+  before it travels and comes down onto its spot rather than sliding along the floor. Longer
+  free stretches leave and reach their plants upward too: the held point keeps its spot until
+  the foot has risen off the floor (:func:`_leave_upward`).
 
 A planted foot does not turn either: over a plant the foot keeps the orientation it has on
 the plant's own frame (A's last, B's first, the middle of a contact of the method's; a slide
@@ -289,9 +291,51 @@ def ankle_targets(c: SpanContacts, plans: list[list[Phase]], t0: int, t1: int, f
         inside = np.zeros(len(pts), dtype=bool)
         inside[t0:t1] = True
         tgt[inside, 1] = np.maximum(tgt[inside, 1], needed[inside])
+        _leave_upward(tgt, phases, rel[:, li], c.planted_cm[li], fps, params)
     if len(c.legs) == 2:
         _keep_apart(targets, c, held, t0, t1, fps, params)
     return targets
+
+
+def _leave_upward(tgt, phases, rel, planted, fps: float, params) -> None:
+    """A foot let go of a plant into free motion leaves it upward: the plant's held point keeps
+    its spot (horizontally) until it is skim_cm above its planted height, then the offset from
+    where the free motion has it fades out (fade_frames, so letting go adds at most
+    blend_speed_cm_s); the same backwards into a plant after a free stretch (it comes down
+    onto its spot). The method's motion near the floor would otherwise drag the point over it
+    while the skim lift rises (a toe sliding forward as the heel comes up). The hold ends early
+    enough for the fade to finish inside the stretch."""
+    for i, ph in enumerate(phases):
+        if ph.kind != "free":
+            continue
+        for side in (-1, 1):
+            nb = i + side
+            if not (0 <= nb < len(phases)) or phases[nb].kind != "plant":
+                continue
+            p = phases[nb].point
+            edge = ph.start - 1 if side < 0 else ph.end          # the plant's frame next to the stretch
+            spot = tgt[edge, [0, 2]] + rel[edge, p, [0, 2]]
+            frames = range(ph.start, ph.end) if side < 0 else range(ph.end - 1, ph.start - 1, -1)
+            held = []
+            for k in frames:
+                if tgt[k, 1] + rel[k, p, 1] >= planted[p] + params.skim_cm:
+                    break
+                held.append(k)
+            frames = list(frames)
+            # Held no longer than leaves room to fade the offset out before the stretch ends.
+            while held:
+                rest = frames[len(held):]
+                offset = (spot - rel[rest[0], p, [0, 2]]) - tgt[rest[0], [0, 2]] if rest else np.zeros(2)
+                n = fade_frames(float(np.linalg.norm(offset)), fps, params)
+                if len(rest) >= n + 1:
+                    break
+                held.pop()
+            if not held:
+                continue
+            for k in held:
+                tgt[k, [0, 2]] = spot - rel[k, p, [0, 2]]
+            for m, k in enumerate(rest[:n]):
+                tgt[k, [0, 2]] += offset * (1.0 - smoothstep((m + 1) / (n + 1)))
 
 
 def _skim_rise(n_free: int, fps: float, params) -> float:

@@ -778,3 +778,35 @@ def test_a_knee_passing_the_other_shin_turns_out_about_its_hip_ankle_line_with_t
         bent = np.linalg.norm(a, axis=1) > 1.0
         cos = np.sum(a * b, axis=1)[bent] / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))[bent]
         assert np.degrees(np.arccos(np.clip(cos, -1, 1))).max(initial=0.0) <= DEFAULT.knee_turn_deg + 1e-6
+
+
+def test_a_foot_let_go_into_free_motion_leaves_its_spot_upward():
+    # The decoded foot is dragged forward with the gliding root and lifts only slowly (1 degree
+    # of hip flexion a frame from 30 frames before B): let go of its plant into free motion, its
+    # held point must not slide while it is still within 3 cm of its planted height (where the
+    # skating measure counts it as in contact); without the rule it slides there. Catching up
+    # afterwards adds at most the fade bound to the foot's horizontal motion.
+    import lsopa_cli.finishing.targets as targets
+    sk, rot, root, t0, t1 = glide_scene(distance=20.0)
+    n = len(rot)
+    rot = pose(n, np.clip(np.arange(n) - (t1 - 30), 0, None) * 1.0)
+
+    def run():
+        out, (c, plans, _) = place_feet(sk, rot, root, FPS, t0, t1, return_plan=True)
+        free, held = plans[0][-1], plans[0][-2]
+        assert free.kind == "free" and held.kind == "plant"
+        k = slice(free.start - 1, free.end + 1)
+        pts = points(sk, out, root)[k, 0, held.point]
+        low = pts[:, 1] < c.planted_cm[0][held.point] + 3.0
+        step = np.linalg.norm(np.diff(pts[:, [0, 2]], axis=0), axis=1)
+        ankle = np.linalg.norm(np.diff(points(sk, out, root)[k, 0, 0][:, [0, 2]], axis=0), axis=1)
+        return float(step[low[1:] & low[:-1]].sum()), ankle
+    slid, ankle = run()
+    original = targets._leave_upward
+    try:
+        targets._leave_upward = lambda *a, **kw: None
+        slid_without, ankle_without = run()
+    finally:
+        targets._leave_upward = original
+    assert slid < 0.3 and slid_without > 1.0
+    assert (ankle <= ankle_without + BOUND + 1e-6).all()
