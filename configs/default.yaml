@@ -125,8 +125,10 @@ solve:
   # (transition/matching.py: joint positions after a 2-D alignment of heading and ground
   # position, joint velocities, feet planted or not; for a transition of N' frames the poses
   # compared are A's carried on and B's run back each half of it). A's frames after the exit and
-  # B's before the entry are left out of the output. solve reports the chosen frames and the
-  # cost on stderr; the transition artifact and `lsopa table` record them.
+  # B's before the entry are left out of the output. A transition continuation makes of the
+  # clips' own frames (1.25 s and longer: the motion graph, which picks its own joins) keeps A's
+  # last and B's first frame. solve reports the chosen frames and the cost on stderr; the
+  # transition artifact and `lsopa table` record them.
   search: null
   # inertialization: how long the offset from A takes to decay (seconds; null = the whole
   # transition, which must in any case end on B's first frame, so a longer time is cut to it).
