@@ -315,13 +315,13 @@ def _leave_upward(tgt, phases, rel, planted, fps: float, params) -> None:
             p = phases[nb].point
             edge = ph.start - 1 if side < 0 else ph.end          # the plant's frame next to the stretch
             spot = tgt[edge, [0, 2]] + rel[edge, p, [0, 2]]
-            frames = range(ph.start, ph.end) if side < 0 else range(ph.end - 1, ph.start - 1, -1)
+            # The stretch's frames from the plant's side outward; held while the point is low.
+            frames = list(range(ph.start, ph.end) if side < 0 else range(ph.end - 1, ph.start - 1, -1))
             held = []
             for k in frames:
                 if tgt[k, 1] + rel[k, p, 1] >= planted[p] + params.skim_cm:
                     break
                 held.append(k)
-            frames = list(frames)
             # Held no longer than leaves room to fade the offset out before the stretch ends.
             while held:
                 rest = frames[len(held):]
