@@ -470,9 +470,7 @@ def _after_bridge(g: _Graph, prev, u, v, bridge_steps, rate):
     would turn on with the first end and have to turn back. From A's last frame the planar
     velocity stays v's alone, as before this rule (A's in the mean skated more on both pairs
     suites), and the yaw rate is the two ends' mean like any other."""
-    end = g.vel[v, :3] if u < 0 else g.vel[u, :3]
-    if u < 0:
-        end = np.array([end[0], end[1], g.vel[g.a_last, 2]])
+    end = g.vel[u, :3] if u >= 0 else np.r_[g.vel[v, :2], g.vel[g.a_last, 2]]
     vel = 0.5 * (end + g.vel[v, :3])
     seconds = (bridge_steps + 1) / rate
     psi = float(heading(prev[0][0]))
