@@ -16,7 +16,7 @@ from .contacts import span_contacts
 from .ik import solve_leg, swivel_leg
 from .params import DEFAULT, FinishingParams
 from .plan import plan_feet
-from .targets import ankle_targets, bow_direction, bow_weights, foot_orientations, pace_knees
+from .targets import ankle_targets, bow_direction, bow_weights, foot_orientations, hips_side, pace_knees
 
 def shin_gap(positions_cm: np.ndarray, leg_list):
     """([F] closest distance between the two shins (knee-ankle segments) in cm, [F, 3] the
@@ -78,7 +78,7 @@ def _shins_apart(skeleton, rotations, solved, root_positions, c, plans, targets,
                 if short[worst] <= 0:
                     continue
                 close = np.flatnonzero(short[s:e] > 0) + s
-                away = _apart(way, int(close[0]), int(close[-1]) + 1, least) * (1.0 if li == 1 else -1.0)
+                away = _apart(way, int(close[0]), int(close[-1]) + 1, least, c, (s, e)) * (1.0 if li == 1 else -1.0)
                 free = np.zeros(len(solved), dtype=bool)
                 free[s:e] = True
                 w = bow_weights(free, int(close[0]), int(close[-1]) + 1, 1.5 * short[worst], fps, params)
@@ -100,14 +100,20 @@ def _shortfall(gap: np.ndarray, least: float, t0: int, t1: int, params) -> np.nd
     return None if short.max() < params.legs_close * least else short
 
 
-def _apart(way: np.ndarray, s: int, e: int, least: float) -> np.ndarray:
+def _apart(way: np.ndarray, s: int, e: int, least: float, c=None, stretch=None) -> np.ndarray:
     """[3] horizontal unit direction that takes the second shin away from the first over a run
-    [s, e) of close frames, from their offsets `way` [F, 3] (:func:`shin_gap`): as the ankles
-    make way (:func:`.targets.bow_direction`), their offset where they come closest, or across
-    their relative motion where they cross (a shin swinging past the other along the way they
-    both lean: pushed back along that way it would only pass later)."""
+    [s, e) of close frames, from their offsets `way` [F, 3] (:func:`shin_gap`), chosen as the
+    ankles make way (:func:`.targets.bow_direction`): with the contacts `c` and the moving foot's
+    `stretch` (start, end) given, a leg swinging past the other goes round it on its hip's side;
+    else their offset where they come closest, or across their relative motion where they cross
+    (a shin swinging past the other along the way they both lean: pushed back along that way it
+    would only pass later)."""
     lo, hi = max(s - 1, 0), min(e + 1, len(way))
-    u = bow_direction(way[lo:hi][:, [0, 2]], least)
+    side = step = None
+    if c is not None and stretch is not None:
+        side = hips_side(c, lo, hi)
+        step = (way[min(stretch[1], len(way) - 1)] - way[max(stretch[0] - 1, 0)])[[0, 2]]
+    u = bow_direction(way[lo:hi][:, [0, 2]], least, side, step)
     return np.array([u[0], 0.0, u[1]])
 
 

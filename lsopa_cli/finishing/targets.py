@@ -365,6 +365,11 @@ def _skim_lift(target, rel, planted, fixed, fps: float, params) -> np.ndarray:
     return params.skim_cm * smoothstep(np.clip(np.minimum(near, away), 0.0, 1.0))
 
 
+def hips_side(c: SpanContacts, s: int, e: int) -> np.ndarray:
+    """[2] the hips' mean horizontal offset (XZ, right minus left) over frames [s, e)."""
+    return (c.hips_cm[s:e, 1] - c.hips_cm[s:e, 0])[:, [0, 2]].mean(axis=0)
+
+
 def _keep_apart(targets, c: SpanContacts, held, t0: int, t1: int, fps: float, params) -> None:
     """Where the ankles come closer (horizontally) than legs_apart x the clips' closest approach,
     the free foot goes around the other (both halves when both are free; a held foot stays).
@@ -389,7 +394,12 @@ def _keep_apart(targets, c: SpanContacts, held, t0: int, t1: int, fps: float, pa
             return
         for s, e in _runs(close):
             s, e = int(s), int(e)
-            u = bow_direction(v[s - 1:e + 1], least)
+            lo, hi = s, e                                          # the step(s) the run lies in
+            while lo > t0 and not held[lo - 1].all():
+                lo -= 1
+            while hi < t1 and not held[hi].all():
+                hi += 1
+            u = bow_direction(v[s - 1:e + 1], least, hips_side(c, s - 1, e + 1), v[hi] - v[lo - 1])
             d = v[s:e]
             along = d @ u
             across2 = np.maximum(0.0, least * least - (np.sum(d * d, axis=1) - along ** 2))
@@ -402,12 +412,28 @@ def _keep_apart(targets, c: SpanContacts, held, t0: int, t1: int, fps: float, pa
                     targets[:, li, 2] += sign * part * need * w * u[1]
 
 
-def bow_direction(v: np.ndarray, least: float) -> np.ndarray:
+def bow_direction(v: np.ndarray, least: float, side: np.ndarray | None = None,
+                  step: np.ndarray | None = None) -> np.ndarray:
     """[2] unit direction (XZ) that moves the right ankle away from the left over a run of their
-    offsets `v` [n, 2] (the frame before the run to the frame after): their offset where they
-    come closest (for feet passing by each other it is across their relative motion, for one
-    moving into the other, back the way it came); across the relative motion, on the side of
-    their mean offset, where they meet exactly."""
+    offsets `v` [n, 2] (the frame before the run to the frame after).
+
+    A leg swinging past the standing one, as a walker's does (`step` [2], how their offset
+    changes over the whole step around the run, at least `least` and more across the hips'
+    offset `side` [2], right minus left, than along it): across that step, on the hips' side.
+    The leg goes round the other on its own side; the side its foot happens to be on where they
+    come closest says nothing when the path runs straight through the other foot (a step into
+    crossed feet), and a knee kept on its hip's side while the foot is pushed to the other makes
+    the shins an X. A step along the hips' line that crosses the other leg (a cross-over), a foot
+    moving into the other, or no hips or step given: their offset where they come closest (in
+    front or behind; back the way it came), or, where they meet exactly, across the relative
+    motion on the side of their mean offset."""
+    if side is not None and step is not None:
+        length = float(np.linalg.norm(step))
+        if length >= least:
+            along = step / length
+            across = side - (side @ along) * along
+            if float(np.linalg.norm(across)) > abs(float(side @ along)):
+                return across / float(np.linalg.norm(across))
     k = int(np.argmin(np.linalg.norm(v, axis=1)))
     closest = float(np.linalg.norm(v[k]))
     if closest > 1e-3 * least:

@@ -583,6 +583,30 @@ def test_a_shin_swinging_past_the_other_is_moved_across_its_way_not_along_it():
     np.testing.assert_allclose(_apart(way, 8, 13, 10.0), [1.0, 0.0, 0.0], atol=1e-9)
 
 
+def test_a_leg_swinging_past_the_other_goes_round_it_on_its_own_hips_side():
+    # A step into crossed feet: the second foot passes the first front to back (within 10 cm
+    # of it from frame 1 to 19) on a path 0.5 cm to its -x side, but its hip is 18 cm to the +x
+    # side. Where they come closest says -x; the leg goes round on its hip's side (+x), so knee
+    # and foot stay on one side and the shins do not cross like an X.
+    from types import SimpleNamespace
+    from lsopa_cli.finishing.feet import _apart
+    z = np.linspace(10.0, -10.0, 21)
+    way = np.stack([np.full(21, -0.5), np.zeros(21), z], axis=1)
+    hips = np.zeros((21, 2, 3))
+    hips[:, 1, 0] = 18.0
+    c = SimpleNamespace(hips_cm=hips)
+    np.testing.assert_allclose(_apart(way, 1, 20, 10.0), [-1.0, 0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(_apart(way, 1, 20, 10.0, c, (0, 21)), [1.0, 0.0, 0.0], atol=1e-9)
+    # A cross-over: the step runs along the hips' line (the foot crosses from one side of the
+    # other to the far one, passing 0.5 cm behind it): it passes behind, where it comes closest.
+    cross = np.stack([-z, np.zeros(21), np.full(21, -0.5)], axis=1)
+    np.testing.assert_allclose(_apart(cross, 1, 20, 10.0, c, (0, 21)), [0.0, 0.0, -1.0], atol=1e-9)
+    # A foot moving into the other and back (a step shorter than the gap to keep) keeps off on
+    # the side it comes from, whatever the hips.
+    bump = np.stack([np.full(21, -0.5), np.zeros(21), 2.0 - np.abs(np.linspace(-2.0, 2.0, 21))], axis=1)
+    np.testing.assert_allclose(_apart(bump, 1, 20, 10.0, c, (0, 21)), [-1.0, 0.0, 0.0], atol=1e-9)
+
+
 def test_parameters_are_validated():
     with pytest.raises(ValueError):
         FinishingParams(swing_min_s=0)
