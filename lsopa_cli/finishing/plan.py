@@ -105,7 +105,12 @@ def _fades(c: SpanContacts, li: int, plant: Plant, free_from: int | None, free_t
     return True
 
 
-def _join(plants: list[Plant], c: SpanContacts, li: int, t0: int, t1: int, params) -> list[Phase]:
+def _offset(c: SpanContacts, li: int, plant: Plant, k: int) -> float:
+    """How far (cm) the plant's point is from where the method has it on frame k."""
+    return float(np.linalg.norm(plant.position - c.points_cm[k, li, plant.point]))
+
+
+def _join(plants: list[Plant], c: SpanContacts, li: int, t0: int, t1: int, fps: float, params) -> list[Phase]:
     """Phases covering [t0, t1) from time-ordered plants (each clipped to the transition): free
     before the first and after the last (unless they reach a seam), and between two plants a
     swing when their spots lie over step_min_cm apart, else free (the fade carries the foot)."""
@@ -124,6 +129,16 @@ def _join(plants: list[Plant], c: SpanContacts, li: int, t0: int, t1: int, param
                 if length > params.step_min_cm and s - cursor >= 2:
                     phases.append(Phase("swing", cursor, s, length_cm=length))
                 elif plant.point != previous.point:
+                    # Held by different points (heel, then ball): the foot goes free between
+                    # them, for as long as the two corrections take to fade, the earlier plant
+                    # giving up frames when they are closer in time (else the foot jumps).
+                    need = max(fade_frames(_offset(c, li, previous, cursor - 1), fps, params),
+                               fade_frames(_offset(c, li, plant, s), fps, params))
+                    start = max(phases[-1].start + 1, s - need)
+                    if start < cursor:
+                        phases[-1].end = start
+                        phases[-1].positions = phases[-1].positions[:start - phases[-1].start]
+                        cursor = start
                     phases.append(Phase("free", cursor, s))
                 else:
                     # Two plants this close are one: the foot slides the few cm between them
@@ -182,25 +197,54 @@ def plan_feet(c: SpanContacts, root_cm: np.ndarray, t0: int, t1: int, fps: float
             else:
                 steps[li] = int(np.ceil(d / (params.max_step_legs * c.leg_cm[li])))
             continue
-        plants: list[Plant] = []
-        if a is not None:
-            plants.append(Plant(a.point, a.position, t0, _release(c, li, a, t0, t1, fps, params, True)))
-        landing = None
-        if b is not None:
-            landing = Plant(b.point, b.position, _release(c, li, b, t0, t1, fps, params, False), t1)
-        lo = plants[0].end if plants else t0
-        hi = landing.start if landing is not None else t1
-        plants += [p for p in c.inner[li] if p.start >= lo + 1 and p.end <= hi - 1
-                   and _fades(c, li, p, lo if not plants else None, hi if landing is None else None, fps, params)]
-        if landing is not None:
-            plants.append(landing)
-        plans[li] = _join(plants, c, li, t0, t1, params)
+        plans[li] = _own_steps(c, li, t0, t1, fps, params)
     if steps:
         _schedule(c, plans, steps, root_cm, t0, t1, fps, params)
+        for li in steps:
+            # The steps are timed by where the root passes over them; a body that goes
+            # elsewhere (a long transition's own motion) leaves the leg holding a spot out of
+            # its reach, stretched: a lunge neither clip has. Then the foot steps as the
+            # method's does.
+            if _out_of_reach_frames(c, li, plans[li]) > params.swing_min_s * fps:
+                plans[li] = _own_steps(c, li, t0, t1, fps, params)
     if n_legs == 2:
         _make_room(c, plans, t0, t1, params)
     _give_steps_time(plans, fps, params, c.step_speed_cm_s)
     return plans
+
+
+def _own_steps(c: SpanContacts, li: int, t0: int, t1: int, fps: float, params) -> list[Phase]:
+    """A foot's phases from its seam plants and the method's own contacts: A's plant held from t0
+    and B's up to t1 as far as :func:`_release` allows, the method's contacts in between where
+    their corrections can fade, joined by :func:`_join`."""
+    a, b = c.a_plant[li], c.b_plant[li]
+    plants: list[Plant] = []
+    if a is not None:
+        plants.append(Plant(a.point, a.position, t0, _release(c, li, a, t0, t1, fps, params, True)))
+    landing = None
+    if b is not None:
+        landing = Plant(b.point, b.position, _release(c, li, b, t0, t1, fps, params, False), t1)
+    lo = plants[0].end if plants else t0
+    hi = landing.start if landing is not None else t1
+    plants += [p for p in c.inner[li] if p.start >= lo + 1 and p.end <= hi - 1
+               and _fades(c, li, p, lo if not plants else None, hi if landing is None else None, fps, params)]
+    if landing is not None:
+        plants.append(landing)
+    return _join(plants, c, li, t0, t1, fps, params)
+
+
+def _out_of_reach_frames(c: SpanContacts, li: int, phases: list[Phase]) -> int:
+    """The longest run of frames on which a plant of the phases holds its point where the leg
+    cannot reach (:func:`_reaches`)."""
+    run = best = 0
+    for ph in phases:
+        if ph.kind != "plant":
+            run = 0
+            continue
+        for k in range(ph.start, ph.end):
+            run = run + 1 if not _reaches(c, li, Plant(ph.point, ph.positions[k - ph.start], ph.start, ph.end), k) else 0
+            best = max(best, run)
+    return best
 
 
 def _give_steps_time(plans: list[list[Phase]], fps: float, params, speed: float | None = None) -> None:

@@ -834,3 +834,47 @@ def test_a_foot_let_go_into_free_motion_leaves_its_spot_upward():
         targets._leave_upward = original
     assert slid < 0.3 and slid_without > 1.0
     assert (ankle <= ankle_without + BOUND + 1e-6).all()
+
+
+def test_a_foot_is_not_held_where_its_leg_cannot_reach():
+    # The body steps 45 cm aside in 0.4 s, stands there 1 s (the method's feet are planted
+    # there: its own contacts), then comes to B 30 cm on. Steps from A's spot to B's, timed by
+    # where the root passes over them, would hold A's spot 8.8 cm beyond the legs' reach for
+    # over a second (a lunge neither clip has); the feet step to the method's contact instead,
+    # and no plant is ever held out of reach.
+    sk, rot, root, t0, t1 = glide_scene(distance=30.0, n=360, t0=60, t1=300)
+    k = np.arange(len(root)).astype(float)
+    turns = [t0, t0 + 48, t0 + 168, t1]
+    root[:, 0] = np.interp(k, turns, [0.0, 45.0, 45.0, 0.0])
+    root[:, 2] = np.interp(k, turns, [0.0, 0.0, 0.0, 30.0])
+    c, plans = _plan((sk, rot, root, t0, t1))
+    for li, phases in enumerate(plans):
+        inner = c.inner[li][0]
+        assert any(ph.kind == "plant" and ph.start <= inner.start + 1 and ph.end >= inner.end - 1 for ph in phases)
+        for ph in (ph for ph in phases if ph.kind == "plant"):
+            for j in range(ph.start, ph.end):
+                ankle = ph.positions[j - ph.start] - (c.foot_rot[ph.start, li] @ c.toe_cm[li] if ph.point == 1 else 0.0)
+                assert np.linalg.norm(ankle - c.hips_cm[j, li]) <= c.leg_cm[li] + 1e-6
+
+
+def test_two_plants_held_by_different_points_leave_the_foot_time_to_fade_between_them():
+    # The method's foot stands on its ball until frame 40, on its heel from frame 42, 3 cm on:
+    # the two plants are too close to swing between, and held by different points. The
+    # foot goes free between them for as long as the corrections take to fade, the first
+    # plant giving up the frames (a one-frame change of held point would make the foot jump).
+    from types import SimpleNamespace
+    from lsopa_cli.finishing.contacts import Plant
+    from lsopa_cli.finishing.plan import _join
+    n = 80
+    pts = np.zeros((n, 1, 2, 3))
+    pts[:, 0, 0] = [0.0, 8.0, 0.0]
+    pts[:, 0, 1] = [0.0, 2.0, 12.0]
+    c = SimpleNamespace(points_cm=pts)
+    ball = Plant(1, np.array([0.0, 2.0, 16.0]), 10, 41)            # 4 cm from where the method has it
+    heel = Plant(0, np.array([0.0, 8.0, 3.0]), 42, 70)             # 3 cm from where the method has it
+    phases = _join([ball, heel], c, 0, 10, 70, FPS, DEFAULT)
+    assert _kinds(phases) == ["plant", "free", "plant"]
+    free = phases[1]
+    assert free.end - free.start >= fade_frames(4.0, FPS, DEFAULT)
+    assert phases[0].end == free.start and phases[0].positions.shape[0] == phases[0].end - phases[0].start
+    assert phases[2].start == 42
