@@ -11,7 +11,9 @@ Each foot's transition frames ``[t0, t1)`` are cut into phases:
 The rules, per foot, from its contacts (:mod:`.contacts`):
 
 * planted at both seams: one plant (spots within ``step_min_cm``), or steps of at most
-  ``max_step_legs`` leg lengths from A's spot to B's, with plants between;
+  ``max_step_legs`` leg lengths from A's spot to B's, with plants between; when those steps
+  would hold a spot beyond the leg's reach for longer than ``swing_min_s`` (the body went
+  elsewhere), planned as a foot planted at one seam is, from both seams;
 * planted at A's seam only: A's plant holds while the method's foot stays low and the leg can
   reach it, and is let go in time for the correction to fade before B; then free;
 * planted at B's seam only: the same, backward: free, then landed on B's spot in time;
