@@ -33,7 +33,7 @@ GROUPS = {
 TRANSITION = {
     "latents": {"latents": "f[T,Q]", "features": "f[T,D]", "variance": "f[T]"},
     "poses": {"rotations": "f[K,J,3,3]", "root_positions": "f[K,3]", "exit_frame?": "int", "entry_frame?": "int",
-              "match_cost?": "num0", "end_cost?": "num0", "length_s?": "num+", "length_parts?": "f[3]"},
+              "match_cost?": "num0", "end_cost?": "num0", "declined?": "int", "length_s?": "num+", "length_parts?": "f[3]"},
 }
 REFIT = {"X": "f[M,Q]", "Y": "f[M,D]", "alpha": "f[A]", "beta": "f[B]", "mean": "f[D]", "w": "f[D]",
          "n_a": "int", "n_transition": "int", "dynamics_kernel?": "str", "observation_kernel?": "str",

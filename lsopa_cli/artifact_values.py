@@ -144,6 +144,8 @@ def _check_cut(t: dict, groups: dict, path) -> None:
                                ("entry_frame", cut[1], _frames_at(groups["clip_b"], fps))):
             if not 0 <= value < n:
                 _fail(f"transition/{name} is {quote(value)}, outside the clip's {n} frames", path)
+    if t.get("declined") is not None and t["declined"] < 0:
+        _fail(f"transition/declined is {quote(t['declined'])}, a count of cuts must be >= 0", path)
     parts = t.get("length_parts")
     if parts is not None and (np.asarray(parts) < 0).any():
         _fail("transition/length_parts holds a negative time", path)
@@ -154,18 +156,27 @@ def stage_group(stage: str) -> str:
     return "model" if stage == "fit" else stage
 
 
+def _recorded_sections(stage: str, recorded: dict) -> tuple[str, ...]:
+    """The sections a stage's artifact records: all it may read, but solve records export's
+    only when it searched (stage_table's solve view)."""
+    from .config import STAGE_SECTIONS
+
+    if stage == "solve" and (recorded.get("solve") or {}).get("search") is None:
+        return ("solve",)
+    return STAGE_SECTIONS[stage]
+
+
 def check_meta(meta: dict, stage: str, groups: dict, path) -> None:
     """The root attributes: `inputs` a JSON list of {path, sha256}; `stage_config` a JSON
     mapping of exactly the sections `stage` reads, each valid (config.validate), hashed as
     config_sha256 says."""
-    from .config import STAGE_SECTIONS, check_sections, config_sha256
+    from .config import check_sections, config_sha256
 
     json_field(meta.get("inputs"), "inputs", path,
                lambda v: isinstance(v, list) and all(isinstance(i, dict) and isinstance(i.get("path"), str)
                                                      and isinstance(i.get("sha256"), str) for i in v))
     if not isinstance(meta.get("tool_version"), str):
         _fail(f"tool_version is {quote(meta.get('tool_version'))}, expected text", path)
-    sections = STAGE_SECTIONS[stage]
     model = groups.get(stage_group(stage)) if stage == "fit" else None
     if model is not None and model.get("skipped"):
         # A skipped fit records only the pose method that made it skip (stage_table's fit view).
@@ -178,7 +189,7 @@ def check_meta(meta: dict, stage: str, groups: dict, path) -> None:
             _fail("stage_config does not match its config_sha256", path)
         return
     cfg = json_field(meta.get("stage_config"), "stage_config", path,
-                     lambda v: isinstance(v, dict) and sorted(v) == sorted(sections))
+                     lambda v: isinstance(v, dict) and sorted(v) == sorted(_recorded_sections(stage, v)))
     if meta.get("config_sha256") != config_sha256(cfg):
         _fail("stage_config does not match its config_sha256", path)
     # The sections a check reads besides its own (solve reads init.q and init.model_fps) are

@@ -54,13 +54,21 @@ def _fit_view(config: dict) -> dict:
     return {"solve": {"method": config["solve"]["method"]}}
 
 
+def _solve_view(config: dict) -> dict:
+    """solve reads its section, and export's when it searches: a candidate cut is judged by the
+    finished transition it makes (transition.cut_choice), so how export finishes it counts."""
+    if config["solve"].get("search") is not None:
+        return {"solve": config["solve"], "export": config["export"]}
+    return {"solve": config["solve"]}
+
+
 STAGES = (
     Stage("ingest", "lsopa.clip", ("ingest",), ("clip",), (), "clip"),
     Stage("init", "lsopa.init", ("init",), ("clip_a", "clip_b", "init"), ("clip_a", "clip_b"), "init"),
     Stage("fit", "lsopa.model", ("fit",), ("clip_a", "clip_b", "init", "model"), ("init",), "model",
           _fit_view),
-    Stage("solve", "lsopa.transition", ("solve",), ("clip_a", "clip_b", "init", "model", "transition"),
-          ("clip_a", "clip_b", "init", "model"), "transition"),
+    Stage("solve", "lsopa.transition", ("solve", "export"), ("clip_a", "clip_b", "init", "model", "transition"),
+          ("clip_a", "clip_b", "init", "model"), "transition", _solve_view),
     Stage("refit", "lsopa.refit", ("fit", "refit"), ("clip_a", "clip_b", "init", "model", "transition", "refit"),
           ("model", "transition"), "refit"),
     Stage("export", None, ("export",), (), ("clip_a", "clip_b", "init", "transition", "refit"), "frames"),

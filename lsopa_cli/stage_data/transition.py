@@ -65,11 +65,15 @@ class PoseTransition(Transition):
     entry_frame: int | None = None
     match_cost: float | None = None
     end_cost: float | None = None
+    # How many better-matching cuts the search declined: their finished transitions were less
+    # plausible than the one kept (transition.cut_choice).
+    declined: int | None = None
     # With solve.frames auto (transition.length): the length (s) and its pose, speed and turn parts.
     length_s: float | None = None
     length_parts: np.ndarray | None = None
 
-    FIELDS: ClassVar = ("method", "exit_frame", "entry_frame", "match_cost", "end_cost", "length_s", "length_parts")
+    FIELDS: ClassVar = ("method", "exit_frame", "entry_frame", "match_cost", "end_cost", "declined", "length_s",
+                        "length_parts")
 
     def to_group(self) -> dict:
         return present({"kind": self.kind, "rotations": self.rotations, "root_positions": self.root_positions,

@@ -16,6 +16,10 @@ def report_lines(trans, config: dict) -> list[str]:
             lines.append(head + f"A's exit at frame {int(trans.exit_frame)}, B's entry at frame {int(trans.entry_frame)} "
                          f"(at A's frame rate), matching cost {float(trans.match_cost):.1f} cm (A's last against "
                          f"B's first: {float(trans.end_cost):.1f} cm)")
+        declined = int(getattr(trans, "declined", None) or 0)
+        if declined:
+            lines.append(head + f"{declined} better-matching cut(s) declined: their transitions were less "
+                         "plausible than this one (an animator's measure worse, or a limit failed)")
     if getattr(trans, "length_s", None) is not None:
         pose, speed, turn = (float(x) for x in trans.length_parts)
         lines.append(f"solve: frames auto: {float(trans.length_s):.2f} s (pose {pose:.2f} s, speed {speed:.2f} s, "

@@ -7,6 +7,10 @@ small price on every second of the clips left out (``SearchParams.drop_cm_per_s`
 pair only a little better than the clips' own ends does not throw their motion away. A's frames
 after the exit and B's before the entry are dropped from the blend; the rest of both is
 untouched (B a rigid copy, placed as always by the root rule).
+
+The matching cost only proposes: :func:`find_cuts` gives the best-matching few cuts, and solve
+keeps the first whose finished transition is no less plausible than the clips' own ends make
+(transition.cut_choice).
 """
 
 from __future__ import annotations
@@ -31,6 +35,12 @@ class SearchParams:
     drop_cm_per_s: float = 2.0
     # Frames each clip keeps at least (the pose methods measure end velocities over 2 frames).
     min_frames: int = 3
+    # How many cuts (better-matching than the clips' ends) solve judges by the transition each
+    # makes, best first: each costs one transition and its finishing (about 0.1 s at 1 s).
+    candidates: int = 4
+    # Two candidates differ by at least this much at the exit or at the entry (s): cuts a frame
+    # or two apart make nearly the same transition, so judging both would waste one.
+    distinct_s: float = 0.2
     match: MatchParams = MATCH
 
 
@@ -70,9 +80,12 @@ def _positions_cm(motion: Motion, frames: slice):
     return p, feet.contacts[frames].any(axis=-1)
 
 
-def find_cut(a: Motion, b: Motion, seconds: float, gap_s: float, params: SearchParams = SEARCH) -> Cut:
-    """The exit frame of A and the entry frame of B (B at A's frame rate, see at_rate), for a
-    transition of gap_s seconds from the exit to the entry (matching.match_cost)."""
+def find_cuts(a: Motion, b: Motion, seconds: float, gap_s: float, params: SearchParams = SEARCH) -> list[Cut]:
+    """The exit frames of A and entry frames of B (B at A's frame rate, see at_rate) that match
+    best for a transition of gap_s seconds from the exit to the entry (matching.match_cost, plus
+    the price of the frames dropped), best first: up to ``params.candidates`` cuts, each
+    ``distinct_s`` from the ones before at its exit or its entry, all better than the clips'
+    ends, which close the list."""
     fps = a.fps
     n = int(round(seconds * fps)) + 1
     first_a = max(params.min_frames - 1, a.n_frames - n)
@@ -81,8 +94,23 @@ def find_cut(a: Motion, b: Motion, seconds: float, gap_s: float, params: SearchP
     pb, cb = _positions_cm(b, slice(0, last_b + 1))
     cost = match_cost(pa, pb, fps, ca, cb, params.match, gap_s=gap_s)
     dropped = (np.arange(len(pa))[::-1][:, None] + np.arange(len(pb))[None]) / fps
-    i, j = np.unravel_index(int(np.argmin(cost + params.drop_cm_per_s * dropped)), cost.shape)
-    return Cut(first_a + int(i), int(j), float(cost[i, j]), float(cost[-1, 0]))
+    priced = cost + params.drop_cm_per_s * dropped
+    ends = Cut(a.n_frames - 1, 0, float(cost[-1, 0]), float(cost[-1, 0]))
+    near = max(1, int(round(params.distinct_s * fps)))
+    rows, cols = np.arange(priced.shape[0])[:, None], np.arange(priced.shape[1])[None]
+    end_price, cuts = priced[-1, 0], []
+    while len(cuts) < params.candidates:
+        i, j = np.unravel_index(int(np.argmin(priced)), priced.shape)
+        if not priced[i, j] < end_price:
+            break
+        cuts.append(Cut(first_a + int(i), int(j), float(cost[i, j]), ends.cost))
+        priced = np.where((np.abs(rows - i) < near) & (np.abs(cols - j) < near), np.inf, priced)
+    return cuts + [ends]
+
+
+def find_cut(a: Motion, b: Motion, seconds: float, gap_s: float, params: SearchParams = SEARCH) -> Cut:
+    """The best-matching cut of :func:`find_cuts` (the clips' ends when none is better)."""
+    return find_cuts(a, b, seconds, gap_s, params)[0]
 
 
 def cut_clips(a: Motion, b: Motion, cut: Cut | None):

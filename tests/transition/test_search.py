@@ -14,7 +14,7 @@ from lsopa_cli.skeleton import Motion, global_transforms
 from lsopa_cli.stage_data.clip import slice_motion
 from lsopa_cli.transition.length import LENGTH, auto_seconds
 from lsopa_cli.transition.matching import MatchParams, match_cost
-from lsopa_cli.transition.search import SearchParams, find_cut
+from lsopa_cli.transition.search import SearchParams, find_cut, find_cuts
 
 SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
 WALK, SWING = SAMPLES / "walk.bvh", SAMPLES / "swing.bvh"
@@ -87,10 +87,9 @@ def run(*args):
     return CliRunner().invoke(main, [str(a) for a in args])
 
 
-def test_blend_with_search_and_auto_frames_keeps_a_to_its_exit_and_b_from_its_entry(tmp_path):
+def test_blend_with_search_keeps_a_to_its_exit_and_b_from_its_entry(tmp_path):
     """Also the transition table: the blend's artifacts where `make batch` puts them give a row
-    naming the exit and entry frames and the cost the transition artifact holds, and N' as auto
-    chose it."""
+    naming the exit and entry frames and the cost the transition artifact holds."""
     from lsopa_cli.batch import clip_keys
     from lsopa_cli.library import COLUMNS, pair_row
 
@@ -98,16 +97,16 @@ def test_blend_with_search_and_auto_frames_keeps_a_to_its_exit_and_b_from_its_en
     name = f"{keys[str(WALK)]}--{keys[str(SWING)]}"
     art, out_dir = tmp_path / "build" / "pairs" / name, tmp_path / "out"
     out_dir.mkdir()
-    result = run("blend", WALK, SWING, "-o", out_dir / f"{name}.bvh", "--search", "0.5", "--frames", "auto",
+    result = run("blend", WALK, SWING, "-o", out_dir / f"{name}.bvh", "--search", "0.5", "--frames", "15",
                  "--keep-artifacts", art, "--method", "inertialization")
     assert result.exit_code == 0, result.output
     trans = read_artifact(art / "transition.h5", "solve", "t")["transition"]
     exit_frame, entry_frame, k = int(trans["exit_frame"]), int(trans["entry_frame"]), len(trans["rotations"])
     out, a, b = read_bvh(out_dir / f"{name}.bvh"), read_bvh(WALK), read_bvh(SWING)
     assert a.n_frames - 1 - exit_frame <= 0.5 * a.fps + 1 and entry_frame <= 0.5 * a.fps + 1
+    assert exit_frame < a.n_frames - 1, "this pair's best-matching cut is kept (its transition is no worse)"
     assert f"A's exit at frame {exit_frame}, B's entry at frame {entry_frame}" in result.output
-    assert f"{trans['match_cost']:.1f} cm" in result.output and "frames auto:" in result.output
-    assert LENGTH.min_s <= float(trans["length_s"]) <= LENGTH.max_s
+    assert f"{trans['match_cost']:.1f} cm" in result.output
     assert out.n_frames == exit_frame + 1 + k + b.n_frames - entry_frame
     np.testing.assert_allclose(out.channel_values[: exit_frame + 1], a.channel_values[: exit_frame + 1], atol=1e-6)
     # B from its entry: the same local rotations (a rigid copy).
@@ -116,7 +115,16 @@ def test_blend_with_search_and_auto_frames_keeps_a_to_its_exit_and_b_from_its_en
     assert {"exit_frame", "entry_frame", "match_cost"} <= set(COLUMNS)
     assert (row["exit_frame"], row["entry_frame"]) == (exit_frame, entry_frame)
     assert row["match_cost"] == pytest.approx(float(trans["match_cost"]), abs=1e-3)
-    assert row["frames"] == round((k + 1) * 30 / a.fps) - 1
+    assert row["frames"] == 15
+
+
+def test_blend_with_search_and_auto_frames_reports_the_length(tmp_path):
+    result = run("blend", WALK, SWING, "-o", tmp_path / "out.bvh", "--search", "0.5", "--frames", "auto",
+                 "--keep-artifacts", tmp_path / "art", "--method", "inertialization")
+    assert result.exit_code == 0, result.output
+    trans = read_artifact(tmp_path / "art" / "transition.h5", "solve", "t")["transition"]
+    assert LENGTH.min_s <= float(trans["length_s"]) <= LENGTH.max_s and "frames auto:" in result.output
+    assert "solve: search (0.5 s): " in result.output
 
 
 @pytest.mark.parametrize("args, expected", [
@@ -149,3 +157,66 @@ def test_search_keeps_the_ends_of_a_gap_the_motion_graph_fills(tmp_path):
     assert result.exit_code == 0, result.output
     trans = read_artifact(short_art / "transition.h5", "solve", "t")["transition"]
     assert float(trans["match_cost"]) < float(trans["end_cost"])
+
+
+def test_candidate_cuts_are_distinct_best_first_and_end_with_the_clips_ends():
+    walk, swing = read_bvh(WALK), read_bvh(SWING)
+    params = SearchParams()
+    cuts = find_cuts(walk, swing, 1.0, 0.5, params)
+    *moved, ends = cuts
+    assert (ends.exit_frame, ends.entry_frame) == (walk.n_frames - 1, 0) and ends.cost == ends.end_cost
+    assert 1 <= len(moved) <= params.candidates
+    near = round(params.distinct_s * walk.fps)
+    priced = [c.cost + params.drop_cm_per_s * (walk.n_frames - 1 - c.exit_frame + c.entry_frame) / walk.fps
+              for c in moved]
+    assert max(priced) < ends.cost and priced == sorted(priced)      # better than the ends, best first
+    for k, c in enumerate(moved):
+        for d in moved[:k]:
+            assert abs(c.exit_frame - d.exit_frame) >= near or abs(c.entry_frame - d.entry_frame) >= near
+    assert find_cut(walk, swing, 1.0, 0.5, params) == moved[0]
+
+
+def test_the_first_candidate_no_worse_than_the_ends_is_kept():
+    """choose_cut on made-up figures: a candidate worse on one animator measure, or failing a
+    limit the ends meet, is declined; one no worse on every measure is kept; none: the ends."""
+    from lsopa_cli.transition.cut_choice import JUDGED, choose_cut
+
+    ends = {k: 1.0 for k in JUDGED}
+    met = {"seam_acc": True, "speed": False}
+    figures = {
+        "seam_worse": ({**ends, "seam_acc_ratio": 1.01}, met),
+        "legs_closer": ({**ends, "legs_ratio": 0.9, "novelty_ratio": 0.5}, met),
+        "fails_a_limit": ({**ends, "novelty_ratio": 0.5}, {"seam_acc": False, "speed": True}),
+        "better": ({**ends, "novelty_ratio": 0.8, "legs_ratio": 1.2}, {"seam_acc": True, "speed": False}),
+        "ends": (ends, met),
+    }
+    judge = lambda name: figures[name]                                     # noqa: E731
+    make = lambda name: name                                               # noqa: E731
+    assert choose_cut(["seam_worse", "legs_closer", "fails_a_limit", "better", "ends"], make, judge) == ("better", 3)
+    assert choose_cut(["seam_worse", "fails_a_limit", "ends"], make, judge) == ("ends", 2)
+    assert choose_cut(["ends"], make, judge) == ("ends", 0)
+
+
+@pytest.mark.parametrize("frames", ["15", "auto"])
+def test_a_searched_blend_is_no_worse_than_the_blend_at_the_ends(frames, tmp_path):
+    """Measured from the written files as `lsopa evaluate` measures them: with --search every
+    animator measure is no worse than without it and every limit met without it is met. (At 15
+    frames this pair's best-matching cut is kept; with auto, whose length follows the cut, every
+    candidate's transition is worse on some measure and the ends are kept.)"""
+    import re
+
+    from lsopa_cli.evaluation.pairs import checks, measure_bvh
+    from lsopa_cli.transition.cut_choice import JUDGED
+
+    figures = []
+    for extra in ([], ["--search", "0.5"]):
+        out = tmp_path / f"out{len(extra)}.bvh"
+        result = run("blend", WALK, SWING, "-o", out, "--frames", frames, *extra)
+        assert result.exit_code == 0, result.output
+        t0, t1 = map(int, re.search(r"transition frames (\d+):(\d+)", result.output).groups())
+        f = measure_bvh(out, t0, t1, 2.0)
+        figures.append((f, checks(f, 15)))
+    (ends, met), (searched, met_searched) = figures
+    for k, better in JUDGED.items():
+        assert (searched[k] - ends[k]) * better >= 0.0, k
+    assert all(met_searched[k] for k, ok in met.items() if ok)
