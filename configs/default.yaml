@@ -121,10 +121,13 @@ solve:
   library: null
   # Exit and entry search (--search [SECONDS]; pose methods only): null = leave A at its last
   # frame and enter B at its first; a number of seconds (at most 10) = choose A's exit within its
-  # last SECONDS and B's entry within B's first SECONDS as the pair of frames that match best
+  # last SECONDS and B's entry within B's first SECONDS among the pairs of frames that match best
   # (transition/matching.py: joint positions after a 2-D alignment of heading and ground
   # position, joint velocities, feet planted or not; for a transition of N' frames the poses
-  # compared are A's carried on and B's run back each half of it). A's frames after the exit and
+  # compared are A's carried on and B's run back each half of it): the best-matching of up to 4
+  # whose finished transition is no worse than the one at the clips' ends on every animator
+  # measure and within every limit that one meets (transition/cut_choice.py), else the ends,
+  # which is why a searching solve records the export section too. A's frames after the exit and
   # B's before the entry are left out of the output. A transition continuation makes of the
   # clips' own frames (1.25 s and longer: the motion graph, which picks its own joins) keeps A's
   # last and B's first frame. solve reports the chosen frames and the cost on stderr; the
