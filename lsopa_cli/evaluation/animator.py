@@ -10,7 +10,7 @@ them for the user):
   of the windows, over the farthest an interpolation between A's last and B's first pose could
   need plus how new A's own recent poses are to A.
 * :func:`legs_ratio` -- legs through each other: the closest the shins come in the transition over
-  the closest they come in the windows.
+  the closest they come in the windows, at most 1.
 * :func:`root_dip_pct` -- an invented squat: how far the root goes below the lower of the windows'
   lowest root heights, % of the figure's height.
 * :func:`seam_acc_ratio` -- pops at the seams: the largest joint acceleration next to a seam over
@@ -128,13 +128,16 @@ def shin_distance(positions_cm: np.ndarray, shins) -> np.ndarray:
 
 def legs_ratio(positions_cm, t0: int, t1: int, shins, fps: float, params: MeasureParams = MEASURES) -> float:
     """The closest the two shins (knee-ankle segments) come in the transition over the closest
-    they come in the windows. 1.0 when there are not two legs (nothing can cross)."""
+    they come in the windows, at most 1: shins that never come closer than the clips' own
+    closest are as far from crossing as the clips are, and further apart is nothing one sees
+    (uncapped, a clip whose shins touch made any transition score 30 and ruled every mean).
+    1.0 when there are not two legs (nothing can cross)."""
     if len(shins) < 2 or t1 <= t0:
         return 1.0
     d = shin_distance(positions_cm, shins)
     wa, wb = windows(len(d), t0, t1, fps, params.window_s)
     clips = min(d[wa].min(initial=np.inf), d[wb].min(initial=np.inf))
-    return float(d[t0:t1].min() / max(clips, 1e-6))
+    return float(min(1.0, d[t0:t1].min() / max(clips, 1e-6)))
 
 
 # --- root dip --------------------------------------------------------------------------------------

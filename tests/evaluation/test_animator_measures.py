@@ -133,6 +133,8 @@ def test_legs_ratio():
     p, t0, t1 = _legs_motion(10.0)                    # as apart as the clips
     assert animator.legs_ratio(p, t0, t1, shins, FPS) == pytest.approx(1.0)
     assert animator.legs_ratio(p, t0, t1, [(1, 2)], FPS) == 1.0       # one leg: nothing to cross
+    p[t0:t1, 1:3, 0], p[t0:t1, 3:5, 0] = 30.0, -30.0                  # 60 cm apart in the transition
+    assert animator.legs_ratio(p, t0, t1, shins, FPS) == 1.0           # no further from crossing than 1
 
 
 # --- root dip --------------------------------------------------------------------------------------
