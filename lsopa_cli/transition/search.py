@@ -36,7 +36,8 @@ class SearchParams:
     # Frames each clip keeps at least (the pose methods measure end velocities over 2 frames).
     min_frames: int = 3
     # How many cuts (better-matching than the clips' ends) solve judges by the transition each
-    # makes, best first: each costs one transition and its finishing (about 0.1 s at 1 s).
+    # makes, best first: each costs one transition and its finishing (about 0.2 s for 1 s at
+    # 120 fps).
     candidates: int = 4
     # Two candidates differ by at least this much at the exit or at the entry (s): cuts a frame
     # or two apart make nearly the same transition, so judging both would waste one.
