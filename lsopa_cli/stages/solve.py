@@ -34,8 +34,7 @@ def solve(clip_a: Clip, clip_b: Clip, init: InitData, model: Model | SkippedMode
           place_b: bool = True) -> Transition:
     method = methods.get(config["solve"]["method"])
     if method.uses_model:                                  # (config allows solve.search for pose methods only)
-        a, b = clip_a.motion, clip_b.motion
-        n_frames, _, config = _length(a, b, config, float(init.model_fps))
+        config = _length(clip_a.motion, clip_b.motion, config, float(init.model_fps))[2]
         if model.skipped:
             raise InputError(f"method {method.name} needs the fitted model, but the fit was skipped "
                              f"({model.reason}): run fit again with solve.method: {method.name}")
