@@ -147,8 +147,9 @@ class _MethodsOption(click.Option):
 search_option = click.option(
     "--search", type=float, is_flag=False, flag_value=1.0, default=None, metavar="[SECONDS]",
     help="Choose A's exit within its last SECONDS and B's entry within B's first SECONDS by the "
-         "matching cost (default 1 s; pose methods; a gap continuation fills with the clips' own "
-         "frames, from 1.25 s, keeps the ends). Default: solve.search.")
+         "matching cost, keeping a cut only if its transition is no worse than the clips' ends "
+         "make (default 1 s; pose methods; a gap continuation fills with the clips' own frames, "
+         "from 1.25 s, keeps the ends). Default: solve.search.")
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
