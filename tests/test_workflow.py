@@ -3,6 +3,7 @@ nothing to do on a rerun, only the stages after an edited config section rerun, 
 finishes without redoing what it had done, and the transition table matches the artifacts."""
 
 import json
+import os
 import shutil
 import signal
 import subprocess
@@ -126,25 +127,33 @@ def test_editing_only_solve_reruns_only_solve_refit_and_export(workdir, tmp_path
     assert _jobs(_run(workdir, config=edited, dry=True).stdout) == {"part": 1, "table": 1, "all": 1}
 
 
-def test_a_killed_run_finishes_without_redoing_completed_pairs(tmp_path):
-    """Four pairs in two parts, the default config: stopped (SIGTERM) once a BVH is written
-    (Snakemake lets the running part finish and starts no other), then finished without
-    redoing the pairs done."""
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["ctrl-c", "lost-node"])
+def test_a_killed_run_finishes_without_redoing_completed_pairs(tmp_path, sig):
+    """Four pairs in two parts, the default config: the whole run (Snakemake and its job) stopped
+    once a BVH is written, by Ctrl-C or as a lost node is (SIGKILL; then --unlock, as the
+    Snakefile's header says); --rerun-incomplete finishes it without redoing the pairs done.
+
+    Not SIGTERM to Snakemake: its handler takes the scheduler's lock and can hang when the signal
+    lands while the scheduler holds it (seen once in CI). How `lsopa part` itself stops on SIGTERM
+    is tested in tests/test_batch.py."""
     pairs = tmp_path / "pairs.txt"
     pairs.write_text("".join(f"data_samples/{a} data_samples/{b}\n" for a, b in (
         ("walk.bvh", "swing.bvh"), ("swing.bvh", "walk.bvh"), ("walk.amc", "swing.bvh"), ("swing.bvh", "walk.amc"))))
     args = [SNAKEMAKE, "-s", str(ROOT / "workflow" / "Snakefile"), "--cores", "1", "--directory", str(ROOT),
             "--config", f"pairs={pairs}", f"build={tmp_path}/build",
             f"out={tmp_path}/out", f"lsopa={LSOPA}"]
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     out = tmp_path / "out"
     deadline = time.time() + 120
     while not list(out.glob("*.bvh")) and time.time() < deadline:
         time.sleep(0.2)
-    proc.send_signal(signal.SIGTERM)
+    os.killpg(proc.pid, sig)
     proc.wait(timeout=60)
     done = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in out.glob("*.bvh")}
     assert done and len(done) < 4
+    if sig == signal.SIGKILL:
+        assert "cannot be locked" in _run(tmp_path, pairs=pairs, check=False).stderr
+        _run(tmp_path, "--unlock", pairs=pairs)
     _run(tmp_path, "--rerun-incomplete", pairs=pairs)
     for name, (mtime, data) in done.items():
         assert (out / name).stat().st_mtime_ns == mtime and (out / name).read_bytes() == data
