@@ -109,11 +109,6 @@ def find_cuts(a: Motion, b: Motion, seconds: float, gap_s: float, params: Search
     return cuts + [ends]
 
 
-def find_cut(a: Motion, b: Motion, seconds: float, gap_s: float, params: SearchParams = SEARCH) -> Cut:
-    """The best-matching cut of :func:`find_cuts` (the clips' ends when none is better)."""
-    return find_cuts(a, b, seconds, gap_s, params)[0]
-
-
 def cut_clips(a: Motion, b: Motion, cut: Cut | None):
     """A up to its exit frame, B (at A's rate) from its entry frame."""
     b = at_rate(b, a.fps)

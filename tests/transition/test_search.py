@@ -14,7 +14,7 @@ from lsopa_cli.skeleton import Motion, global_transforms
 from lsopa_cli.stage_data.clip import slice_motion
 from lsopa_cli.transition.length import LENGTH, auto_seconds
 from lsopa_cli.transition.matching import MatchParams, match_cost
-from lsopa_cli.transition.search import SearchParams, find_cut, find_cuts
+from lsopa_cli.transition.search import SearchParams, find_cuts
 
 SAMPLES = Path(__file__).resolve().parents[2] / "data_samples"
 WALK, SWING = SAMPLES / "walk.bvh", SAMPLES / "swing.bvh"
@@ -53,11 +53,12 @@ def test_search_finds_the_cut_in_one_take(cut_at, cmu):
     take = slice_motion(take, cut_at - 300, cut_at + 300)       # 2.5 s either side is plenty
     g, cut_at = 15, 300
     a, b = slice_motion(take, 0, cut_at), slice_motion(take, cut_at + g, take.n_frames)
-    cut = find_cut(a, b, 1.0, (g + 1) / take.fps, SearchParams(drop_cm_per_s=0.0))
+    cut = find_cuts(a, b, 1.0, (g + 1) / take.fps, SearchParams(drop_cm_per_s=0.0))[0]
     tol = int(0.05 * take.fps)
     assert abs(cut.exit_frame - (cut_at - 1)) <= tol and cut.entry_frame <= tol, cut
     # ... and a pair a second away from the cut matches worse than the cut.
-    far = find_cut(slice_motion(a, 0, cut_at - 120), b, 0.01, (g + 1) / take.fps, SearchParams(drop_cm_per_s=0.0))
+    far = find_cuts(slice_motion(a, 0, cut_at - 120), b, 0.01, (g + 1) / take.fps,
+                    SearchParams(drop_cm_per_s=0.0))[0]
     assert far.cost > cut.cost
 
 
@@ -173,7 +174,6 @@ def test_candidate_cuts_are_distinct_best_first_and_end_with_the_clips_ends():
     for k, c in enumerate(moved):
         for d in moved[:k]:
             assert abs(c.exit_frame - d.exit_frame) >= near or abs(c.entry_frame - d.entry_frame) >= near
-    assert find_cut(walk, swing, 1.0, 0.5, params) == moved[0]
 
 
 def test_the_first_candidate_no_worse_than_the_ends_is_kept():
